@@ -353,6 +353,23 @@ def floquet_from_segments(
     return Floquet(ev, Mx, period, mx, bool(mx < 1.0 - STABILITY_MARGIN), False, Jh)
 
 
+def variation(model: Oscillator, track: Track, segments) -> np.ndarray:
+    """Jacobian of the state just before the end of ``segments`` with respect to the
+    state just after their start (the phase matrices and the saltations of the events
+    between them; neither the event that opens the first segment nor the one that
+    closes the last)."""
+    segs = _merge(segments)
+    return _chain(_Linear(model, track), segs, 0.0, close=False)
+
+
+def acceleration_at_rest(model: Oscillator, track: Track, u: float, t: float, phase: int) -> float:
+    """``u''`` (m/s^2) at ``u' = 0`` in ``phase`` (``0`` stick gives 0; ``+-1`` slip under
+    ``F = +-mu_k N``): ``-(k u + F + M eta''(t)) / M``."""
+    if phase == STICK:
+        return 0.0
+    return _Linear(model, track).accel(u, t, phase * model.kinetic_friction)
+
+
 def segments_of_trajectory(traj, t_start: float, period: float):
     """The :class:`Segment` list of a :class:`~hbfric.timedomain.Trajectory` over
     ``[t_start, t_start + period]`` (segments clipped to that window)."""
@@ -429,4 +446,6 @@ __all__ = [
     "floquet_of_trajectory",
     "floquet_of_hb",
     "segments_of_trajectory",
+    "variation",
+    "acceleration_at_rest",
 ]

@@ -4,16 +4,32 @@ This module owns the time-domain periodic steady state under a periodic track: t
 reference every harmonic-balance result is judged against.
 
 Method. The Poincare section is a *slip end* (``u' = 0``), whose state is the pair
-``x = (t_e, u_e)``; the map ``P`` integrates exactly (:func:`hbfric.timedomain.simulate`)
-from ``(t_e, u_e, u' = 0)`` to the slip end nearest to ``t_e + T``. A periodic steady
-state is a fixed point ``P(x) = x + (T, 0)``, found by Newton's method with a
-finite-difference Jacobian after a short run-in from rest. For a single-harmonic track
-the half-period map with the symmetry ``u(t + T/2) = -u(t)`` is solved first (half
-the work); the result is always verified on the full period, and the full-period map
-is solved when the symmetric orbit does not close. Convergence: the scaled residual
-``|t' - t_e - T| / T + |u' - u_e| / z_l <= tol`` (default ``1e-11``). A locked
-steady state (no event in a whole period, the suspension riding rigidly) is recognised
-and returned as such. Failure to converge is reported in ``converged``/``message``.
+``x = (t_e, u_e)``; the map ``P_k`` integrates exactly (:func:`hbfric.timedomain.simulate`)
+from ``(t_e, u_e, u' = 0)`` to the slip end nearest to ``t_e + k T``. A periodic orbit
+of period ``k T`` is a fixed point ``P_k(x) = x + (k T, 0)``, found by Newton's method
+with the exact Jacobian of the map (:func:`hbfric.stability.variation`: closed-form
+phases and saltation matrices; with ``Phi`` the variation from ``t_e+`` to ``t'-``,
+``a+`` the acceleration after the start and ``a-`` before the end)::
+
+    dx(t'-) = Phi [du_e, 0]^T - Phi [0, a+]^T dt_e,   dt' = -dx_v / a-,   du' = dx_u.
+
+For a single-harmonic track the half-period map with the symmetry
+``u(t + T/2) = -u(t)`` is tried first; every orbit is verified on its whole period.
+Convergence: the scaled residual ``|t' - t_e - k T| / T + |u' - u_e| / z_l <= tol``.
+
+What is returned is what the motion *settles on* from the initial state (default:
+rest). The motion is run in from it; after each run-in Newton is started from its
+last slip end, on the period-``T`` map and on the period-``k T`` map of every ``k <= 8``
+that the run-in's stroboscopic samples ``x(t_0 + j T)`` repeat with. An orbit is
+accepted when it is asymptotically stable (every Floquet multiplier inside the unit
+circle, :mod:`hbfric.stability`) and the run-in has come within ``reach_tol`` of it;
+an unstable orbit is noted and the run-in goes on (doubling, up to
+``max_run_in_periods``). Every result carries its multipliers. The locked state (no
+event over a whole period) is recognised and returned as such (neutrally stable:
+multiplier 1). When no periodic attractor appears within the budget the result says
+so (``converged`` False, ``"no periodic attractor within N periods"``); an unbounded
+response at resonance likewise (``"unbounded response"``). :func:`find_attractors`
+starts from several initial states and returns the distinct attractors.
 """
 
 from __future__ import annotations
@@ -24,8 +40,10 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from . import metrics
+from . import stability
 from .errors import SolverError, ValidationError
 from .model import Oscillator, Track
+from .stability import Floquet
 from .timedomain import EV_BREAKAWAY, EV_REVERSAL, EV_STICK, STICK, SolverOptions, Trajectory, simulate
 
 
@@ -42,12 +60,24 @@ class SteadyOptions:
     max_newton : int
         Newton iterations per attempt.
     run_in_periods : int
-        Periods simulated from rest before Newton starts (doubled on each retry).
+        Periods simulated from the initial state before Newton starts first (each
+        further run-in is twice as long as the previous one).
     max_run_in_periods : int
-        Upper limit of the run-in.
+        Upper limit of the whole run-in (periods): the budget within which a periodic
+        attractor must appear.
     symmetric : bool or None
         Use the half-period symmetric map first. ``None``: when the track is a single
         harmonic.
+    attractor : bool
+        Return what the motion settles on (default). ``False``: the first periodic
+        orbit Newton finds from the run-in, stable or not (with its multipliers), for
+        seeding a continuation on an unstable family.
+    max_period_multiple : int
+        Largest ``k`` of a period-``k T`` subharmonic looked for (1..64).
+    reach_tol : float
+        A stable orbit counts as reached when the run-in's end state is within this
+        distance of it (``max(|du| / U, |du'| / (U omega))``, ``U`` the orbit's peak
+        ``|u|`` or the lock zone, whichever is larger).
     solver : SolverOptions
     """
 
@@ -57,6 +87,9 @@ class SteadyOptions:
     run_in_periods: int = 2
     max_run_in_periods: int = 1024
     symmetric: bool | None = None
+    attractor: bool = True
+    max_period_multiple: int = 8
+    reach_tol: float = 0.05
     solver: SolverOptions = field(default_factory=SolverOptions)
 
     def __post_init__(self):
@@ -68,23 +101,30 @@ class SteadyOptions:
             v = getattr(self, k)
             if int(v) != v or v < 1:
                 raise ValidationError(k, v, "must be an integer >= 1")
+        if int(self.max_period_multiple) != self.max_period_multiple or not 1 <= self.max_period_multiple <= 64:
+            raise ValidationError("max_period_multiple", self.max_period_multiple, "must be an integer in 1..64")
+        if not (0 < self.reach_tol < 1):
+            raise ValidationError("reach_tol", self.reach_tol, "must lie in (0, 1)")
 
 
 @dataclass(frozen=True)
 class SteadyState:
-    """Result of :func:`steady_state`. SI units; times within one period.
+    """Result of :func:`steady_state`. SI units; times within one orbit period.
 
     Attributes
     ----------
     model, track : inputs
-    freq_hz, period, omega : excitation frequency (Hz), period ``T`` (s), ``2 pi / T``
+    freq_hz, period, omega : excitation frequency (Hz), its period ``T`` (s), ``2 pi / T``
+    period_multiple : ``k``: the orbit repeats after ``k T`` (1, or a period-``k`` subharmonic)
     A : non-dimensional amplitude ``M omega^2 eta0 / (mu_s N)`` of the primary harmonic
-    t_section : start of the reported period (s), a slip end (or 0 when locked)
-    trajectory : :class:`~hbfric.timedomain.Trajectory` over ``[t_section, t_section + T]``
+    t_section : start of the reported orbit period (s), a slip end (or the start of a
+        locked period)
+    trajectory : :class:`~hbfric.timedomain.Trajectory` over ``[t_section, t_section + k T]``
     u_harmonics, F_harmonics, acc_harmonics, dq_harmonics : complex arrays ``X_0..X_H``
-        (convention of :mod:`hbfric.metrics`) of ``u`` (m), ``F`` (N), ``z''`` (m/s^2),
-        ``dQ`` (N)
-    u1_amplitude : ``|X_1|`` of ``u`` (m)
+        (convention of :mod:`hbfric.metrics` with the orbit's base frequency
+        ``omega / k``: ``X_n`` is at ``n omega / k``) of ``u`` (m), ``F`` (N),
+        ``z''`` (m/s^2), ``dQ`` (N)
+    u1_amplitude : amplitude of ``u`` at the excitation frequency, ``|X_k|`` (m)
     rms_acc, peak_acc : rms and peak of ``z''`` (m/s^2)
     rms_dq, peak_dq : rms and peak of ``dQ`` (N)
     dq_over_q0 : ``peak_dq / Q0``
@@ -94,8 +134,13 @@ class SteadyState:
     transition_times, transition_kinds : the events of the period, from the section
         (s; ``omega t mod 2 pi`` gives the phase) and their kinds
     locked : True when the motion never slips (suspension locked)
-    converged : bool; residual : final scaled residual; iterations : Newton iterations
+    converged : bool: a periodic orbit that the motion settles on was found (with
+        ``SteadyOptions.attractor`` False: any periodic orbit)
+    residual : final scaled residual; iterations : Newton iterations
     symmetric : whether the half-period symmetric map gave the solution
+    floquet : :class:`~hbfric.stability.Floquet` of the orbit (``None`` when not converged)
+    stable : asymptotically stable (or the neutral locked state); ``False`` when not converged
+    periods_run : periods simulated in the search
     message : what happened
     """
 
@@ -128,6 +173,26 @@ class SteadyState:
     iterations: int
     symmetric: bool
     message: str
+    period_multiple: int = 1
+    floquet: Floquet | None = None
+    periods_run: int = 0
+
+    @property
+    def stable(self) -> bool:
+        return bool(self.floquet is not None and self.floquet.stable and self.converged)
+
+    @property
+    def floquet_multipliers(self) -> np.ndarray:
+        return self.floquet.multipliers if self.floquet is not None else np.zeros(0, complex)
+
+    @property
+    def max_abs_multiplier(self) -> float:
+        return float(self.floquet.max_abs) if self.floquet is not None else math.nan
+
+    @property
+    def orbit_period(self) -> float:
+        """``k T`` (s)."""
+        return self.period_multiple * self.period
 
     @property
     def stick_intervals_per_period(self) -> int:
@@ -150,16 +215,21 @@ class SteadyState:
             "dq_over_q0": self.dq_over_q0,
             "peak_u_m": self.peak_u,
             "u1_amplitude_m": self.u1_amplitude,
-            "u1_phase_rad": float(np.angle(self.u_harmonics[1])),
+            "u1_phase_rad": float(np.angle(self.u_harmonics[self.period_multiple])),
             "stick_fraction": self.stick_fraction,
             "stick_intervals_per_period": self.stick_intervals_per_period,
             "transition_times_s": [float(x) for x in self.transition_times],
             "transition_phases_rad": [float((self.omega * x) % (2 * math.pi)) for x in self.transition_times],
             "transition_kinds": list(self.transition_kinds),
             "locked": self.locked,
+            "period_multiple": self.period_multiple,
+            "floquet_multipliers": [[float(z.real), float(z.imag)] for z in self.floquet_multipliers],
+            "max_abs_multiplier": self.max_abs_multiplier if self.floquet is not None else None,
+            "stable": self.stable,
             "converged": self.converged,
             "residual": self.residual,
             "iterations": self.iterations,
+            "periods_run": self.periods_run,
             "message": self.message,
         }
 
@@ -189,53 +259,76 @@ def _slip_ends(traj: Trajectory):
 
 
 class _Map:
-    """The event map ``(t_e, u_e) -> (t', u')`` over ``span`` periods, with sign ``sym``."""
+    """The event map ``(t_e, u_e) -> (t', u')`` over ``span`` periods, with sign ``sym``
+    (``-1``: the half-period map of a symmetric orbit), and its exact Jacobian."""
 
     def __init__(self, model, track, T, span, sym, opts):
         self.model, self.track, self.T = model, track, T
         self.span, self.sym, self.opts = span, sym, opts
         self.zl = model.lock_zone
 
-    def residual(self, x):
-        te, ue = x
+    def __call__(self, x, jacobian: bool = False):
+        """Scaled residual ``[(t' - t_e - span T) / T, (u' - sym u_e) / z_l]`` and, with
+        ``jacobian``, its Jacobian in the scaled unknowns ``(t_e / T, u_e / z_l)``;
+        ``(None, None)`` when no slip end follows."""
+        te, ue = float(x[0]), float(x[1])
         target = te + self.span * self.T
-        traj = simulate(self.model, self.track, (self.span + 0.25) * self.T, u0=ue, v0=0.0, t0=te, options=self.opts)
+        traj = simulate(self.model, self.track, (self.span + 0.25) * self.T, u0=ue, v0=0.0, t0=te,
+                        options=self.opts)
         ts, us = _slip_ends(traj)
         if len(ts) == 0:
-            return None
+            return None, None
         i = int(np.argmin(np.abs(ts - target)))
-        return np.array([(ts[i] - target) / self.T, (us[i] - self.sym * ue) / self.zl])
+        r = np.array([(ts[i] - target) / self.T, (us[i] - self.sym * ue) / self.zl])
+        if not jacobian:
+            return r, None
+        return r, self._jacobian(traj, te, ue, float(ts[i]), float(us[i]))
+
+    def _jacobian(self, traj, te, ue, t1, u1):
+        segs = stability.segments_of_trajectory(traj, te, t1 - te)
+        if not segs:
+            return None
+        Phi = stability.variation(self.model, self.track, segs)
+        a_plus = stability.acceleration_at_rest(self.model, self.track, ue, te, segs[0].phase)
+        a_minus = stability.acceleration_at_rest(self.model, self.track, u1, t1, segs[-1].phase)
+        if a_minus == 0.0 or not np.all(np.isfinite(Phi)):
+            return None  # a grazing slip end: the map is not differentiable here
+        dt_du, dt_dt = -Phi[1, 0] / a_minus, Phi[1, 1] * a_plus / a_minus
+        du_du, du_dt = Phi[0, 0], -Phi[0, 1] * a_plus
+        T, zl = self.T, self.zl
+        J = np.array([[(dt_dt - 1.0) / T, dt_du / T], [du_dt / zl, (du_du - self.sym) / zl]])
+        return J * np.array([T, zl])  # columns: derivatives in the scaled unknowns
+
+
+def _fd_jacobian(fmap: _Map, x, r):
+    """Forward differences of the scaled map (the fallback where the exact Jacobian
+    does not exist, e.g. a slip end grazing ``u'' = 0``)."""
+    scale = np.array([fmap.T, fmap.zl])
+    J = np.empty((2, 2))
+    for j in range(2):
+        dx = np.zeros(2)
+        dx[j] = 1e-8 * scale[j]
+        rp, _ = fmap(x + dx)
+        if rp is None:
+            return None
+        J[:, j] = (rp - r) / 1e-8
+    return J
 
 
 def _newton(fmap: _Map, x0, tol, max_iter):
-    """Damped Newton on the scaled event map: a forward-difference Jacobian, kept with
-    Broyden updates while the residual falls twentyfold per step, refreshed otherwise."""
+    """Damped Newton on the scaled event map with its exact Jacobian; returns
+    ``(x, residual, iterations, converged)``."""
     x = np.array(x0, dtype=float)
     scale = np.array([fmap.T, fmap.zl])
-    r = fmap.residual(x)
+    r, J = fmap(x, jacobian=True)
     if r is None:
         return x, math.inf, 0, False
-
-    def fd_jacobian(x, r):
-        # forward differences: an O(1e-8) relative Jacobian error only slows the
-        # (otherwise quadratic) convergence to a contraction of ~1e-8 per step
-        J = np.empty((2, 2))
-        for j in range(2):
-            dx = np.zeros(2)
-            dx[j] = 1e-8 * scale[j]
-            rp = fmap.residual(x + dx)
-            if rp is None:
-                return None
-            J[:, j] = (rp - r) / dx[j] * scale[j]
-        return J
-
-    J = None
     for it in range(1, max_iter + 1):
         nr = float(np.sum(np.abs(r)))
         if nr <= tol:
             return x, nr, it - 1, True
         if J is None:
-            J = fd_jacobian(x, r)
+            J = _fd_jacobian(fmap, x, r)
             if J is None:
                 return x, nr, it, False
         try:
@@ -245,26 +338,144 @@ def _newton(fmap: _Map, x0, tol, max_iter):
         lam, accepted = 1.0, False
         for _ in range(12):
             xn = x + lam * dxs * scale
-            rn = fmap.residual(xn)
+            rn, Jn = fmap(xn, jacobian=True)
             if rn is not None and float(np.sum(np.abs(rn))) < nr:
                 accepted = True
                 break
             lam *= 0.5
         if not accepted:
             return x, nr, it, False
-        if lam == 1.0 and float(np.sum(np.abs(rn))) < 0.05 * nr:
-            # fast contraction: keep the Jacobian with Broyden's rank-one update
-            ds = dxs
-            J = J + np.outer((rn - r) - J @ ds, ds) / float(ds @ ds)
-        else:
-            J = None  # slow progress: a fresh Jacobian next time
-        x, r = xn, rn
+        x, r, J = xn, rn, Jn
     nr = float(np.sum(np.abs(r)))
     return x, nr, max_iter, nr <= tol
 
 
-def steady_state(model: Oscillator, track: Track, options: SteadyOptions | None = None) -> SteadyState:
-    """Exact periodic steady state of the stick/slip motion under a periodic track.
+@dataclass(frozen=True)
+class _Orbit:
+    """A periodic orbit found by Newton: section, period multiple, its trajectory over
+    one orbit period and its multipliers."""
+
+    t_section: float
+    u_section: float
+    k: int
+    residual: float
+    iterations: int
+    symmetric: bool
+    trajectory: Trajectory
+    floquet: Floquet
+    settled: bool = False  # taken from a run-in that repeats itself (no Newton)
+
+
+def _solve_orbit(x0, model, track, T, k, sym, opts):
+    """Newton on the period-``k`` map (``sym``: the half-period symmetric map, k = 1)
+    from the section guess ``x0``; the orbit verified over its whole period and its
+    multipliers computed. Returns ``(orbit, why)``: ``orbit`` is ``None`` when Newton
+    fails or the orbit does not close, and ``why`` then says so."""
+    span, sgn = (0.5, -1.0) if sym else (float(k), 1.0)
+    fmap = _Map(model, track, T, span, sgn, opts.solver)
+    x, res, it, ok = _newton(fmap, x0, opts.tol, opts.max_newton)
+    if not ok:
+        return None, f"Newton on the period-{k} map did not converge: residual {res:.3g} after {it} iterations"
+    P = k * T
+    traj = simulate(model, track, P, u0=x[1], v0=0.0, t0=x[0], options=opts.solver)
+    fres = abs(traj.final_u - x[1]) / model.lock_zone + abs(traj.final_v) / (2 * math.pi / T * model.lock_zone)
+    if not fres <= max(opts.tol, 10 * res) * 10:
+        return None, f"the symmetric orbit does not close on the full period (residual {fres:.3g})"
+    if k > 1 and _minimal_multiple(traj, x, T, k, model.lock_zone) < k:
+        return None, ""  # a shorter orbit traversed k times: found with its own k
+    fl = stability.floquet_of_trajectory(traj, x[0], P)
+    return _Orbit(float(x[0]), float(x[1]), k, max(fres, res), it, bool(sym), traj, fl), ""
+
+
+def _minimal_multiple(traj, x, T, k, zl) -> int:
+    """Smallest ``j <= k`` after which the orbit through the section ``x`` repeats."""
+    st = traj.evaluate(x[0] + T * np.arange(1, k))
+    vs = zl * 2 * math.pi / T
+    for j in range(1, k):
+        if abs(st.u[j - 1] - x[1]) < 1e-7 * zl and abs(st.v[j - 1]) < 1e-7 * vs and k % j == 0:
+            return j
+    return k
+
+
+def _stroboscopic(run: Trajectory, T: float):
+    """Scaled states ``(u, u')`` of the run at ``t_0 + j T`` (the last up to 65 periods)."""
+    n = int(math.floor((run.t_end - run.t0) / T * (1 + 1e-12)))
+    j = np.arange(max(0, n - 64), n + 1)
+    st = run.evaluate(np.minimum(run.t0 + j * T, run.t_end))
+    return np.column_stack([st.u, st.v])
+
+
+def _recurrences(run: Trajectory, T: float, kmax: int, zl: float, tol: float = 0.1):
+    """The ``k = 2..kmax`` with which the run's last stroboscopic samples repeat to
+    ``tol`` (relative to their size), smallest first; multiples of one found are left out."""
+    x = _stroboscopic(run, T)
+    if len(x) < 3:
+        return []
+    U = max(float(np.max(np.abs(x[:, 0]))), zl)
+    sc = np.array([U, U * 2 * math.pi / T])
+    xs = x / sc
+    found = []
+    for k in range(2, kmax + 1):
+        if len(xs) < 2 * k + 1:
+            break
+        if any(k % j == 0 for j in found):
+            continue
+        d = np.max(np.abs(xs[-k:] - xs[-2 * k:-k]))
+        near_one = np.max(np.abs(xs[-1] - xs[-2]))
+        if d < tol and d < 0.5 * near_one:
+            found.append(k)
+    return found
+
+
+def _distances(run: Trajectory, orb: _Orbit, T: float, zl: float, n: int = 3) -> np.ndarray:
+    """Scaled distances of the run's states at ``t_end - j k T`` (``j = 0..n-1``, within
+    the run) from the orbit at the same instants, latest first."""
+    P = orb.k * T
+    times = run.t_end - P * np.arange(n)
+    times = times[times >= run.t0]
+    t_rel = orb.t_section + ((times - orb.t_section) % P)
+    st = orb.trajectory.evaluate(np.minimum(t_rel, orb.trajectory.t_end))
+    sr = run.evaluate(times)
+    U = max(float(np.max(np.abs(orb.trajectory.seg_u0))), zl)
+    w = 2 * math.pi / T
+    return np.maximum(np.abs(sr.u - st.u) / U, np.abs(sr.v - st.v) / (U * w))
+
+
+def _reached(run: Trajectory, orb: _Orbit, T: float, zl: float, reach_tol: float) -> bool:
+    """Whether the run has come to the stable orbit: within ``reach_tol`` of it, or
+    within ten times that and approaching it over the last two orbit periods at the
+    rate its largest multiplier predicts (the linear regime of its basin)."""
+    d = _distances(run, orb, T, zl)
+    if d[0] <= reach_tol:
+        return True
+    if len(d) < 3 or not d[0] <= 10 * reach_tol:
+        return False
+    rate = max(float(orb.floquet.max_abs), 1e-3)
+    return bool(d[0] < d[1] < d[2] and d[0] <= 1.5 * rate * d[1] + 1e-12 and d[1] <= 1.5 * rate * d[2] + 1e-12)
+
+
+def _settled(run: Trajectory, T: float, opts, model):
+    """The run's last period as an orbit when its last slip end repeats one period
+    earlier to ``tol`` (Newton can fail where the map is ill-conditioned, e.g. a
+    breakaway grazing the forcing's maximum just above A = 1)."""
+    ts, us = _slip_ends(run)
+    if not len(ts):
+        return None
+    prev = np.flatnonzero(np.abs(ts - (ts[-1] - T)) < 0.25 * T)
+    if not prev.size:
+        return None
+    j = int(prev[np.argmin(np.abs(ts[prev] - (ts[-1] - T)))])
+    rres = abs(ts[-1] - ts[j] - T) / T + abs(us[-1] - us[j]) / model.lock_zone
+    if rres > opts.tol:
+        return None
+    traj = simulate(model, run.track, T, u0=us[-1], v0=0.0, t0=ts[-1], options=opts.solver)
+    fl = stability.floquet_of_trajectory(traj, float(ts[-1]), T)
+    return _Orbit(float(ts[-1]), float(us[-1]), 1, rres, 0, False, traj, fl, settled=True)
+
+
+def steady_state(model: Oscillator, track: Track, options: SteadyOptions | None = None, *,
+                 u0: float = 0.0, v0: float = 0.0, t0: float = 0.0) -> SteadyState:
+    """The periodic steady state the stick/slip motion settles on under a periodic track.
 
     Parameters
     ----------
@@ -272,112 +483,210 @@ def steady_state(model: Oscillator, track: Track, options: SteadyOptions | None 
     track : Track
         A primary harmonic plus optional components at integer multiples of it.
     options : SteadyOptions, optional
+    u0, v0, t0 : float
+        Initial state (m, m/s) and time (s) of the motion; default: rest at ``t = 0``.
 
     Returns
     -------
     SteadyState
-        With ``converged`` False (and ``message`` saying why) when Newton did not reach
-        ``options.tol``; its metrics are then those of the last iterate.
+        The attractor reached from the initial state (period ``T`` or a period-``k T``
+        subharmonic), with its Floquet multipliers. ``converged`` False (and
+        ``message`` saying why, e.g. ``"no periodic attractor within N periods"`` or
+        ``"unbounded response"``) otherwise; its metrics are then those of the last
+        simulated period.
 
     Notes
     -----
-    The metrics are exact integrals of the closed-form motion over one period (see
-    :mod:`hbfric.metrics`)::
+    The metrics are exact integrals of the closed-form motion over one orbit period
+    ``P = k T`` (see :mod:`hbfric.metrics`)::
 
-        rms_acc = sqrt((1/T) int_T z''^2 dt),   dQ = m eta'' + M z'',
-        X_n = (2/T) int_T x e^{-i n omega t} dt.
+        rms_acc = sqrt((1/P) int_P z''^2 dt),   dQ = m eta'' + M z'',
+        X_n = (2/P) int_P x e^{-i n (2 pi / P) t} dt.
     """
     opts = options or SteadyOptions()
     if not isinstance(model, Oscillator):
         raise ValidationError("model", model, "must be an hbfric.Oscillator")
     if not isinstance(track, Track):
         raise ValidationError("track", track, "must be an hbfric.Track")
+    if not isinstance(opts, SteadyOptions):
+        raise ValidationError("options", opts, "must be an hbfric.steady.SteadyOptions")
+    for name, val in (("u0", u0), ("v0", v0), ("t0", t0)):
+        if isinstance(val, bool) or not isinstance(val, (int, float)) or not math.isfinite(val):
+            raise ValidationError(name, val, "must be a finite number")
     T = _period_of(track)
-    sym_default = len(track.components) == 1
-    use_sym = sym_default if opts.symmetric is None else bool(opts.symmetric)
+    try:
+        return _search(model, track, T, opts, float(u0), float(v0), float(t0))
+    except SolverError as exc:
+        # the switching itself failed (zeno, event budget): a failed solve, not a crash
+        reached = getattr(exc, "reached", None) or {}
+        t_fail = float(reached.get("t", t0))
+        traj = simulate(model, track, T, u0=u0, v0=v0, t0=t0, options=opts.solver)
+        return _reduce(model, track, T, 1, t0, traj, opts, False, math.inf, 0, False,
+                       f"the time-domain solver failed at t = {t_fail:.6g} s: {exc}", False, None, 0)
 
-    n_run = opts.run_in_periods
-    message = ""
-    result = None
-    x_dh = _den_hartog_section(model, track) if use_sym else None
+
+def _search(model, track, T, opts, u0, v0, t0) -> SteadyState:
+    use_sym = (len(track.components) == 1) if opts.symmetric is None else bool(opts.symmetric)
+    zl = model.lock_zone
+    unstable: list[_Orbit] = []
+    candidates: list[_Orbit] = []
+    at_rest = u0 == 0.0 and v0 == 0.0
+    x_dh = _den_hartog_section(model, track) if (use_sym and at_rest) else None
     if x_dh is not None:
-        # a non-stop orbit exists in closed form: start Newton on it (no run-in); the
-        # exact event map decides, and any failure falls back to the run-in below
-        result, _ = _solve_from(x_dh, model, track, T, use_sym, opts, "")
-    while result is None:
-        run = simulate(model, track, n_run * T, options=opts.solver)
+        # a non-stop orbit exists in closed form: Newton starts on it; it is accepted
+        # only once the run-in from the initial state is seen to approach it
+        orb, _ = _solve_orbit(x_dh, model, track, T, 1, True, opts)
+        if orb is not None:
+            if not opts.attractor:
+                return _result(model, track, T, opts, orb, "converged (half-period symmetric map)", 0)
+            (candidates if orb.floquet.stable else unstable).append(orb)
+    t_cur, u_cur, v_cur = t0, u0, v0
+    n_run, total = opts.run_in_periods, 0
+    peaks: list[float] = []  # peak |u| of every simulated period
+    last_failure = ""
+    run = None
+    while total < opts.max_run_in_periods:
+        n_run = min(n_run, opts.max_run_in_periods - total)
+        run = simulate(model, track, n_run * T, u0=u_cur, v0=v_cur, t0=t_cur, options=opts.solver)
+        total += n_run
         last = run.events.t > run.t_end - T
         if not np.any(last) and run.seg_phase[-1] == STICK:
             # no event over the last whole period and stuck: the locked steady state
-            result = ("locked", run.t_end - T, run.final_u, 0.0, 0, True, False, None)
-            break
+            traj = simulate(model, track, T, u0=run.final_u, v0=0.0, t0=run.t_end - T, options=opts.solver)
+            return _reduce(model, track, T, 1, run.t_end - T, traj, opts, True, 0.0, 0, False,
+                           "locked: the suspension does not slip (A <= 1 or enough static friction)", True,
+                           stability.floquet_of_trajectory(traj, run.t_end - T, T), total)
+        peaks += _period_peaks(run, T)
+        growth = _growth(peaks, T)
+        if growth is not None:
+            return _failure(model, track, T, opts, run, growth, total)
+        for orb in candidates:
+            if _reached(run, orb, T, zl, opts.reach_tol):
+                return _result(model, track, T, opts, orb, _converged_message(orb, total), total)
         ts, us = _slip_ends(run)
-        if len(ts) == 0:
-            message = f"no slip end within {n_run} periods"
-        else:
-            result, message = _solve_from((ts[-1], us[-1]), model, track, T, use_sym, opts, message)
-            if result is None:
-                # Newton can fail where the map is ill-conditioned (a breakaway grazing the
-                # forcing's maximum just above A = 1); the run-in itself may have settled:
-                # accept it when its last slip end repeats one period earlier to tol
-                prev = np.flatnonzero(np.abs(ts - (ts[-1] - T)) < 0.25 * T)
-                if prev.size:
-                    j = int(prev[np.argmin(np.abs(ts[prev] - (ts[-1] - T)))])
-                    rres = abs(ts[-1] - ts[j] - T) / T + abs(us[-1] - us[j]) / model.lock_zone
-                    if rres <= opts.tol:
-                        traj = simulate(model, track, T, u0=us[-1], v0=0.0, t0=ts[-1], options=opts.solver)
-                        result = ("slip", ts[-1], us[-1], rres, 0, True, False, traj)
-                        message = "run-in settled"
-            if result is not None:
+        if len(ts):
+            x0 = (float(ts[-1]), float(us[-1]))
+            tries = [(1, True)] if use_sym else []
+            tries += [(1, False)] + [(k, False) for k in _recurrences(run, T, opts.max_period_multiple, zl)]
+            for k, sym in tries:
+                orb, why = _solve_orbit(x0, model, track, T, k, sym, opts)
+                if orb is None and k == 1 and not sym:
+                    orb = _settled(run, T, opts, model)
+                if orb is None:
+                    last_failure = why or last_failure
+                    continue
+                if not opts.attractor:
+                    return _result(model, track, T, opts, orb, _converged_message(orb, total), total)
+                if not orb.floquet.stable:
+                    unstable.append(orb)
+                    if sym:
+                        use_sym = False  # the symmetric family is not the attractor here
+                    continue
+                if _reached(run, orb, T, zl, opts.reach_tol):
+                    return _result(model, track, T, opts, orb, _converged_message(orb, total), total)
+                candidates.append(orb)
                 break
-        growth = _growth(run, T)
-        if growth is not None or n_run * 2 > opts.max_run_in_periods:
-            if growth is not None:
-                message = growth
-            # report the run-in's last period as the unconverged answer
-            ts, us = _slip_ends(run)
-            t_sec = ts[-1] - T if len(ts) else run.t_end - T
-            t_sec = max(t_sec, run.t0)
-            result = ("fail", t_sec, None, math.inf, 0, False, False, None)
-            message = message or "no convergence"
-            break
+        t_cur, u_cur, v_cur = run.t_end, run.final_u, run.final_v
         n_run *= 2
-    kind, t_sec, u_sec, res, iters, conv, was_sym, traj = result
-    if kind == "locked":
-        traj = simulate(model, track, T, u0=u_sec, v0=0.0, t0=t_sec, options=opts.solver)
-        message = "locked: the suspension does not slip (A <= 1 or enough static friction)"
-    elif kind == "fail":
-        traj = simulate(model, track, T, u0=float(run.evaluate([t_sec]).u[0]),
-                        v0=float(run.evaluate([t_sec]).v[0]), t0=t_sec, options=opts.solver)
-        if not message.startswith("unbounded"):
-            message = f"not converged within {n_run} periods of run-in: {message}"
-    else:
-        message = (f"converged ({'half-period symmetric' if was_sym else 'full-period'} map)" if message !=
-                   "run-in settled" else f"converged (the run-in settled to {res:.2g})")
-    return _reduce(model, track, T, t_sec, traj, opts, conv, res, iters, was_sym, message, kind == "locked")
+    message = f"no periodic attractor within {total} periods"
+    if last_failure and not unstable:
+        message += f" (not converged: {last_failure})"
+    if unstable:
+        u = unstable[-1]
+        message += (f" (an unstable period-{u.k} orbit exists: max |Floquet multiplier| "
+                    f"{u.floquet.max_abs:.4g})")
+    return _failure(model, track, T, opts, run, message, total)
 
 
-def _solve_from(x0, model, track, T, use_sym, opts, message):
-    """Newton on the event map from the section guess ``x0 = (t_e, u_e)`` (the half-period
-    symmetric map first when ``use_sym``), verified on the full period. Returns
-    ``(result, message)`` with ``result`` ``None`` on failure."""
-    attempts = ([(0.5, -1.0)] if use_sym else []) + [(1.0, 1.0)]
-    for span, sgn in attempts:
-        fmap = _Map(model, track, T, span, sgn, opts.solver)
-        x, res, it, ok = _newton(fmap, x0, opts.tol, opts.max_newton)
-        if ok:
-            # verify on the full period: the state after exactly T must be the section
-            # state (u_e, u' = 0)
-            traj = simulate(model, track, T, u0=x[1], v0=0.0, t0=x[0], options=opts.solver)
-            fres = abs(traj.final_u - x[1]) / model.lock_zone + abs(traj.final_v) / (
-                2 * math.pi / T * model.lock_zone
-            )
-            if fres <= max(opts.tol, 10 * res) * 10:
-                return ("slip", x[0], x[1], max(fres, res), it, True, span == 0.5, traj), message
-            message = f"symmetric orbit does not close on the full period (residual {fres:.3g})"
-        else:
-            message = f"Newton did not converge: residual {res:.3g} after {it} iterations"
-    return None, message
+def _converged_message(orb: _Orbit, total: int) -> str:
+    how = "half-period symmetric map" if orb.symmetric else (
+        "full-period map" if orb.k == 1 else f"period-{orb.k} map: a subharmonic")
+    if orb.settled:
+        how = f"the run-in settled to {orb.residual:.2g}"
+    return f"converged ({how}); stable, reached from the initial state after {total} periods"
+
+
+def _result(model, track, T, opts, orb: _Orbit, message: str, total: int) -> SteadyState:
+    if not opts.attractor:
+        message = (f"periodic orbit ({'stable' if orb.floquet.stable else 'UNSTABLE'}, max |Floquet multiplier| "
+                   f"{orb.floquet.max_abs:.4g}); attractor search off")
+    return _reduce(model, track, T, orb.k, orb.t_section, orb.trajectory, opts, True, orb.residual,
+                   orb.iterations, orb.symmetric, message, False, orb.floquet, total)
+
+
+def _failure(model, track, T, opts, run, message, total) -> SteadyState:
+    """The run-in's last period as the (unconverged) answer."""
+    ts, us = _slip_ends(run)
+    t_sec = ts[-1] - T if len(ts) else run.t_end - T
+    t_sec = max(t_sec, run.t0)
+    e = run.evaluate([t_sec])
+    traj = simulate(model, track, T, u0=float(e.u[0]), v0=float(e.v[0]), t0=t_sec, options=opts.solver)
+    if not message.startswith(("unbounded", "no periodic attractor")):
+        message = f"not converged within {total} periods of run-in: {message}"
+    return _reduce(model, track, T, 1, t_sec, traj, opts, False, math.inf, 0, False, message, False, None, total)
+
+
+def find_attractors(model: Oscillator, track: Track, initial_states=None, options: SteadyOptions | None = None,
+                    *, n_starts: int = 9) -> list:
+    """The distinct periodic attractors reached from several initial states.
+
+    Parameters
+    ----------
+    model, track, options : as :func:`steady_state`.
+    initial_states : sequence of (u0, v0), optional
+        Initial deflections (m) and rates (m/s) at ``t = 0``. Default: rest, and
+        ``n_starts - 1`` deflections at rest spread over ``+-3`` times the larger of the
+        lock zone and the frictionless response ``M omega^2 eta0 / |k - M omega^2|``.
+    n_starts : int
+        Number of default initial states (1..64).
+
+    Returns
+    -------
+    list of SteadyState
+        One per distinct attractor (two orbits are the same when their period multiple,
+        mean, first two excitation harmonics of ``u``, rms ``z''`` and stick fraction
+        agree to 1e-6 relative), in the order first found; then the failed searches
+        (``converged`` False), one per distinct message.
+    """
+    opts = options or SteadyOptions()
+    if initial_states is None:
+        if int(n_starts) != n_starts or not 1 <= n_starts <= 64:
+            raise ValidationError("n_starts", n_starts, "must be an integer in 1..64")
+        h = track.primary
+        if h is None:
+            raise ValidationError("track", "flat", "a periodic steady state needs a track irregularity")
+        w = h.omega
+        X = model.M * w * w * h.amp_m / max(abs(model.k - model.M * w * w), 1e-300 * model.k)
+        U = 3.0 * max(model.lock_zone, min(X, 1e3 * model.lock_zone))
+        initial_states = [(0.0, 0.0)] + [(float(u), 0.0) for u in np.linspace(-U, U, int(n_starts) - 1)] \
+            if n_starts > 1 else [(0.0, 0.0)]
+    found, failed = [], {}
+    for i, st in enumerate(initial_states):
+        try:
+            u0, v0 = (float(st[0]), float(st[1]))
+        except (TypeError, ValueError, IndexError):
+            raise ValidationError(f"initial_states[{i}]", st, "must be a pair (u0 in m, v0 in m/s)") from None
+        ss = steady_state(model, track, opts, u0=u0, v0=v0)
+        if not ss.converged:
+            failed.setdefault(ss.message.split(" (")[0], ss)
+            continue
+        if not any(_same_orbit(ss, o) for o in found):
+            found.append(ss)
+    return found + list(failed.values())
+
+
+def _same_orbit(a: SteadyState, b: SteadyState, rtol: float = 1e-6) -> bool:
+    if a.period_multiple != b.period_multiple or a.locked != b.locked:
+        return False
+    if a.locked:
+        return abs(a.peak_u - b.peak_u) <= rtol * max(a.model.lock_zone, a.peak_u)
+    k = a.period_multiple
+    scale = max(a.peak_u, a.model.lock_zone)
+    for n in (0, k, 2 * k):
+        if n < len(a.u_harmonics) and abs(a.u_harmonics[n] - b.u_harmonics[n]) > rtol * scale * 10:
+            return False
+    return (abs(a.rms_acc - b.rms_acc) <= rtol * max(a.rms_acc, 1e-300) * 10
+            and abs(a.stick_fraction - b.stick_fraction) <= 1e-6)
 
 
 def den_hartog_terms(model: Oscillator, omega: float):
@@ -422,21 +731,28 @@ def _den_hartog_section(model: Oscillator, track: Track):
     return (t_r, U)
 
 
-def _growth(run: Trajectory, T: float):
-    """A message when the run-in's amplitude grows without sign of levelling off
-    (resonance with too little friction: no finite steady state), else ``None``.
-
-    Criterion: over at least 16 periods, the peak ``|u|`` of each period increases
-    monotonically and the last is more than twice the one a third of the way in.
-    """
+def _period_peaks(run: Trajectory, T: float) -> list:
+    """Peak ``|u|`` over the events of each whole period of the run (m)."""
     n = int(round((run.t_end - run.t0) / T))
-    if n < 16:
-        return None
     ev = run.events
-    peaks = []
+    out = []
     for i in range(n):
         sel = (ev.t >= run.t0 + i * T) & (ev.t < run.t0 + (i + 1) * T)
-        peaks.append(float(np.max(np.abs(ev.u[sel]))) if np.any(sel) else 0.0)
+        out.append(float(np.max(np.abs(ev.u[sel]))) if np.any(sel) else 0.0)
+    return out
+
+
+def _growth(peaks, T: float):
+    """A message when the amplitude grows without sign of levelling off (resonance
+    with too little friction: no finite steady state), else ``None``.
+
+    Criterion: over at least 16 periods, the peak ``|u|`` of each of the last two
+    thirds of the periods increases monotonically and the last is more than twice the
+    one a third of the way in.
+    """
+    n = len(peaks)
+    if n < 16:
+        return None
     tail = np.array(peaks[n // 3:])
     if tail.size >= 4 and np.all(np.diff(tail) > 0) and tail[-1] > 2.0 * tail[0] > 0:
         rate = (tail[-1] - tail[0]) / ((tail.size - 1) * T)
@@ -446,36 +762,40 @@ def _growth(run: Trajectory, T: float):
     return None
 
 
-def _reduce(model, track, T, t_sec, traj, opts, conv, res, iters, was_sym, message, locked) -> SteadyState:
+def _reduce(model, track, T, k, t_sec, traj, opts, conv, res, iters, was_sym, message, locked, floquet,
+            periods_run) -> SteadyState:
+    """The result from one orbit period ``P = k T`` of ``traj`` starting at ``t_sec``."""
     H = opts.n_harmonics
-    omega = 2.0 * math.pi / T
+    P = k * T
+    omega_b = 2.0 * math.pi / P  # the orbit's base frequency
     w_content = max([model.omega0] + [c.omega for c in track.components])
     breakpoints = traj.seg_t1[:-1]
-    nodes, wts = metrics.quadrature_grid(breakpoints, t_sec, T, max(w_content, H * omega))
+    nodes, wts = metrics.quadrature_grid(breakpoints, t_sec, P, max(w_content, H * omega_b))
     st = traj.evaluate(nodes)
     names = ("u", "F", "z_acc", "dQ")
-    Xall = metrics.harmonics_from_samples(np.vstack([getattr(st, k) for k in names]), nodes, wts, omega, H, T)
+    Xall = metrics.harmonics_from_samples(np.vstack([getattr(st, n) for n in names]), nodes, wts, omega_b, H, P)
     X = dict(zip(names, Xall))
-    rms_acc = metrics.rms(st.z_acc, wts, T)
-    rms_dq = metrics.rms(st.dQ, wts, T)
+    rms_acc = metrics.rms(st.z_acc, wts, P)
+    rms_dq = metrics.rms(st.dQ, wts, P)
+
     def signals(t):
         e = traj.evaluate(t)
         return np.vstack([e.z_acc, e.dQ, e.u])
 
-    (peak_acc, peak_dq, peak_u), _ = metrics.peaks_abs(signals, breakpoints, t_sec, T, w_content)
+    (peak_acc, peak_dq, peak_u), _ = metrics.peaks_abs(signals, breakpoints, t_sec, P, w_content)
     peak_acc, peak_dq, peak_u = float(peak_acc), float(peak_dq), float(peak_u)
     stick = traj.seg_phase == STICK
     lengths = traj.seg_t1 - traj.seg_t0
-    stick_fraction = float(np.sum(lengths[stick]) / T)
+    stick_fraction = float(np.sum(lengths[stick]) / P)
     ints = np.column_stack([traj.seg_t0[stick], traj.seg_t1[stick]]) if np.any(stick) else np.zeros((0, 2))
     if locked:
-        ints = np.array([[t_sec, t_sec + T]])
-    elif len(ints) >= 2 and np.isclose(ints[0, 0], t_sec) and np.isclose(ints[-1, 1], t_sec + T):
+        ints = np.array([[t_sec, t_sec + P]])
+    elif len(ints) >= 2 and np.isclose(ints[0, 0], t_sec) and np.isclose(ints[-1, 1], t_sec + P):
         # a stick interval cut by the section: count it once
-        ints = np.vstack([[ints[-1, 0], ints[0, 1] + T], ints[1:-1]])
+        ints = np.vstack([[ints[-1, 0], ints[0, 1] + P], ints[1:-1]])
     ints = ints[(ints[:, 1] - ints[:, 0]) > 0] if len(ints) else ints
     ev = traj.events
-    inside = ev.t < t_sec + T * (1 - 1e-9)  # the slip end closing the period is the section itself
+    inside = ev.t < t_sec + P * (1 - 1e-9)  # the slip end closing the period is the section itself
     tr_t, tr_k = ev.t[inside], tuple(k for k, i in zip(ev.kind, inside) if i)
     if not locked:
         # the section itself is a slip end: it opens the list
@@ -487,7 +807,7 @@ def _reduce(model, track, T, t_sec, traj, opts, conv, res, iters, was_sym, messa
         track=track,
         freq_hz=1.0 / T,
         period=T,
-        omega=omega,
+        omega=2.0 * math.pi / T,
         A=A,
         t_section=t_sec,
         trajectory=traj,
@@ -495,7 +815,7 @@ def _reduce(model, track, T, t_sec, traj, opts, conv, res, iters, was_sym, messa
         F_harmonics=X["F"],
         acc_harmonics=X["z_acc"],
         dq_harmonics=X["dQ"],
-        u1_amplitude=float(abs(X["u"][1])),
+        u1_amplitude=float(abs(X["u"][k])) if k <= H else math.nan,
         rms_acc=rms_acc,
         peak_acc=peak_acc,
         rms_dq=rms_dq,
@@ -512,7 +832,10 @@ def _reduce(model, track, T, t_sec, traj, opts, conv, res, iters, was_sym, messa
         iterations=int(iters),
         symmetric=was_sym,
         message=message,
+        period_multiple=int(k),
+        floquet=floquet,
+        periods_run=int(periods_run),
     )
 
 
-__all__ = ["SteadyOptions", "SteadyState", "steady_state", "SolverError", "EV_BREAKAWAY"]
+__all__ = ["SteadyOptions", "SteadyState", "steady_state", "find_attractors", "SolverError", "EV_BREAKAWAY"]

@@ -184,6 +184,8 @@ def test_claim4_566um_sudden_jumps_of_acceleration_and_contact_force():
     dF_break = (m.mu_s - m.mu_k) * m.N  # 310 N
     for t, kd in zip(tr.events.t, tr.events.kind):
         eps = 1e-9 * ss.period
+        if t + eps > tr.t_end:
+            continue  # the slip end closing the period is the section, checked at the start
         s = tr.evaluate(np.array([t - eps, t + eps]))
         jump_acc = float(s.z_acc[1] - s.z_acc[0])
         jump_dq = float(s.dQ[1] - s.dQ[0])
