@@ -43,6 +43,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from . import harmonic_balance as hbm
+from . import stability
 from .errors import SolverError, ValidationError
 from .harmonic_balance import REVERSAL, STICK_EVENT, HBOptions, Topology
 from .model import Harmonic, Oscillator, Track
@@ -53,6 +54,7 @@ STOP_CORRECTOR = "corrector failure"
 STOP_UNBOUNDED = "unbounded"
 STOP_TOPOLOGY = "topology change"
 STOP_MAX_POINTS = "max points"
+STOP_BRANCH_POINT = "branch point"
 
 
 @dataclass(frozen=True)
@@ -82,6 +84,13 @@ class ContinuationOptions:
         least ``1/max_parameter_step`` points per topology even where it is straight).
     jit : bool
         Compile the HB functions with casadi's JIT (see ``HBOptions.jit``).
+    switch_branches : bool
+        At a located symmetry-breaking point of a symmetric orbit, also follow the
+        asymmetric branch that bifurcates there (a sub-branch of the result, see
+        :attr:`Branch.switched`); default on, so the response curve includes the orbit
+        the system settles on past the loss of symmetry.
+    locate_tol : float
+        Relative tolerance on the parameter of a located loss or gain of stability.
     """
 
     harmonics: int = 25
@@ -96,8 +105,15 @@ class ContinuationOptions:
     unbounded_amplitude: float = 1e3
     max_parameter_step: float = 0.025
     jit: bool = False
+    switch_branches: bool = True
+    locate_tol: float = 1e-10
 
     def __post_init__(self):
+        if not isinstance(self.switch_branches, bool):
+            raise ValidationError("switch_branches", self.switch_branches, "must be true or false")
+        if isinstance(self.locate_tol, bool) or not (isinstance(self.locate_tol, (int, float))
+                                                     and 0 < self.locate_tol <= 1e-6):
+            raise ValidationError("locate_tol", self.locate_tol, "must be a number in (0, 1e-6]")
         HBOptions(harmonics=self.harmonics, tail=self.tail, tol=self.tol)  # validates those
         for k in ("step_init", "step_min", "step_max", "unbounded_amplitude", "max_parameter_step"):
             v = getattr(self, k)
@@ -210,32 +226,56 @@ class _FrequencyParameter(_Parameter):
 COLUMNS = (
     "freq_hz", "amp_m", "A", "rms_acc_m_s2", "peak_acc_m_s2", "rms_dq_N", "peak_dq_N", "dq_over_q0",
     "stick_fraction", "u1_amplitude_m", "u1_phase_rad", "peak_u_m", "topology", "n_stick",
-    "residual", "iterations", "step", "consistent",
+    "residual", "iterations", "step", "consistent", "stable", "max_abs_multiplier",
 )
+
+#: kinds of the located losses and gains of stability (:class:`hbfric.stability.Bifurcation` values)
+BIFURCATION_KINDS = tuple(b.value for b in stability.Bifurcation)
 
 
 @dataclass(frozen=True)
 class SpecialPoint:
-    """A fold, a topology change, breakaway from the locked state, or the range end."""
+    """A special point of a branch.
 
-    kind: str  # "fold", "topology change", "breakaway", "end"
+    Attributes
+    ----------
+    kind : str
+        ``"fold"``, ``"symmetry-breaking"``, ``"period-doubling"``, ``"neimark-sacker"``
+        (a Floquet multiplier crosses the unit circle: :data:`BIFURCATION_KINDS`),
+        ``"topology change"``, ``"breakaway"`` or ``"end"``.
+    parameter : float
+        Where (the branch parameter: ``A`` or Hz).
+    A : float
+    detail : str
+    multipliers : tuple of (float, float)
+        The Floquet multipliers ``(re, im)`` over the orbit period at the point (empty
+        for the topology kinds).
+    """
+
+    kind: str
     parameter: float
     A: float
     detail: str
+    multipliers: tuple = ()
+
+    def __post_init__(self):
+        object.__setattr__(self, "multipliers", tuple(tuple(float(x) for x in m) for m in self.multipliers))
 
 
 @dataclass(frozen=True)
 class Branch:
     """A response curve: one row per point (arrays in ``columns``), the events of each
     point (``event_tau``, ``event_kind``), the harmonics of ``u`` (``u_harmonics``,
-    complex, SI), special points and the stop reason.
+    complex, SI), the Floquet multipliers, special points and the stop reason.
 
     Attributes
     ----------
     parameter : str
         ``"A"`` (amplitude continuation) or ``"freq_hz"``.
     columns : dict of str -> ndarray
-        See :data:`COLUMNS` (SI units in the names).
+        See :data:`COLUMNS` (SI units in the names). ``stable`` (bool): every Floquet
+        multiplier ``|lambda| < 1 - 1e-9`` or the neutral locked state;
+        ``max_abs_multiplier``: ``max |lambda|`` (1 on a locked stretch).
     event_tau : tuple of ndarray
         Transition instants (rad of ``omega t``) per point.
     event_kind : tuple of tuple of str
@@ -245,6 +285,13 @@ class Branch:
     message : str
     meta : dict
         Model, base track, options, timings and package versions (the JSON sidecar).
+    floquet_multipliers : ndarray of complex, shape (n_points, 2)
+        The multipliers of each point over its orbit period, by decreasing modulus.
+    switched : tuple of Branch
+        Branches switched onto at bifurcations of this one (the asymmetric branch at a
+        symmetry-breaking point). Each has ``meta["switched_from"]``: the kind and the
+        parameter of the point it starts from (its first row), and ``meta["name"]``, the
+        suffix of its file (``"asym"``, ``"asym2"``, ...).
     """
 
     parameter: str
@@ -256,6 +303,12 @@ class Branch:
     stop_reason: str
     message: str
     meta: dict = field(default_factory=dict)
+    floquet_multipliers: np.ndarray | None = None
+    switched: tuple = ()
+
+    def __post_init__(self):
+        if self.floquet_multipliers is None:
+            object.__setattr__(self, "floquet_multipliers", np.full((len(self), 2), np.nan + 0j))
 
     def __len__(self):
         return len(self.columns["A"])
@@ -267,20 +320,57 @@ class Branch:
     def parameter_values(self) -> np.ndarray:
         return self.columns[self.parameter]
 
+    @property
+    def stable(self) -> np.ndarray:
+        """Per point: asymptotically stable (or neutral locked)."""
+        return self.columns["stable"]
+
+    @property
+    def max_abs_multiplier(self) -> np.ndarray:
+        return self.columns["max_abs_multiplier"]
+
     def topology_changes(self):
         return [s for s in self.special if s.kind in ("topology change", "breakaway")]
 
     def folds(self):
         return [s for s in self.special if s.kind == "fold"]
 
+    def bifurcations(self):
+        """The located crossings of the unit circle (folds included)."""
+        return [s for s in self.special if s.kind in BIFURCATION_KINDS]
+
+    def all_branches(self):
+        """This branch and every branch switched onto from it (depth first)."""
+        out = [self]
+        for b in self.switched:
+            out += b.all_branches()
+        return out
+
     # -- files ------------------------------------------------------------------
     def save(self, csv_path, json_path=None):
-        """Write the branch as CSV plus a JSON sidecar (atomically, both or neither)."""
+        """Write the branch as CSV plus a JSON sidecar (atomically, both or neither).
+
+        Every switched branch goes beside it as ``<stem>_<name>.csv`` (+ ``.json``), e.g.
+        ``branch_1p5Hz.csv`` and ``branch_1p5Hz_asym.csv``; the sidecar lists them under
+        ``"switched_branches"``. Returns the paths ``(csv, json)`` of this branch.
+        """
+        from pathlib import Path
+
         from . import files
 
         csv_path = files.check_writable(csv_path, "csv")
         json_path = files.check_writable(json_path or str(csv_path) + ".json", "json")
+        p = Path(csv_path)
+        children = []
+        for child in self.switched:
+            cp = p.with_name(f"{p.stem}_{child.meta.get('name', 'switched')}{p.suffix or '.csv'}")
+            child.save(cp)
+            children.append({"csv": cp.name, **child.meta.get("switched_from", {})})
         cols = {k: self.columns[k] for k in COLUMNS}
+        lam = np.asarray(self.floquet_multipliers, complex).reshape(len(self), -1)
+        for i in range(lam.shape[1]):
+            cols[f"multiplier{i + 1}_re"] = lam[:, i].real
+            cols[f"multiplier{i + 1}_im"] = lam[:, i].imag
         cols["events_rad"] = [";".join(repr(float(x)) for x in ev) for ev in self.event_tau]
         cols["event_kinds"] = [";".join(k) for k in self.event_kind]
         H = self.u_harmonics.shape[1] - 1 if self.u_harmonics.size else 0
@@ -292,8 +382,9 @@ class Branch:
             "parameter": self.parameter,
             "stop_reason": self.stop_reason,
             "message": self.message,
-            "special_points": [s.__dict__ for s in self.special],
+            "special_points": [dict(s.__dict__, multipliers=[list(m) for m in s.multipliers]) for s in self.special],
             "csv": csv_path.name,
+            "switched_branches": children,
         })
         csv_text = files.csv_text(cols)
         json_text = files.to_json(side)
@@ -303,7 +394,7 @@ class Branch:
 
     @classmethod
     def load(cls, csv_path, json_path=None) -> "Branch":
-        """Read a branch written by :meth:`save`."""
+        """Read a branch written by :meth:`save`, with its switched branches."""
         import csv
         import json
         from pathlib import Path
@@ -319,15 +410,25 @@ class Branch:
         txt = {"topology"}
         cols = {}
         for k in COLUMNS:
+            if rows and k not in rows[0] and k in ("stable", "max_abs_multiplier"):
+                # a branch written without stability
+                cols[k] = np.full(len(rows), False) if k == "stable" else np.full(len(rows), math.nan)
+                continue
             vals = [r[k] for r in rows]
             if k in txt:
                 cols[k] = np.array(vals, dtype=object)
-            elif k == "consistent":
-                cols[k] = np.array([v == "True" for v in vals])
+            elif k in ("consistent", "stable"):
+                cols[k] = np.array([v == "True" for v in vals], dtype=bool)
             elif k in ("n_stick", "iterations"):
                 cols[k] = np.array([int(v) for v in vals])
             else:
                 cols[k] = np.array([float(v) for v in vals])
+        nm = 0
+        while rows and f"multiplier{nm + 1}_re" in rows[0]:
+            nm += 1
+        lam = (np.array([[complex(float(r[f"multiplier{i + 1}_re"]), float(r[f"multiplier{i + 1}_im"]))
+                          for i in range(nm)] for r in rows], dtype=complex).reshape(len(rows), nm)
+               if nm else None)
         ev = tuple(np.array([float(x) for x in r["events_rad"].split(";") if x]) for r in rows)
         kinds = tuple(tuple(x for x in r["event_kinds"].split(";") if x) for r in rows)
         H = 0
@@ -340,7 +441,8 @@ class Branch:
         stop = side.pop("stop_reason")
         msg = side.pop("message")
         side.pop("csv", None)
-        return cls(parameter, cols, ev, kinds, uh, special, stop, msg, side)
+        children = tuple(cls.load(p.with_name(c["csv"])) for c in side.pop("switched_branches", []))
+        return cls(parameter, cols, ev, kinds, uh, special, stop, msg, side, lam, children)
 
 
 # ----------------------------------------------------------------------------------
@@ -356,6 +458,19 @@ class _Engine:
         self.build_s = 0.0
         self.solve_s = 0.0
         self.metrics_s = 0.0
+        self.stability_s = 0.0
+        self.stability_evals = 0
+        self.locate_s = 0.0
+        #: whether the orbits of the current segment are symmetric (None: detect)
+        self.symmetric = None
+        #: located bifurcations to switch at: (kind, lam, z, topology)
+        self.switch_requests = []
+        #: this engine follows a branch switched onto at a bifurcation
+        self.branch_switched = False
+        #: the next recorded point starts a segment seeded from the time domain
+        self.seeded_next = False
+        #: indices i of the rows such that a crossing between rows i-1 and i was located
+        self.bif_rows = set()
 
     # -- residuals --------------------------------------------------------------
     def funs(self, topo):
@@ -438,6 +553,16 @@ class _Engine:
         nd = self._nd_from_P(P)
         ev = None
         out = []
+        # the series needs ordered pieces: a stick of negative length (past the point
+        # where it vanishes) is evaluated as a zero-length one for the reversal monitors
+        zc = np.array(z, float)
+        j = 0
+        for kind, _ in topo.events:
+            if kind == STICK_EVENT:
+                zc[j + 1] = max(zc[j + 1], zc[j])
+                j += 3
+            else:
+                j += 1
         j = 0
         for kind, s in topo.events:
             if kind == STICK_EVENT:
@@ -445,7 +570,7 @@ class _Engine:
                 j += 3
             else:
                 if ev is None:
-                    ev = hbm._Evaluator(self.opts.harmonics, topo, z, nd, self.opts.tail)
+                    ev = hbm._Evaluator(self.opts.harmonics, topo, zc, nd, self.opts.tail)
                 x = float(ev(np.array([z[j]]), 0)[0])
                 out.append(abs(x - float(hbm._g(z[j], nd))) - 1.0)
                 j += 1
@@ -458,6 +583,53 @@ class _Engine:
         al = tuple(P[3 + 2 * i] for i in range(len(nd0.p)))
         be = tuple(P[4 + 2 * i] for i in range(len(nd0.p)))
         return hbm._NonDim(Omega, zeta, P[2], nd0.p, al, be)
+
+    # -- stability ----------------------------------------------------------------
+    def floquet(self, topo, z, lam, ev=None, symmetric=None):
+        """Floquet multipliers of the orbit ``(topo, z)`` at ``lambda`` (exact monodromy
+        at the balance's events, :func:`hbfric.stability.floquet_from_segments`).
+
+        The segments are the phases between the events: a stick at its stuck ``x_s``,
+        a slip from each reversal (``u`` there from the balanced series) or breakaway.
+        ``symmetric`` asks for (True) or forbids (False) the half-period map; ``None``
+        detects it. A locked state (or no excitation) is neutral.
+        """
+        t0 = time.perf_counter()
+        track = self.param.track(lam)
+        T = 1.0 / track.primary.freq_hz if not track.is_flat else 1.0
+        zl = self.model.lock_zone
+        if topo.locked or track.is_flat:
+            u = float(z[0]) * zl if len(z) else 0.0
+            fl = stability.floquet_from_segments(self.model, track if not track.is_flat else self.param.base,
+                                                 [stability.Segment(stability.STICK, 0.0, T, u)], period=T)
+            self.stability_s += time.perf_counter() - t0
+            return fl
+        omega = 2.0 * math.pi / T
+        if ev is None:
+            ev = hbm._Evaluator(self.opts.harmonics, topo, z, self._nd_from_P(self.param.P(lam)), self.opts.tail)
+        tau_b, phases, u_at = [], [], []
+        j = 0
+        for kind, sgn in topo.events:
+            if kind == STICK_EVENT:
+                tau_b += [z[j], z[j + 1]]
+                phases += [stability.STICK, sgn]
+                u_at += [z[j + 2] * zl, z[j + 2] * zl]
+                j += 3
+            else:
+                tau_b.append(z[j])
+                phases.append(sgn)
+                u_at.append(float(ev(np.array([z[j]]), 0)[0]) * zl)
+                j += 1
+        tb = np.asarray(tau_b, float) / omega
+        segs = [stability.Segment(phases[i], float(tb[i]), float(tb[i + 1] if i + 1 < len(tb) else tb[0] + T),
+                                  float(u_at[i])) for i in range(len(tb))]
+        try:
+            fl = stability.floquet_from_segments(self.model, track, segs, period=T, symmetric=symmetric)
+        except ValidationError:  # asked for a half-period map of an orbit that is not symmetric
+            fl = stability.floquet_from_segments(self.model, track, segs, period=T, symmetric=None)
+        self.stability_s += time.perf_counter() - t0
+        self.stability_evals += 1
+        return fl
 
     # -- points -------------------------------------------------------------------
     def record(self, topo, z, lam, it=0, step=0.0, residual=0.0):
@@ -472,6 +644,7 @@ class _Engine:
                 "residual": 0.0, "iterations": 0, "step": float(step), "consistent": True,
                 "_events": np.zeros(0), "_kinds": (), "_uh": np.zeros(H + 1, complex), "_violations": (),
             })
+            self._stability(self.rows[-1], self.floquet(Topology(()), [0.0], lam))
             return None
         nd = hbm.nondimensional(self.model, track)
         sol = hbm._finish(self.model, track, self.hbo, topo, np.array(z, float), nd, residual, it, True,
@@ -488,12 +661,31 @@ class _Engine:
             "consistent": bool(sol.consistent), "_events": sol.event_tau, "_kinds": sol.event_kind,
             "_uh": sol.u_harmonics, "_violations": sol.violations,
         })
+        if sol.converged and not any(v.startswith("events out of order") for v in sol.violations):
+            fl = getattr(sol, "floquet", None) or self.floquet(topo, np.array(z, float), lam, ev=sol._ev,
+                                                               symmetric=self.symmetric)
+        else:
+            fl = None
+        self._stability(self.rows[-1], fl)
+        self.rows[-1]["_seeded"] = self.seeded_next
+        self.seeded_next = False
         if self.progress:
             self.progress(len(self.rows), lam)
         return sol
 
-    def note(self, kind, lam, detail):
-        self.special.append(SpecialPoint(kind, float(lam), float(self.param.A(lam)), detail))
+    @staticmethod
+    def _stability(row, fl):
+        row["_floquet"] = fl
+        if fl is None:
+            row.update(stable=False, max_abs_multiplier=math.nan, _mult=np.full(2, np.nan + 0j))
+            return
+        mult = np.full(2, 0j)
+        mult[:len(fl.multipliers)] = fl.multipliers[:2]
+        row.update(stable=bool(fl.stable), max_abs_multiplier=float(fl.max_abs), _mult=mult)
+
+    def note(self, kind, lam, detail, fl=None):
+        mult = [] if fl is None else [(z.real, z.imag) for z in fl.multipliers]
+        self.special.append(SpecialPoint(kind, float(lam), float(self.param.A(lam)), detail, tuple(mult)))
 
 
 def _switch(topo: Topology, z, index: int, x_at=None):
@@ -517,90 +709,145 @@ def _switch(topo: Topology, z, index: int, x_at=None):
     return Topology(tuple(events)), np.array(zl, float)
 
 
-def _run(model, param, lam_from, lam_to, opts, progress=None) -> Branch:
-    t_start = time.perf_counter()
-    direction = 1.0 if lam_to >= lam_from else -1.0
-    eng = _Engine(model, param, opts, lam_to - lam_from, progress)
+def _trace(eng: _Engine, lam, lam_to, direction, start=None, lam_back=None):
+    """Follow one branch from ``lam`` towards ``lam_to`` through locked stretches,
+    topology changes and re-seeds; returns ``(stop, message)``.
+
+    ``start = (topology, z, lambda, tangent)`` begins on a given orbit (a switched
+    branch) instead of the seed at ``lam``; ``lam_back`` is the range end behind it."""
+    model, param, opts = eng.model, eng.param, eng.opts
     stop, message = STOP_END, ""
 
-    def beyond(lam):
-        return (lam - lam_to) * direction >= 0
+    def beyond(lv):
+        return (lv - lam_to) * direction >= 0
 
-    lam = lam_from
-    topo, z = None, None
     segments = 0
+    pending = start
     while True:
         segments += 1
         if segments > 200:
-            stop, message = STOP_TOPOLOGY, "more than 200 topology segments"
-            break
-        # ---- seed: locked (exact) or from the time-domain steady state ---------
-        gscale = _gmax(param, lam)
-        if gscale <= 1.0:
-            # locked stretch: exact, up to where |g| reaches mu_s N or the range end
-            lam_lock = _lock_end(param, lam, lam_to, direction)
-            n = max(2, int(round(opts.locked_points * abs(lam_lock - lam) / max(abs(lam_to - lam_from), 1e-300))) + 1)
-            for lv in np.linspace(lam, lam_lock, n):
-                if len(eng.rows) and abs(lv - eng.rows[-1][param.name]) < 1e-15 * max(1, abs(lv)):
-                    continue
-                eng.record(Topology(()), [0.0], lv)
-            if beyond(lam_lock) or abs(lam_lock - lam_to) <= 1e-14 * max(1, abs(lam_to)):
-                stop = STOP_END
-                break
-            eng.note("breakaway", lam_lock, "the holding force reaches mu_s N: the suspension starts to slip")
-            lam = lam_lock * (1 + 1e-9 * direction) if lam_lock != 0 else 1e-9 * direction
-            continue
-        from .steady import steady_state
+            return STOP_TOPOLOGY, "more than 200 topology segments"
+        if pending is not None:
+            topo, z, lam, t_init = pending
+            pending = None
+            stop, message, lam_next, topo_next, z_next = _segment(eng, topo, z, lam, lam_to, direction, t_init,
+                                                                  lam_back, symmetric=False)
+        else:
+            # ---- seed: locked (exact) or from the time-domain steady state -------
+            gscale = _gmax(param, lam)
+            if gscale <= 1.0:
+                # locked stretch: exact, up to where |g| reaches mu_s N or the range end
+                lam_lock = _lock_end(param, lam, lam_to, direction)
+                span = max(abs(eng.lam_scale), 1e-300)
+                npts = max(2, int(round(opts.locked_points * abs(lam_lock - lam) / span)) + 1)
+                for lv in np.linspace(lam, lam_lock, npts):
+                    if len(eng.rows) and abs(lv - eng.rows[-1][param.name]) < 1e-15 * max(1, abs(lv)):
+                        continue
+                    eng.record(Topology(()), [0.0], lv)
+                if beyond(lam_lock) or abs(lam_lock - lam_to) <= 1e-14 * max(1, abs(lam_to)):
+                    return STOP_END, ""
+                eng.note("breakaway", lam_lock, "the holding force reaches mu_s N: the suspension starts to slip")
+                lam = lam_lock * (1 + 1e-9 * direction) if lam_lock != 0 else 1e-9 * direction
+                continue
+            from .steady import steady_state
 
-        ss = steady_state(model, param.track(lam))
-        if not ss.converged:
-            if ss.message.startswith("unbounded"):
-                stop, message = STOP_UNBOUNDED, ss.message
-            else:
-                stop, message = STOP_CORRECTOR, f"time-domain seed failed at {param.name} = {lam:.6g}: {ss.message}"
-            break
-        topo, z = hbm.guess_from_steady_state(ss)
-        if topo.locked:
-            eng.record(topo, z, lam)
-            # locked by initial conditions although |g| > 1 cannot happen from rest
-            stop, message = STOP_TOPOLOGY, f"time domain locked at {param.name} = {lam:.6g} with |g| > 1"
-            break
-        z, ok = eng.correct_natural(topo, z, lam)
-        if not ok:
-            stop, message = STOP_CORRECTOR, f"HB does not converge from the time-domain seed at {param.name} = {lam:.6g}"
-            break
-        res = _segment(eng, topo, z, lam, lam_to, direction)
-        stop, message, lam_next, topo_next, z_next = res
-        if stop == "reseed":
-            lam = lam_next
-            continue
-        if stop == "switch":
+            ss = steady_state(model, param.track(lam))
+            if not ss.converged:
+                if ss.message.startswith("unbounded"):
+                    return STOP_UNBOUNDED, ss.message
+                return STOP_CORRECTOR, f"time-domain seed failed at {param.name} = {lam:.6g}: {ss.message}"
+            if int(getattr(ss, "period_multiple", 1)) != 1:
+                return STOP_TOPOLOGY, (f"the motion from rest at {param.name} = {lam:.6g} settles on a period-"
+                                       f"{ss.period_multiple} orbit (not continued)")
+            topo, z = hbm.guess_from_steady_state(ss)
+            if topo.locked:
+                eng.record(topo, z, lam)
+                # locked by initial conditions although |g| > 1 cannot happen from rest
+                return STOP_TOPOLOGY, f"time domain locked at {param.name} = {lam:.6g} with |g| > 1"
+            z, ok = eng.correct_natural(topo, z, lam)
+            if not ok:
+                return STOP_CORRECTOR, f"HB does not converge from the time-domain seed at {param.name} = {lam:.6g}"
+            eng.seeded_next = True
+            stop, message, lam_next, topo_next, z_next = _segment(eng, topo, z, lam, lam_to, direction,
+                                                                  lam_back=lam_back)
+        while stop == "switch":
             # continue in the new topology from the located point (no re-seed needed)
             topo, z, lam = topo_next, z_next, lam_next
-            while True:
-                res = _segment(eng, topo, z, lam, lam_to, direction)
-                stop, message, lam_next, topo_next, z_next = res
-                if stop != "switch":
-                    break
-                topo, z, lam = topo_next, z_next, lam_next
-            if stop == "reseed":
-                lam = lam_next
-                continue
-        break
+            stop, message, lam_next, topo_next, z_next = _segment(eng, topo, z, lam, lam_to, direction,
+                                                                  lam_back=lam_back,
+                                                                  symmetric=False if eng.branch_switched else None)
+        if stop == "reseed":
+            if eng.branch_switched:
+                # the time domain from rest gives the attractor, not this branch's continuation
+                return STOP_TOPOLOGY, (f"the switched branch changes topology at {param.name} = {lam_next:.10g} "
+                                       "in a way the continuation does not follow")
+            lam = lam_next
+            continue
+        return stop, message
+
+
+#: the most branches switched onto from one continuation (each is followed to its end)
+MAX_SWITCHED = 8
+
+
+def _switch_onto(parent: _Engine, request, lam_lo, lam_hi, direction, index):
+    """Follow the branch that bifurcates at a located symmetry-breaking point.
+
+    At the pitchfork ``dR/dz`` is singular with an antisymmetric null vector ``v``
+    (the event system is not symmetry-constrained). The first point solves
+    ``R(z, lambda) = 0`` on the hyperplane ``v . (z - z_c) = h`` (the bordered corrector
+    with the tangent ``(v, 0)``): the symmetric branch has ``v . (z - z_c) = 0`` and
+    never meets it. From there the branch is continued like any other, away from the
+    pitchfork, until an end of the range."""
+    key, lam_c, z_c, topo, sp = request
+    eng = _Engine(parent.model, parent.param, parent.opts, parent.lam_scale, parent.progress)
+    eng.branch_switched = True
+    n = len(z_c)
+    _, Jz, _ = eng.RJ(topo, z_c, lam_c)
+    v = np.linalg.svd(Jz)[2][-1]
+    S = eng.scale(topo)
+    t0 = np.concatenate([v, [0.0]])
+    t0 = t0 / np.linalg.norm(t0 * S)
+    y_c = np.concatenate([z_c, [lam_c]])
+    y1 = None
+    for h0 in (1e-2, 3e-3, 1e-3, 3e-4, 1e-4):
+        y1, _ = eng.corrector(topo, y_c + h0 * t0, t0)
+        if y1 is not None and np.all(np.isfinite(y1)):
+            break
+        y1 = None
+    eng.symmetric = True
+    eng.record(topo, z_c, lam_c)
+    eng.special.append(sp)
+    if y1 is None:
+        return eng, STOP_CORRECTOR, f"no asymmetric orbit found next to the symmetry-breaking point at {lam_c:.10g}"
+    t1 = eng.tangent(topo, y1[:n], y1[n], t0)
+    d = 1.0 if t1[n] >= 0 else -1.0
+    lam_to, lam_back = (lam_hi, lam_lo) if d > 0 else (lam_lo, lam_hi)
+    stop, message = _trace(eng, y1[n], lam_to, d, start=(topo, y1[:n], y1[n], t1), lam_back=lam_back)
+    return eng, stop, message
+
+
+def _branch_of(eng: _Engine, stop, message, lam_range, t_start, switched=(), extra_meta=None) -> Branch:
+    param, opts, model = eng.param, eng.opts, eng.model
+    _mark_stability_jumps(eng)
     cols = {k: np.array([r[k] for r in eng.rows], dtype=object if k == "topology" else None) for k in COLUMNS}
+    cols["stable"] = np.array([bool(r["stable"]) for r in eng.rows], dtype=bool)
+    opt_meta = dict(opts.__dict__)
     meta = {
         "model": model.as_dict(),
         "base_track": param.base.as_list(),
-        "options": opts.__dict__,
-        "range": [lam_from, lam_to],
+        "options": opt_meta,
+        "range": list(lam_range),
         "timing_s": {"total": time.perf_counter() - t_start, "graph_build": eng.build_s,
-                     "metrics": eng.metrics_s},
+                     "metrics": eng.metrics_s, "stability": eng.stability_s, "stability_located": eng.locate_s},
+        "stability_evaluations": eng.stability_evals,
     }
+    meta.update(extra_meta or {})
     from .files import versions
 
     meta["versions"] = versions()
     if stop == STOP_END:
-        eng.note("end", eng.rows[-1][param.name] if eng.rows else lam_to, "end of range")
+        eng.note("end", eng.rows[-1][param.name] if eng.rows else lam_range[1], "end of range")
     return Branch(
         parameter=param.name,
         columns=cols,
@@ -611,7 +858,75 @@ def _run(model, param, lam_from, lam_to, opts, progress=None) -> Branch:
         stop_reason=stop,
         message=message or stop,
         meta=meta,
+        floquet_multipliers=np.array([r["_mult"] for r in eng.rows], dtype=complex).reshape(len(eng.rows), 2),
+        switched=tuple(switched),
     )
+
+
+def _mark_stability_jumps(eng: _Engine):
+    """A change of ``stable`` between consecutive points with no located crossing
+    between them happens at a topology change or a re-seed, where the multipliers jump
+    (a non-smooth bifurcation): noted at the midpoint, classified by the test function
+    that changes sign, else by the critical multiplier of the unstable side."""
+    name = eng.param.name
+    located = [s.parameter for s in eng.special if s.kind in BIFURCATION_KINDS]
+    for i, (r0, r1) in enumerate(zip(eng.rows, eng.rows[1:]), start=1):
+        if bool(r0["stable"]) == bool(r1["stable"]) or r0["_floquet"] is None or r1["_floquet"] is None:
+            continue
+        if i in eng.bif_rows:
+            continue
+        if r1.get("_seeded"):
+            continue  # a re-seed may land on another family: no bifurcation between them
+        la, lb = r0[name], r1[name]
+        lo, hi = min(la, lb), max(la, lb)
+        tol = 1e-9 * max(1.0, abs(la))
+        if any(lo - tol <= p <= hi + tol for p in located):
+            continue
+        keys = _sign_changes(r0["_floquet"], r1["_floquet"])
+        bad = r1["_floquet"] if not r1["stable"] else r0["_floquet"]
+        key = keys[0] if keys else bad.critical()
+        change = "loses stability" if r0["stable"] else "gains stability"
+        eng.note(key.value, 0.5 * (la + lb),
+                 f"{_WHAT[key]}: stability jumps between {r0['topology']} at {la:.10g} and {r1['topology']} at "
+                 f"{lb:.10g} (the branch {change} where the topology changes: the multipliers are not continuous)",
+                 bad)
+
+
+def _run(model, param, lam_from, lam_to, opts, progress=None) -> Branch:
+    t_start = time.perf_counter()
+    direction = 1.0 if lam_to >= lam_from else -1.0
+    eng = _Engine(model, param, opts, lam_to - lam_from, progress)
+    stop, message = _trace(eng, lam_from, lam_to, direction)
+    lo, hi = min(lam_from, lam_to), max(lam_from, lam_to)
+    switched = []
+    if opts.switch_branches:
+        for k, req in enumerate(eng.switch_requests[:MAX_SWITCHED]):
+            t_child = time.perf_counter()
+            child, c_stop, c_msg = _switch_onto(eng, req, lo, hi, direction, k)
+            name = "asym" if k == 0 else f"asym{k + 1}"
+            switched.append(_branch_of(child, c_stop, c_msg, [req[1], lam_to], t_child, extra_meta={
+                "name": name,
+                "switched_from": {"kind": req[0].value, "parameter": float(req[1]), "A": float(param.A(req[1]))},
+            }))
+            ahead = [r for r in child.rows[1:4] if r["_floquet"] is not None]
+            forward = len(child.rows) > 1 and (child.rows[1][param.name] - req[1]) * direction > 0
+            if forward and ahead and all(r["stable"] for r in ahead):
+                continue
+            # a subcritical pitchfork: the asymmetric orbits born there are unstable (or
+            # turn back); the branch the system settles on past it is the attractor from
+            # rest, continued onwards from just beyond the point
+            t_child = time.perf_counter()
+            lam_s = req[1] + direction * 1e-3 * abs(hi - lo)
+            if (lam_s - lam_to) * direction >= 0:
+                continue
+            att = _Engine(model, param, opts, lam_to - lam_from, progress)
+            a_stop, a_msg = _trace(att, lam_s, lam_to, direction)
+            switched.append(_branch_of(att, a_stop, a_msg, [lam_s, lam_to], t_child, extra_meta={
+                "name": "attractor" if k == 0 else f"attractor{k + 1}",
+                "switched_from": {"kind": req[0].value, "parameter": float(req[1]), "A": float(param.A(req[1])),
+                                  "seed": "time-domain steady state from rest just beyond the point"},
+            }))
+    return _branch_of(eng, stop, message, [lam_from, lam_to], t_start, switched)
 
 
 def _gmax(param, lam):
@@ -639,17 +954,48 @@ def _lock_end(param, lam, lam_to, direction):
     return a
 
 
-def _segment(eng: _Engine, topo, z, lam, lam_to, direction):
+def _slip_vanishes(topo, z) -> bool:
+    """Whether a slip phase of the orbit ``(topo, z)`` has negative length (stick
+    intervals are watched by the monitors)."""
+    if topo.locked:
+        return False
+    bounds, _, stick, _ = hbm._pieces(topo, [float(v) for v in z], 0.0)
+    return any(b1 - b0 < -1e-11 for b0, b1, st in zip(bounds, bounds[1:], stick) if not st)
+
+
+def _too_big(eng, sol, lam):
+    """The stop message when a point's response exceeds the unbounded limit, else ``None``."""
+    if sol is None or not math.isfinite(sol.u1_amplitude):
+        return None
+    if sol.u1_amplitude > eng.opts.unbounded_amplitude * eng.model.lock_zone:
+        return (f"|u1| = {sol.u1_amplitude:.3g} m exceeds {eng.opts.unbounded_amplitude:g} lock "
+                f"zones at {eng.param.name} = {lam:.6g}")
+    return None
+
+
+def _segment(eng: _Engine, topo, z, lam, lam_to, direction, t_init=None, lam_back=None, symmetric=None):
     """Continue in one topology. Returns ``(stop, message, lam, topo_new, z_new)``;
-    ``stop`` is ``"switch"`` (a located topology change), ``"reseed"`` or a stop reason."""
+    ``stop`` is ``"switch"`` (a located topology change), ``"reseed"`` or a stop reason.
+
+    ``t_init`` orients the first tangent (else its ``lambda`` component has the sign of
+    ``direction``); ``lam_back`` is a second range end behind the start (a switched
+    branch may turn back); ``symmetric`` fixes whether the orbits are treated as
+    symmetric (``None``: detected at the first point and kept over the segment).
+    """
     opts = eng.opts
     n = len(z)
     y = np.concatenate([z, [lam]])
-    eng.record(topo, z, lam)
+    eng.symmetric = symmetric
+    sol = eng.record(topo, z, lam)
     if not eng.rows[-1]["consistent"]:
         return STOP_TOPOLOGY, ("inconsistent at the start of a segment: "
                                + "; ".join(eng.rows[-1]["_violations"])), lam, None, None
-    t = eng.tangent(topo, z, lam, None, direction)
+    why = _too_big(eng, sol, lam)
+    if why:
+        return STOP_UNBOUNDED, why, lam, None, None
+    if symmetric is None and eng.rows[-1]["_floquet"] is not None:
+        eng.symmetric = bool(eng.rows[-1]["_floquet"].symmetric)
+    t = eng.tangent(topo, z, lam, t_init, direction)
     h = opts.step_init
     mon = eng.monitors(topo, z, lam)
     while True:
@@ -669,18 +1015,36 @@ def _segment(eng: _Engine, topo, z, lam, lam_to, direction):
                     y[n], None, None
             continue
         lam_new = y_new[n]
-        # end of range: land exactly on it
+        fl_prev = eng.rows[-1]["_floquet"]
+        # end of range (or the range end behind a switched branch): land exactly on it
+        end = None
         if (lam_new - lam_to) * direction > 0:
-            frac = (lam_to - y[n]) / (lam_new - y[n])
-            zz, ok = eng.correct_natural(topo, y[:n] + frac * (y_new[:n] - y[:n]), lam_to)
+            end = lam_to
+        elif lam_back is not None and (lam_new - lam_back) * direction < 0:
+            end = lam_back
+        if end is not None:
+            frac = (end - y[n]) / (lam_new - y[n])
+            zz, ok = eng.correct_natural(topo, y[:n] + frac * (y_new[:n] - y[:n]), end)
             if ok:
-                mon_end = eng.monitors(topo, zz, lam_to)
+                mon_end = eng.monitors(topo, zz, end)
                 if np.all(np.sign(mon_end) == np.sign(mon)):
-                    eng.record(topo, zz, lam_to, it, h)
+                    sol = eng.record(topo, zz, end, it, h)
                     if eng.rows[-1]["consistent"]:
-                        return STOP_END, "", lam_to, None, None
+                        _check_crossings(eng, topo, y[:n], y[n], fl_prev, zz, end, eng.rows[-1]["_floquet"])
+                        why = _too_big(eng, sol, end)
+                        if why:
+                            return STOP_UNBOUNDED, why, end, None, None
+                        return STOP_END, "", end, None, None
                     eng.rows.pop()
             # else fall through to the normal checks with the overshooting point
+        if _slip_vanishes(topo, y_new[:n]):
+            # a slip phase has shrunk to zero (two events merge): a change the monitors do
+            # not continue; located like any other violated assumption, then re-seeded
+            lam_ok = eng.rows[-1][eng.param.name]
+            lam_x = _bisect_consistency(eng, topo, eng.rows, lam_ok, lam_new, y_new[:n])
+            eng.note("topology change", lam_x, f"events of the {topo.label} orbit merge (a slip phase vanishes; "
+                     "re-seeded from the time domain)")
+            return "reseed", "", lam_x + direction * 1e-6 * max(1.0, abs(lam_x)), None, None
         t_new = eng.tangent(topo, y_new[:n], lam_new, t)
         mon_new = eng.monitors(topo, y_new[:n], lam_new)
         # -- topology change: a monitor changes sign --------------------------
@@ -694,6 +1058,7 @@ def _segment(eng: _Engine, topo, z, lam, lam_to, direction):
                     return STOP_TOPOLOGY, "topology change could not be located", y[n], None, None
                 continue
             eng.record(topo, z_c, lam_c, 0, 0.0)
+            _check_crossings(eng, topo, y[:n], y[n], fl_prev, z_c, lam_c, eng.rows[-1]["_floquet"])
             # every event at its threshold here changes together (symmetric orbits)
             m_c = eng.monitors(topo, z_c, lam_c)
             scale_m = max(1.0, float(np.max(np.abs(mon))))
@@ -718,10 +1083,14 @@ def _segment(eng: _Engine, topo, z, lam, lam_to, direction):
                 return "reseed", "", lam2, None, None
             return "switch", "", lam2, topo2, z2c
         # -- fold: the tangent's lambda component changes sign ------------------
-        if t_new[n] * t[n] < 0:
-            lam_f = _locate_fold(eng, topo, y, t, h)
-            eng.note("fold", lam_f, f"turning point of the {topo.label} branch")
+        fold_here = t_new[n] * t[n] < 0
+        if fold_here:
+            lam_f, z_f = _locate_fold(eng, topo, y, t, h)
+            fl_f = eng.floquet(topo, z_f, lam_f, symmetric=eng.symmetric) if z_f is not None else None
+            eng.note("fold", lam_f, f"turning point of the {topo.label} branch (multiplier +1)", fl_f)
+            eng.bif_rows.add(len(eng.rows))
         # -- accept ------------------------------------------------------------------
+        y_old = y
         y, t, mon = y_new, t_new, mon_new
         sol = eng.record(topo, y[:n], y[n], it, h)
         if not sol.consistent:
@@ -732,15 +1101,122 @@ def _segment(eng: _Engine, topo, z, lam, lam_to, direction):
             lam_x = _bisect_consistency(eng, topo, eng.rows, lam_ok, lam_bad, y[:n])
             eng.note("topology change", lam_x, "; ".join(sol.violations) + " (re-seeded from the time domain)")
             return "reseed", "", lam_x + direction * 1e-6 * max(1.0, abs(lam_x)), None, None
-        if sol.u1_amplitude > opts.unbounded_amplitude * eng.model.lock_zone:
-            return STOP_UNBOUNDED, (f"|u1| = {sol.u1_amplitude:.3g} m exceeds {opts.unbounded_amplitude:g} lock "
-                                    f"zones at {eng.param.name} = {y[n]:.6g}"), y[n], None, None
+        rejoin = _check_crossings(eng, topo, y_old[:n], y_old[n], fl_prev, y[:n], y[n], eng.rows[-1]["_floquet"],
+                                  turning=fold_here)
+        if rejoin is not None:
+            return STOP_BRANCH_POINT, rejoin, y[n], None, None
+        why = _too_big(eng, sol, y[n])
+        if why:
+            return STOP_UNBOUNDED, why, y[n], None, None
         # the corrector's count includes the evaluation that confirms convergence: 3 is a
         # quadratic Newton from a good predictor (1e-3 -> 1e-6 -> 1e-12)
         if it <= 3:
             h = min(1.5 * h, opts.step_max)
         elif it >= 6:
             h = max(0.5 * h, opts.step_min)
+
+
+def _test_values(fl):
+    """The finite test functions of a Floquet result (none for the neutral locked state)."""
+    if fl is None or fl.neutral:
+        return {}
+    return {k: float(v) for k, v in fl.test_functions().items() if v is not None and math.isfinite(v)}
+
+
+def _sign_changes(fa, fb):
+    """The :class:`~hbfric.stability.Bifurcation` keys whose test function changes sign
+    from ``fa`` to ``fb`` (both treated with the same symmetry)."""
+    if fa is None or fb is None or fa.symmetric != fb.symmetric:
+        return []
+    a, b = _test_values(fa), _test_values(fb)
+    return [k for k in a if k in b and (a[k] == 0.0 or a[k] * b[k] < 0)]
+
+
+_WHAT = {
+    stability.Bifurcation.FOLD: "multiplier +1",
+    stability.Bifurcation.SYMMETRY_BREAKING: "half-period multiplier -1 (multiplier +1, antisymmetric eigenvector)",
+    stability.Bifurcation.PERIOD_DOUBLING: "multiplier -1",
+    stability.Bifurcation.NEIMARK_SACKER: "a complex pair of multipliers on the unit circle",
+}
+
+
+def _check_crossings(eng, topo, za, lam_a, fa, zb, lam_b, fb, turning=False):
+    """Locate and note every crossing of the unit circle between two points of one
+    topology. A ``FOLD`` sign change at a turning point is the fold already noted; one
+    without a turning point is a branch point: on a switched (asymmetric) branch it is
+    where the branch rejoins the symmetric one, and the message to stop with is
+    returned (else ``None``)."""
+    out = None
+    for key in _sign_changes(fa, fb):
+        if key is stability.Bifurcation.FOLD and turning:
+            continue
+        t0 = time.perf_counter()
+        lam_c, z_c, fl_c = _locate_crossing(eng, topo, np.asarray(za, float), lam_a, np.asarray(zb, float), lam_b,
+                                            key)
+        eng.locate_s += time.perf_counter() - t0
+        change = ("loses stability" if fa.stable and not fb.stable else
+                  "gains stability" if fb.stable and not fa.stable else
+                  "stability unchanged (another multiplier is outside the unit circle)")
+        if lam_c is None:
+            lam_c, fl_c = lam_b, fb
+            how = f" (not located closer than the step from {lam_a:.10g})"
+        else:
+            how = ""
+        kind = key.value
+        if key is stability.Bifurcation.FOLD:
+            detail = f"{_WHAT[key]} without a turning point (a branch point) on the {topo.label} branch"
+            if eng.branch_switched:
+                out = f"branch point at {eng.param.name} = {lam_c:.10g}: the branch rejoins the symmetric orbit"
+        else:
+            detail = f"{_WHAT[key]}: the {topo.label} branch {change}"
+        eng.note(kind, lam_c, detail + how, fl_c)
+        eng.bif_rows.add(len(eng.rows) - 1)
+        if key is stability.Bifurcation.SYMMETRY_BREAKING and z_c is not None:
+            eng.switch_requests.append((key, lam_c, np.array(z_c, float), topo, eng.special[-1]))
+    return out
+
+
+def _locate_crossing(eng, topo, za, lam_a, zb, lam_b, key):
+    """Zero of the test function ``key`` between two points, by the Illinois secant on
+    ``lambda`` with the balance re-solved at each trial (to ``locate_tol`` relative)."""
+    def value(z, lam):
+        fl = eng.floquet(topo, z, lam, symmetric=eng.symmetric)
+        v = _test_values(fl).get(key)
+        return v, fl
+
+    fa, _ = value(za, lam_a)
+    fb, flb = value(zb, lam_b)
+    if fa is None or fb is None:
+        return None, None, None
+    if fa == 0.0:
+        return lam_a, za, eng.floquet(topo, za, lam_a, symmetric=eng.symmetric)
+    lam_c, z_c, fl_c = lam_b, zb, flb
+    side = 0
+    for _ in range(80):
+        if abs(lam_b - lam_a) <= eng.opts.locate_tol * max(1.0, abs(lam_a)):
+            break
+        lam_c = lam_b - fb * (lam_b - lam_a) / (fb - fa) if fb != fa else 0.5 * (lam_a + lam_b)
+        lo, hi = min(lam_a, lam_b), max(lam_a, lam_b)
+        if not lo < lam_c < hi:
+            lam_c = 0.5 * (lam_a + lam_b)
+        w = (lam_c - lam_a) / (lam_b - lam_a)
+        z_c, ok = eng.correct_natural(topo, za + w * (zb - za), lam_c)
+        if not ok:
+            return None, None, None
+        fc, fl_c = value(z_c, lam_c)
+        if fc is None:
+            return None, None, None
+        if fc == 0.0:
+            break
+        if fc * fb < 0:
+            lam_a, fa, za = lam_b, fb, zb
+            side = 0
+        else:
+            side += 1
+            if side >= 2:  # Illinois: halve the retained end's value
+                fa *= 0.5
+        lam_b, fb, zb = lam_c, fc, z_c
+    return lam_c, z_c, fl_c
 
 
 def _unbounded_ahead(eng, lam, direction):
@@ -787,24 +1263,25 @@ def _locate_monitor(eng, topo, y0, y1, i):
 
 
 def _locate_fold(eng, topo, y, t, h):
-    """Bisection in arclength for the point where the tangent's lambda component vanishes."""
+    """Bisection in arclength for the point where the tangent's lambda component
+    vanishes; returns ``(lambda, z)`` there (``z`` None if no corrector converged)."""
     n = len(y) - 1
     a, b = 0.0, h
-    lam = y[n]
+    lam, z = float(y[n]), None
     for _ in range(40):
         m = 0.5 * (a + b)
         ym, _ = eng.corrector(topo, y + m * t, t)
         if ym is None:
             break
         tm = eng.tangent(topo, ym[:n], ym[n], t)
-        lam = ym[n]
+        lam, z = float(ym[n]), ym[:n]
         if tm[n] * t[n] > 0:
             a = m
         else:
             b = m
         if b - a < 1e-10 * h:
             break
-    return float(lam)
+    return lam, z
 
 
 def _bisect_consistency(eng, topo, rows, lam_ok, lam_bad, z_bad):
