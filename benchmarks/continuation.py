@@ -19,8 +19,16 @@ What is measured (``time.perf_counter``):
 * agreement: worst relative difference of rms z'' and rms dQ between the branch and the
   time domain at those points (so the ratio is read at a known accuracy).
 
+* stability: the part of each warm branch spent on the Floquet multipliers of every
+  point (``Branch.meta["timing_s"]["stability"]``, the exact monodromy at the
+  balance's events) and on locating crossings of the unit circle
+  (``"stability_located"``), per point and as a share of the branch; the same for the
+  y25-empty 1.5 Hz branch over A = 1..5 (a symmetry-breaking point, located, and the
+  asymmetric branch switched onto, timed separately).
+
 Targets (issue 5): the whole default study under 1 s after the graph build; per point at
-least 10 times faster than the time-domain steady state.
+least 10 times faster than the time-domain steady state. Stability: under 20 % of a
+point's cost.
 
 Usage::
 
@@ -133,6 +141,7 @@ def run(repeats: int, td_repeats: int):
             "ratio_solved": td_solved_total / max(n_solved, 1) / (t_warm / max(n_solved, 1)),
             "d_rms_acc": d_acc,
             "d_rms_dq": d_dq,
+            "stability_s": b.meta["timing_s"]["stability"] + b.meta["timing_s"]["stability_located"],
         })
     summary = {
         "cold_study_s": cold_study,
@@ -142,7 +151,31 @@ def run(repeats: int, td_repeats: int):
         "metrics_s": sum(r["warm_metrics_s"] for r in rows),
         "td_study_s": sum(r["td_s"] for r in rows),
     }
+    summary["stability_rows"] = _stability_rows(study.options)
     return rows, summary
+
+
+def _stability_rows(options):
+    """Share of the stability in the warm runs of the 1.5 Hz preset branch (with a
+    symmetry-breaking point and a switched branch)."""
+    model = hbfric.preset("y25-empty")
+    out = []
+    continue_amplitude(model, 1.5, 1.0, 5.0, options)  # graphs
+    t = time.perf_counter()
+    b = continue_amplitude(model, 1.5, 1.0, 5.0, options)
+    total = time.perf_counter() - t
+    for br in b.all_branches():
+        ts = br.meta["timing_s"]
+        stab = ts["stability"] + ts["stability_located"]
+        own = ts["total"] - sum(c.meta["timing_s"]["total"] for c in br.switched)
+        out.append({"branch": "1.5 Hz" + (f" {br.meta['name']}" if "name" in br.meta else ""), "points": len(br),
+                    "total_s": own, "stability_s": stab, "located_s": ts["stability_located"],
+                    "evaluations": br.meta.get("stability_evaluations", 0),
+                    "bifurcations": [s.kind for s in br.bifurcations()]})
+    out.append({"branch": "1.5 Hz all", "points": sum(r["points"] for r in out), "total_s": total,
+                "stability_s": sum(r["stability_s"] for r in out), "located_s": sum(r["located_s"] for r in out),
+                "evaluations": sum(r["evaluations"] for r in out), "bifurcations": []})
+    return out
 
 
 def report(rows, s, repeats, td_repeats):
@@ -180,6 +213,22 @@ def report(rows, s, repeats, td_repeats):
           f"(of which per-point metrics {s['metrics_s']:.3f} s, i.e. {s['warm_study_s'] - s['metrics_s']:.3f} s "
           f"continuation proper incl. time-domain seeds)")
     print(f"same points by the time-domain steady state: {s['td_study_s']:.3f} s")
+    print()
+    print("stability (Floquet multipliers at every point + locating crossings), warm runs:")
+    for r in rows:
+        share = r["stability_s"] / r["warm_s"]
+        print(f"  {r['freq_hz']:g} Hz: {1e3 * r['stability_s'] / r['points']:.3f} ms/pt of "
+              f"{r['warm_ms_per_point']:.3f} ms/pt ({100 * share:.1f} % of the branch)")
+    for r in s["stability_rows"]:
+        share = r["stability_s"] / r["total_s"]
+        print(f"  {r['branch']}: {r['points']} pts, {r['evaluations']} monodromies, stability "
+              f"{1e3 * r['stability_s']:.1f} ms (locating {1e3 * r['located_s']:.1f} ms) of {r['total_s']:.3f} s "
+              f"({100 * share:.1f} %; {1e3 * r['stability_s'] / max(r['points'], 1):.3f} ms/pt of "
+              f"{1e3 * r['total_s'] / max(r['points'], 1):.2f} ms/pt) {' '.join(r['bifurcations'])}")
+    worst = max([r["stability_s"] / r["warm_s"] for r in rows]
+                + [r["stability_s"] / r["total_s"] for r in s["stability_rows"]])
+    print(f"target stability < 20 % of a point's cost: {'met' if worst < 0.2 else 'NOT met'} "
+          f"(worst share {100 * worst:.1f} %)")
     ok1 = s["warm_study_s"] < 1.0
     rmin = min(r["ratio_all"] for r in rows)
     rmin_s = min(r["ratio_solved"] for r in rows)

@@ -423,7 +423,12 @@ def _assert_same_branch(a: Branch, b: Branch):
     assert tuple(map(tuple, a.event_kind)) == tuple(map(tuple, b.event_kind))
     assert a.u_harmonics.shape == b.u_harmonics.shape
     assert np.array_equal(a.u_harmonics, b.u_harmonics)
+    assert np.array_equal(a.floquet_multipliers, b.floquet_multipliers)
     assert a.special == b.special
+    assert len(a.switched) == len(b.switched)
+    for x, y in zip(a.switched, b.switched):
+        _assert_same_branch(x, y)
+        assert x.meta["switched_from"] == y.meta["switched_from"]
 
 
 def test_branch_save_load_round_trip(tmp_path):
@@ -477,3 +482,183 @@ def test_range_validation_names_the_field():
     with pytest.raises(hbfric.ValidationError) as e:
         continue_frequency(Y25, 1e-3, 0.0, 5.0)
     assert e.value.field == "f_from"
+
+
+
+# --------------------------------------------------------------------------------
+# stability along a branch
+# --------------------------------------------------------------------------------
+# Independent references: the exact time-domain periodic orbit (hbfric.steady, Newton
+# shooting on the event map) for the multipliers, and long time-domain runs from rest
+# (hbfric.timedomain.simulate) for which orbit the wagon settles on.
+#
+# Measured (H = 25, tailed): branch multipliers vs the time-domain orbit's <= 3e-9
+# absolute on the default branches; located symmetry-breaking points: the time-domain
+# symmetric orbit's half-period multiplier mu + 1 changes sign within 1e-8 of them; the
+# last period of a 300 s run from rest has |X_1(u)| within 1.7e-4 relative of the stable
+# branch linearly interpolated between its points (up to 0.1 apart in A: the
+# interpolation error; 5e-8..1.1e-6 next to a point), and the run repeats to 1e-12 z_l
+# per period.
+ATOL_MULT = 1e-6  # measured <= 3e-9: the HB orbit's error at H = 25 (~1e-8) propagates to the multipliers
+RTOL_U1_INTERP = 1e-3  # measured <= 1.7e-4: linear interpolation between branch points
+
+
+def _last_period(model, freq, A, duration=300.0):
+    """Stick intervals and |X_1(u)| of the last period of a run from rest, and how far
+    (in lock zones) that period is from the one before (settled: ~1e-12)."""
+    tr = hbfric.Track.harmonic(model.amplitude_for_ratio(A, freq), freq)
+    T = 1.0 / freq
+    run = simulate(model, tr, round(duration * freq) * T)
+    t = np.linspace(run.t_end - T, run.t_end, 4096, endpoint=False)
+    u = run.evaluate(t).u
+    x1 = 2 * abs(np.mean(u * np.exp(-2j * math.pi * freq * t)))
+    ev = run.events
+    sel = (np.asarray(ev.t) >= run.t_end - T) & (np.asarray(ev.t) < run.t_end)
+    n_stick = sum(1 for k in np.asarray(ev.kind, dtype=object)[sel] if k == "stick")
+    drift = float(np.max(np.abs(u - run.evaluate(t - T).u))) / model.lock_zone
+    return n_stick, x1, drift
+
+
+def _on(branch, A):
+    """|X_1(u)| of ``branch`` at ``A`` (linear interpolation over its rows, which must
+    be monotone in A around it) and the topology of the nearest row."""
+    a, u1 = branch["A"], branch["u1_amplitude_m"]
+    i = int(np.argmin(np.abs(a - A)))
+    j = i + 1 if (a[i] < A) == (a[min(i + 1, len(a) - 1)] > a[i]) else i - 1
+    j = min(max(j, 0), len(a) - 1)
+    w = (A - a[i]) / (a[j] - a[i]) if a[j] != a[i] else 0.0
+    return u1[i] + w * (u1[j] - u1[i]), branch["topology"][i], bool(branch["stable"][i])
+
+
+@pytest.mark.parametrize("freq", [6.0, 9.0])
+def test_default_branches_stay_stable_and_match_the_time_domain_multipliers(freq):
+    """Fig. 8's branches: every point stable, no bifurcation, nothing switched; the
+    multipliers equal those of the exact time-domain orbit (reached from rest) at a
+    few points in stick-slip and in pure slip."""
+    b = _default_branch(freq)
+    assert np.all(b["stable"])
+    assert b.bifurcations() == [] and b.switched == ()
+    locked = b["topology"] == "locked"
+    assert np.all(b["max_abs_multiplier"][locked] == 1.0)
+    rows = [i for i in range(len(b)) if not locked[i]][::12]
+    assert len(rows) >= 3
+    for i in rows:
+        ss = _steady(Y25, float(b["amp_m"][i]), freq)
+        assert ss.converged and ss.stable
+        assert _label(ss) == b["topology"][i]
+        assert b["max_abs_multiplier"][i] == pytest.approx(ss.max_abs_multiplier, abs=ATOL_MULT)
+        lam_b = np.sort_complex(b.floquet_multipliers[i])
+        lam_t = np.sort_complex(np.asarray(ss.floquet_multipliers, complex))
+        assert np.allclose(lam_b, lam_t, atol=ATOL_MULT)
+
+
+@functools.lru_cache(maxsize=None)
+def _cli_branch(tmpdir):
+    """Issue reproducer: ``hbfric continue --mu-s 0.3 --mu-k 0.1 --freq 1.5 --A-from 1 --A-to 2``."""
+    from pathlib import Path
+
+    from hbfric.cli import main
+
+    path = Path(tmpdir) / "w.csv"
+    rc = main(["continue", "--mu-s", "0.3", "--mu-k", "0.1", "--freq", "1.5", "--A-from", "1", "--A-to", "2",
+               "--csv", str(path)])
+    assert rc == 0
+    return path
+
+
+def test_reproducer_symmetric_branch_unstable_past_symmetry_breaking_and_asymmetric_branch_followed(tmp_path_factory):
+    """mu_s = 0.3, mu_k = 0.1, 1.5 Hz, A = 1..2: the symmetric two-stick branch loses
+    stability at a symmetry-breaking point; the CLI writes the asymmetric branch beside
+    it (``w_asym.csv``), stable, with one stick interval per period from A ~ 1.15; long
+    runs from rest settle on what the branches say."""
+    path = _cli_branch(str(tmp_path_factory.mktemp("repro")))
+    assert path.with_name("w_asym.csv").exists() and path.with_name("w_asym.csv.json").exists()
+    b = Branch.load(path)
+    model = Y25.with_(mu_s=0.3, mu_k=0.1)
+    (sb,) = [s for s in b.special if s.kind == "symmetry-breaking"]
+    assert 1.0 < sb.A < 1.1
+    lam = np.array([complex(*m) for m in sb.multipliers])
+    assert np.max(np.abs(lam)) == pytest.approx(1.0, abs=1e-6)  # lambda = mu^2 = +1
+    moving = b["topology"] != "locked"
+    assert np.all(b["stable"][moving & (b["A"] < sb.A - 1e-6)])
+    assert not np.any(b["stable"][b["A"] > sb.A + 1e-6])
+    assert set(b["topology"][moving]) == {"stick-slip(2)"}
+    (asym,) = b.switched
+    assert asym.meta["switched_from"]["kind"] == "symmetry-breaking"
+    assert asym["A"][0] == sb.A and asym.stop_reason == "end of range"
+    assert np.all(asym["stable"][1:])
+    assert np.all(asym["topology"][asym["A"] > 1.15] == "stick-slip(1)")
+    # the time domain from rest: two sticks (the symmetric orbit) below, one above
+    for A, branch, n_stick in ((sb.A * 0.98, b, 2), (1.3, asym, 1), (1.9, asym, 1)):
+        n, x1, drift = _last_period(model, 1.5, A)
+        assert drift < 1e-6
+        u1, topo, stable = _on(branch, A)
+        assert n == n_stick and topo == f"stick-slip({n_stick})" and stable
+        assert x1 == pytest.approx(u1, rel=RTOL_U1_INTERP)
+
+
+@functools.lru_cache(maxsize=None)
+def _preset_branch(freq):
+    return continue_amplitude(Y25, freq, 1.0, 5.0)
+
+
+@pytest.mark.parametrize("freq, A_sb", [(1.5, 2.5111143150), (2.0 * 0.8, 2.2402186967)])
+def test_preset_symmetry_breaking_located_and_confirmed_by_the_time_domain(freq, A_sb):
+    """Y25 at 1.5 and 1.6 Hz: the continuation locates where the symmetric orbit loses
+    stability (regression values A_sb). Independent confirmation: the time-domain
+    symmetric orbit's half-period multiplier crosses -1 within 1e-8 of it, and long
+    runs from rest 2 % below settle on the symmetric orbit (two sticks) and 2 % above
+    on a stable orbit with one stick that a switched branch of the result follows."""
+    from hbfric.steady import SteadyOptions
+
+    b = _preset_branch(freq)
+    assert b.stop_reason == "end of range", b.message
+    (sb,) = [s for s in b.special if s.kind == "symmetry-breaking"]
+    assert sb.A == pytest.approx(A_sb, rel=1e-9)
+    opts = SteadyOptions(attractor=False, symmetric=True)
+    mus = []
+    for A in (sb.A * (1 - 1e-8), sb.A * (1 + 1e-8)):
+        ss = steady_state(Y25, hbfric.Track.harmonic(Y25.amplitude_for_ratio(A, freq), freq), opts)
+        assert ss.converged and ss.floquet.symmetric
+        mu = ss.floquet.half_multipliers
+        mus.append(float(np.real(mu[np.argmin(np.abs(mu + 1))])) + 1.0)
+    assert mus[0] > 0 > mus[1]  # mu > -1 below (stable), < -1 above
+    n, x1, drift = _last_period(Y25, freq, sb.A * 0.98)
+    u1, topo, stable = _on(b, sb.A * 0.98)
+    assert drift < 1e-6 and n == 2 and topo == "stick-slip(2)" and stable
+    assert x1 == pytest.approx(u1, rel=RTOL_U1_INTERP)
+    A_up = sb.A * 1.02
+    n, x1, drift = _last_period(Y25, freq, A_up)
+    assert drift < 1e-6 and n == 1
+    past = (b["A"] > sb.A + 1e-6) & (b["A"] < sb.A * 1.1) & (b["topology"] == "stick-slip(2)")
+    assert np.any(past) and not np.any(b["stable"][past])  # the symmetric branch is unstable there
+    hits = []
+    for child in b.switched:
+        a = child["A"]
+        if len(a) > 2 and a[1:].min() < A_up < a[1:].max():
+            u1, topo, stable = _on(child, A_up)
+            if stable and topo == "stick-slip(1)":
+                hits.append(abs(x1 - u1) / x1)
+    assert hits and min(hits) < RTOL_U1_INTERP
+
+
+def test_reseeded_segment_checks_the_unbounded_limit_at_its_first_point():
+    """At resonance with too little friction the branch stops as unbounded without
+    writing a point beyond the unbounded limit (the first point of a re-seeded segment
+    is checked like every other)."""
+    model = Y25.with_(mu_s=0.01, mu_k=0.01)
+    b = continue_frequency(model, 1e-3, 2.0, 4.0)
+    assert b.stop_reason == "unbounded"
+    opts = ContinuationOptions()
+    assert np.all(b["u1_amplitude_m"] <= opts.unbounded_amplitude * model.lock_zone)
+
+
+def test_switch_branches_off_and_option_validation():
+    model = Y25.with_(mu_s=0.3, mu_k=0.1)
+    b = continue_amplitude(model, 1.5, 1.0, 1.1, ContinuationOptions(switch_branches=False))
+    assert b.switched == ()
+    assert [s.kind for s in b.special if s.kind == "symmetry-breaking"] == ["symmetry-breaking"]
+    for kw, fieldname in ((dict(switch_branches=1), "switch_branches"), (dict(locate_tol=0.0), "locate_tol")):
+        with pytest.raises(hbfric.ValidationError) as e:
+            ContinuationOptions(**kw)
+        assert e.value.field == fieldname

@@ -176,3 +176,12 @@ def test_default_study_is_fig8():
         ("amplitude", 6.0, 0.0, 5.0), ("amplitude", 9.0, 0.0, 5.0)]
     # the empty study file is the default study's options
     assert parse_study({"branch": [{"freq_hz": 6.0, "A_from": 0.0, "A_to": 5.0}]}).options == s.options
+
+
+def test_switch_branches_is_a_study_option():
+    from hbfric.study import parse_study
+
+    st = parse_study({"options": {"switch_branches": False}, "branch": [{"freq_hz": 6.0, "A_from": 0.0, "A_to": 1.0}]})
+    assert st.options.switch_branches is False
+    assert _error({"options": {"switch_branches": 1}, "branch": [{"freq_hz": 6.0, "A_from": 0.0, "A_to": 1.0}]}).field \
+        == "options.switch_branches"

@@ -301,6 +301,9 @@ def cmd_continue(args) -> int:
             if sp.kind != "end":
                 where = f"A = {sp.A:.10g}" if br.parameter == "A" else f"{sp.parameter:.10g} Hz (A = {sp.A:.6g})"
                 print(f"    {sp.kind} at {where}: {sp.detail}")
+        for child in br.switched:  # written beside the branch by Branch.save
+            name = child.meta.get("name", "switched")
+            print(f"    switched onto {csv_path.stem}_{name}.csv: {len(child)} points, stop: {child.stop_reason}")
     plot = args.plot if single is not None else (args.plot or (str(Path(study.out_dir) / study.plot) if study.plot else None))
     if plot:
         from .plotting import response_figure, save

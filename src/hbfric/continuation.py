@@ -28,10 +28,36 @@ the branch continues from that point in the new formulation. Any other violated
 assumption (``harmonic_balance.check_solution``) is located by bisection and the branch
 is re-seeded from the exact time-domain steady state just beyond it.
 
+Stability. Every point carries the Floquet multipliers of its orbit: the exact
+monodromy at the balance's events (:mod:`hbfric.stability`; closed-form slip flows and
+saltation matrices), so ``stable`` and ``max |lambda|`` are as exact as the events; a
+locked stretch is neutral (``lambda = 1``, stable). Between consecutive points of one
+topology the smooth test functions of :meth:`hbfric.stability.Floquet.test_functions`
+are watched; a sign change is located by the Illinois secant on ``lambda`` with the
+balance re-solved at each trial (to ``locate_tol``, 1e-10 relative) and classified:
+``"fold"`` (``lambda = +1``; at a turning point of the tangent it is the fold located
+in arclength), ``"symmetry-breaking"`` (a symmetric orbit's half-period multiplier
+``mu = -1``: ``lambda = +1`` with an antisymmetric eigenvector), ``"period-doubling"``
+(``lambda = -1``), ``"neimark-sacker"`` (a complex pair on the unit circle). Where the
+stability changes across a topology change the multipliers jump (a non-smooth
+bifurcation): noted between the two points, classified the same way.
+
+Branch switching (``switch_branches``). At a symmetry-breaking point ``dR/dz`` is
+singular with an antisymmetric null vector ``v`` (the event system is not
+symmetry-constrained); the asymmetric branch is entered on the hyperplane
+``v . (z - z_c) = h`` and continued like any other (``Branch.switched``, saved beside the
+branch as ``<stem>_asym.csv``). When the pitchfork is subcritical (the asymmetric orbits
+born there are unstable or turn back), the attractor from rest just beyond it is
+continued as a further switched branch (``<stem>_attractor.csv``). A switched branch
+stops at a re-seed (the time domain would return the attractor, not its continuation)
+and where it rejoins the symmetric orbit (``"branch point"``). Period doubling is
+located and classified but not switched onto.
+
 Stop reasons: ``"end of range"``, ``"minimum step"``, ``"corrector failure"``,
 ``"unbounded"`` (the response grows without bound: at resonance with
 ``mu_k N < pi/4`` of the forcing), ``"topology change"`` (one that cannot be
-continued), ``"max points"``.
+continued), ``"max points"``, ``"branch point"`` (a switched branch rejoins the
+symmetric one).
 """
 
 from __future__ import annotations
@@ -1080,6 +1106,10 @@ def _segment(eng: _Engine, topo, z, lam, lam_to, direction, t_init=None, lam_bac
             lam2 = lam_c + direction * 1e-9 * max(1.0, abs(lam_c))
             z2c, ok = eng.correct_natural(topo2, z2, lam2)
             if not ok:
+                last = eng.special[-1]
+                eng.special[-1] = SpecialPoint(last.kind, last.parameter, last.A,
+                                               last.detail + "; the new topology does not converge: re-seeded from "
+                                               "the time domain")
                 return "reseed", "", lam2, None, None
             return "switch", "", lam2, topo2, z2c
         # -- fold: the tangent's lambda component changes sign ------------------
