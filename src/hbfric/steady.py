@@ -427,12 +427,13 @@ def _recurrences(run: Trajectory, T: float, kmax: int, zl: float, tol: float = 0
     return found
 
 
-def _distances(run: Trajectory, orb: _Orbit, T: float, zl: float, n: int = 3) -> np.ndarray:
-    """Scaled distances of the run's states at ``t_end - j k T`` (``j = 0..n-1``, within
-    the run) from the orbit at the same instants, latest first."""
+def _distances(run: Trajectory, orb: _Orbit, T: float, zl: float, n: int) -> np.ndarray:
+    """Scaled distances of the run's states at ``t_end - j k T`` (``j = 0..n``, within the
+    run) from the orbit at the same instants, latest first."""
     P = orb.k * T
-    times = run.t_end - P * np.arange(n)
-    times = times[times >= run.t0]
+    times = run.t_end - P * np.arange(n + 1)
+    times = times[times >= run.t0 - 1e-12 * P]
+    times = np.maximum(times, run.t0)
     t_rel = orb.t_section + ((times - orb.t_section) % P)
     st = orb.trajectory.evaluate(np.minimum(t_rel, orb.trajectory.t_end))
     sr = run.evaluate(times)
@@ -442,16 +443,16 @@ def _distances(run: Trajectory, orb: _Orbit, T: float, zl: float, n: int = 3) ->
 
 
 def _reached(run: Trajectory, orb: _Orbit, T: float, zl: float, reach_tol: float) -> bool:
-    """Whether the run has come to the stable orbit: within ``reach_tol`` of it, or
-    within ten times that and approaching it over the last two orbit periods at the
-    rate its largest multiplier predicts (the linear regime of its basin)."""
-    d = _distances(run, orb, T, zl)
-    if d[0] <= reach_tol:
-        return True
-    if len(d) < 3 or not d[0] <= 10 * reach_tol:
+    """Whether the run is seen settling on the stable orbit: its end is within
+    ``reach_tol`` of the orbit, and it is on the orbit to 1e-9 or its distance from the
+    orbit has at least halved over the run (a run that passes near an orbit on its way
+    elsewhere does not halve its distance; one in the orbit's basin does, once the run
+    is longer than ``log 2 / -log max|lambda|`` orbit periods)."""
+    J = max(1, min(int((run.t_end - run.t0) / (orb.k * T) + 1e-9), 64))
+    d = _distances(run, orb, T, zl, J)
+    if not d[0] <= reach_tol:
         return False
-    rate = max(float(orb.floquet.max_abs), 1e-3)
-    return bool(d[0] < d[1] < d[2] and d[0] <= 1.5 * rate * d[1] + 1e-12 and d[1] <= 1.5 * rate * d[2] + 1e-12)
+    return bool(d[0] <= 1e-9 or d[0] <= 0.5 * d[-1])
 
 
 def _settled(run: Trajectory, T: float, opts, model):
@@ -584,8 +585,10 @@ def _search(model, track, T, opts, u0, v0, t0) -> SteadyState:
                     continue
                 if _reached(run, orb, T, zl, opts.reach_tol):
                     return _result(model, track, T, opts, orb, _converged_message(orb, total), total)
-                candidates.append(orb)
-                break
+                # stable but not (yet) seen reached: watch it over the next run-ins,
+                # and look for the orbit the run may be heading to instead
+                if not any(_same_section(orb, c, T, zl) for c in candidates):
+                    candidates.append(orb)
         t_cur, u_cur, v_cur = run.t_end, run.final_u, run.final_v
         n_run *= 2
     message = f"no periodic attractor within {total} periods"
@@ -596,6 +599,17 @@ def _search(model, track, T, opts, u0, v0, t0) -> SteadyState:
         message += (f" (an unstable period-{u.k} orbit exists: max |Floquet multiplier| "
                     f"{u.floquet.max_abs:.4g})")
     return _failure(model, track, T, opts, run, message, total)
+
+
+def _same_section(a: _Orbit, b: _Orbit, T: float, zl: float) -> bool:
+    """Whether two orbits found by Newton are one (same period multiple, and the
+    section of one lies on the other)."""
+    if a.k != b.k:
+        return False
+    P = a.k * T
+    t_rel = b.t_section + ((a.t_section - b.t_section) % P)
+    st = b.trajectory.evaluate([min(t_rel, b.trajectory.t_end)])
+    return abs(float(st.u[0]) - a.u_section) < 1e-7 * zl and abs(float(st.v[0])) < 1e-7 * zl * 2 * math.pi / T
 
 
 def _converged_message(orb: _Orbit, total: int) -> str:
@@ -645,8 +659,9 @@ def find_attractors(model: Oscillator, track: Track, initial_states=None, option
     list of SteadyState
         One per distinct attractor (two orbits are the same when their period multiple,
         mean, first two excitation harmonics of ``u``, rms ``z''`` and stick fraction
-        agree to 1e-6 relative), in the order first found; then the failed searches
-        (``converged`` False), one per distinct message.
+        agree to 1e-6 relative; all locked states count as one, the continuum of stuck
+        states), in the order first found; then the failed searches (``converged``
+        False), one per distinct message.
     """
     opts = options or SteadyOptions()
     if initial_states is None:
@@ -679,7 +694,7 @@ def _same_orbit(a: SteadyState, b: SteadyState, rtol: float = 1e-6) -> bool:
     if a.period_multiple != b.period_multiple or a.locked != b.locked:
         return False
     if a.locked:
-        return abs(a.peak_u - b.peak_u) <= rtol * max(a.model.lock_zone, a.peak_u)
+        return True  # the locked states form one continuum (any stuck u in the lock zone)
     k = a.period_multiple
     scale = max(a.peak_u, a.model.lock_zone)
     for n in (0, k, 2 * k):
