@@ -44,12 +44,13 @@ class PaperCase:
     duration_s: float
     quantities: tuple
     zoom: tuple | None = None
+    detail: tuple | None = None
 
 
 def paper_cases() -> tuple[PaperCase, ...]:
     """The cases of Figs. 3-7 (see the module docstring)."""
     return (
-        PaperCase("fig3", "Fig. 3: free vibration from u0 = 14 z_l", Track.flat(), 14.0, 2.0, ("u",)),
+        PaperCase("fig3", r"Fig. 3: free vibration from $u_0 = 14 z_l$", Track.flat(), 14.0, 2.0, ("u",)),
         PaperCase(
             "fig4",
             "Fig. 4: free vibration with 90 Hz dither, 10 µm",
@@ -67,19 +68,19 @@ def paper_cases() -> tuple[PaperCase, ...]:
             12.0,
             ("u",),
             (1.4, 12.0),
+            (4.0, 4.1),
         ),
         PaperCase(
             "fig6",
-            "Fig. 6: forced vibration, η0 = 566 µm, 6 Hz",
+            r"Fig. 6: forced vibration, $\eta_0$ = 566 µm, 6 Hz",
             Track.harmonic(566e-6, 6.0),
             0.0,
             1.0,
             ("u", "acc", "dq"),
-            (0.0, 1.0),
         ),
         PaperCase(
             "fig7",
-            "Fig. 7: forced vibration, η0 = 841 µm, 6 Hz",
+            r"Fig. 7: forced vibration, $\eta_0$ = 841 µm, 6 Hz",
             Track.harmonic(841e-6, 6.0),
             0.0,
             1.0,
@@ -112,7 +113,8 @@ def make_figures(out_dir, model: Oscillator | None = None, fmt: str = "png", pro
         title = case.title
         if traj.stopped:
             title += f"  (stops at t = {traj.stop_time:.3f} s)"
-        fig = time_history_figure(traj, quantities=case.quantities, title=title, zoom=case.zoom)
+        fig = time_history_figure(traj, quantities=case.quantities, title=title, zoom=case.zoom,
+                                  detail=case.detail)
         paths[case.name] = save(fig, Path(out) / f"{case.name}.{fmt}")
         if progress:
             progress(case.name)
@@ -120,7 +122,7 @@ def make_figures(out_dir, model: Oscillator | None = None, fmt: str = "png", pro
 
     b6, b9 = fig8_branches(m)
     fig = response_figure([b6, b9], ["6 Hz", "9 Hz"],
-                          title="Fig. 8: suspended-mass acceleration and contact force vs A (rms and peak)")
+                          title=r"Fig. 8: suspended-mass acceleration $\ddot{z}$ and contact force $\Delta Q$ vs $A$ (rms and peak)")
     paths["fig8"] = save(fig, Path(out) / f"fig8.{fmt}")
     if progress:
         progress("fig8")

@@ -1,14 +1,26 @@
-"""Figures: time histories with the lock zone and stick phases, steady-state periods.
+"""Figures: time histories with the lock zone and stick phases, steady-state periods,
+response curves with their stability, Floquet multipliers, cross-checks, the stick-slip map.
 
-This module owns every figure hbfric draws. Conventions: SI quantities shown in the
-units engineers read (u in mm, z'' in m/s^2, dQ in kN, time in s), the lock zone
-``+-z_l`` dashed, stick phases shaded grey, axes labelled with units. Figures are
-written atomically through :mod:`hbfric.files` (PNG or PDF by the file suffix).
+This module owns every figure hbfric draws. Conventions, the same in every figure:
+
+- SI quantities shown in the units engineers read (u in mm or um, z'' in m/s^2, dQ in
+  kN, time in s), every axis labelled with its unit; symbols in one notation (mathtext).
+- The lock zone ``+-z_l`` dashed red (or named in the panel when the motion is too
+  small to draw against it); stick phases shaded grey; where sticks are too many or too
+  short to draw one by one, the fraction of time stuck per bin is drawn instead.
+- Topology by colour (grey locked, orange stick-slip, blue pure sliding); stable parts
+  of a response curve solid, unstable parts dashed; each kind of special point its own
+  marker, with a legend entry only when it occurs.
+- Legends beside or below the data, never over it.
+
+Figures are written atomically through :mod:`hbfric.files` (PNG, PDF or SVG by the
+file suffix).
 """
 
 from __future__ import annotations
 
 import io
+import math
 import os
 
 import numpy as np
@@ -18,6 +30,18 @@ from .timedomain import STICK, Trajectory
 
 STICK_COLOUR = "0.85"
 LOCK_STYLE = dict(color="tab:red", linestyle="--", linewidth=1.0)
+
+# Axis labels: symbols in mathtext, units in parentheses.
+LABEL_U_MM = r"deflection $u = z - \eta$ (mm)"
+LABEL_ACC = r"suspended-mass acc. $\ddot{z}$ (m/s²)"
+LABEL_DQ = r"contact force $\Delta Q$ (kN)"
+LABEL_F = r"friction force $F$ (kN)"
+LABEL_ETA = r"track $\eta$ (mm)"
+LABEL_A = r"non-dimensional amplitude $A = M\omega^2\eta_0/(\mu_s N)$"
+LABEL_FREQ = "excitation frequency $f$ (Hz)"
+LABEL_ETA0 = r"track amplitude $\eta_0$ (mm)"
+LABEL_LOCK = r"lock zone $\pm z_l$"
+LABEL_TIME = "time $t$ (s)"
 
 
 def _plt():
@@ -30,15 +54,110 @@ def _plt():
     return plt
 
 
-def shade_stick(ax, traj: Trajectory, t_from: float, t_to: float, label: bool = True):
-    """Shade the stick segments of ``traj`` within ``[t_from, t_to]`` on ``ax``."""
+def model_label(model) -> str:
+    """A model's name for a title, naming every parameter that differs from its preset.
+
+    A model whose name is ``"<preset>+overrides"`` (what the command line and study
+    files build) or the name of a preset is compared field by field with that preset:
+    ``"y25-empty (mu_s = 0.22, N = 9000 N)"``. Any other name is returned as it is.
+    """
+    from .model import preset
+
+    name = str(getattr(model, "name", "custom"))
+    base_name = name.split("+", 1)[0]
+    try:
+        base = preset(base_name)
+    except Exception:  # noqa: BLE001 - not a preset: the name is all there is
+        return name
+    units = {"M": " kg", "m": " kg", "k": " N/m", "c": " N s/m", "N": " N", "g": " m/s²"}
+    diffs = [f"{k} = {getattr(model, k):.6g}{units.get(k, '')}" for k in ("M", "m", "k", "c", "mu_s", "mu_k", "N", "g")
+             if getattr(model, k) != getattr(base, k)]
+    return f"{base_name} ({', '.join(diffs)})" if diffs else base_name
+
+
+def _title_with_model(title, model):
+    """``title`` with a ``<preset>+overrides`` model name replaced by :func:`model_label`."""
+    if title and model is not None and "+overrides" in str(getattr(model, "name", "")):
+        return title.replace(model.name, model_label(model))
+    return title
+
+
+def _model_of(meta):
+    """The :class:`hbfric.model.Oscillator` recorded in a result's ``meta`` (or ``None``)."""
+    from .model import Oscillator
+
+    md = (meta or {}).get("model")
+    if isinstance(md, dict):
+        try:
+            return Oscillator(**md)
+        except Exception:  # noqa: BLE001 - a damaged sidecar only loses the title's detail
+            return None
+    return None
+
+
+# ----------------------------------------------------------------------------------
+# time histories
+# ----------------------------------------------------------------------------------
+def _stick_runs(traj: Trajectory, t_from: float, t_to: float):
+    """(start, end) of every stick phase of ``traj`` clipped to ``[t_from, t_to]``."""
+    st = (traj.seg_phase == STICK) & (traj.seg_t1 > t_from) & (traj.seg_t0 < t_to)
+    return np.maximum(traj.seg_t0[st], t_from), np.minimum(traj.seg_t1[st], t_to)
+
+
+def _sticks_too_dense(a, b, t_from, t_to, width_px=1100.0):
+    """Whether stick phases cannot be drawn one by one: many of them (> 60) with a
+    median duration below 3 pixels, where shading draws a moire, not the sticks."""
+    if a.size <= 60:
+        return False
+    px = (t_to - t_from) / width_px
+    return float(np.median(b - a)) < 3.0 * px
+
+
+def stick_fraction_bins(traj: Trajectory, t_from: float, t_to: float, n_bins: int):
+    """Fraction of time stuck in each of ``n_bins`` equal bins of ``[t_from, t_to]``.
+
+    ``phi_i = (1 / dt) * sum_s |[a_s, b_s] ∩ [t_i, t_i + dt]|`` over the stick phases s.
+    Returns the bin edges (s) and the fractions (0..1).
+    """
+    edges = np.linspace(t_from, t_to, n_bins + 1)
+    a, b = _stick_runs(traj, t_from, t_to)
+    frac = np.zeros(n_bins)
+    for lo, hi in zip(a, b):
+        i0 = max(int(np.searchsorted(edges, lo, side="right")) - 1, 0)
+        i1 = min(int(np.searchsorted(edges, hi, side="left")) - 1, n_bins - 1)
+        for i in range(i0, i1 + 1):
+            frac[i] += max(0.0, min(hi, edges[i + 1]) - max(lo, edges[i]))
+    return edges, frac / np.diff(edges)
+
+
+def shade_stick(ax, traj: Trajectory, t_from: float, t_to: float, label: bool = True, width_px: float = 1100.0):
+    """Shade the stick segments of ``traj`` within ``[t_from, t_to]`` on ``ax``.
+
+    Sticks shorter than a pixel are drawn as ticks along the bottom of the axis (a
+    shaded span of that width would not show); returns the number of sticks drawn.
+    """
+    a, b = _stick_runs(traj, t_from, t_to)
+    px = (t_to - t_from) / width_px
+    wide = (b - a) >= px
     first = label
-    for a, b, ph in zip(traj.seg_t0, traj.seg_t1, traj.seg_phase):
-        if ph != STICK or b <= t_from or a >= t_to:
-            continue
-        ax.axvspan(max(a, t_from), min(b, t_to), color=STICK_COLOUR, lw=0, zorder=0,
-                   label="stick" if first else None)
+    for lo, hi in zip(a[wide], b[wide]):
+        ax.axvspan(lo, hi, color=STICK_COLOUR, lw=0, zorder=0, label="stick" if first else None)
         first = False
+    if np.any(~wide):
+        mid = 0.5 * (a[~wide] + b[~wide])
+        ax.plot(mid, np.full(mid.size, 0.02), "|", color="0.45", ms=9, mew=1.2, transform=ax.get_xaxis_transform(),
+                zorder=1, label=("stick (shorter than 1 px, ticks)" if label else None))
+    return int(a.size)
+
+
+def _sample_times(traj, t0, t1, n_samples):
+    t = np.linspace(t0, t1, n_samples)
+    inner = traj.seg_t1[:-1]
+    inner = inner[(inner > t0) & (inner < t1)]
+    # sample both sides of every event so jumps are drawn as jumps
+    d = 1e-9 * max(1.0, abs(t1))
+    t = np.unique(np.concatenate([t, inner - d, inner + d]))
+    return t[(t >= t0) & (t <= t1)]
 
 
 def time_history_figure(
@@ -50,71 +169,131 @@ def time_history_figure(
     title: str | None = None,
     n_samples: int = 4000,
     zoom: tuple | None = None,
+    detail: tuple | None = None,
 ):
     """A figure of ``traj`` over ``[t_from, t_to]``: one panel per quantity.
 
-    ``quantities`` from ``"u"`` (deflection, mm, with the lock zone), ``"acc"``
-    (suspended-mass acceleration z'', m/s^2), ``"dq"`` (contact force dQ, kN),
-    ``"F"`` (friction force, kN), ``"eta"`` (track, mm). Stick phases are shaded.
+    ``quantities`` from ``"u"`` (deflection, with the lock zone), ``"acc"``
+    (suspended-mass acceleration z'', m/s^2), ``"dq"`` (contact force dQ, kN), ``"F"``
+    (friction force, kN), ``"eta"`` (track, mm). Stick phases are shaded; where they
+    are too many and too short to shade one by one (see :func:`_sticks_too_dense`) a
+    strip under the first panel shows the fraction of time stuck per bin
+    (:func:`stick_fraction_bins`) instead.
+
+    ``u`` is drawn in mm with the lock zone ``+-z_l`` when the motion reaches 10 % of
+    ``z_l``; smaller motion is drawn in um on its own scale and the lock zone is named
+    in the panel (it lies off the axis).
+
     ``zoom=(ta, tb)`` adds an inset on the ``u`` panel showing ``u`` in um over
-    ``[ta, tb]`` (for motion that is small against the lock zone).
+    ``[ta, tb]``; ``detail=(ta, tb)`` adds a panel at the bottom showing ``u`` in um
+    over the short window ``[ta, tb]`` with every stick shaded (for sticks too short to
+    see on the whole span).
     """
     plt = _plt()
     t0 = traj.t0 if t_from is None else t_from
     t1 = traj.t_end if t_to is None else t_to
-    t = np.linspace(t0, t1, n_samples)
-    inner = traj.seg_t1[:-1]
-    inner = inner[(inner > t0) & (inner < t1)]
-    # sample both sides of every event so jumps are drawn as jumps
-    d = 1e-9 * max(1.0, abs(t1))
-    t = np.unique(np.concatenate([t, inner - d, inner + d]))
-    t = t[(t >= t0) & (t <= t1)]
+    t = _sample_times(traj, t0, t1, n_samples)
     st = traj.evaluate(t)
-    zl_mm = traj.model.lock_zone * 1e3
+    zl = traj.model.lock_zone
+    u_small = float(np.max(np.abs(st.u))) < 0.1 * zl
     spec = {
-        "u": (st.u * 1e3, "deflection u = z - eta (mm)"),
-        "acc": (st.z_acc, "suspended-mass acc. z'' (m/s²)"),
-        "dq": (st.dQ * 1e-3, "contact force ΔQ (kN)"),
-        "F": (st.F * 1e-3, "friction force F (kN)"),
-        "eta": (st.eta * 1e3, "track η (mm)"),
+        "u": (st.u * 1e6, r"deflection $u = z - \eta$ (µm)") if u_small else (st.u * 1e3, LABEL_U_MM),
+        "acc": (st.z_acc, LABEL_ACC),
+        "dq": (st.dQ * 1e-3, LABEL_DQ),
+        "F": (st.F * 1e-3, LABEL_F),
+        "eta": (st.eta * 1e3, LABEL_ETA),
     }
     for q in quantities:
         if q not in spec:
             from .errors import ValidationError
 
             raise ValidationError("quantities", q, f"must be one of {sorted(spec)}")
-    n = len(quantities)
-    fig, axes = plt.subplots(n, 1, figsize=(8.0, 2.6 * n + 0.6), sharex=True, squeeze=False)
-    axes = axes[:, 0]
-    for ax, q in zip(axes, quantities):
-        y, lab = spec[q]
-        shade_stick(ax, traj, t0, t1, label=(q == quantities[0]))
-        ax.plot(t, y, color="tab:blue", lw=1.0, label={"u": "vibration"}.get(q))
-        if q == "u":
-            ax.axhline(zl_mm, **LOCK_STYLE, label="lock zone ±z_l")
-            ax.axhline(-zl_mm, **LOCK_STYLE)
-        ax.set_ylabel(lab)
+    sa, sb = _stick_runs(traj, t0, t1)
+    dense = _sticks_too_dense(sa, sb, t0, t1)
+    rows = [("q", q) for q in quantities]
+    if dense:
+        rows.insert(1, ("density", None))
+    if detail:
+        rows.append(("detail", None))
+    heights = {"q": 2.6, "density": 0.8, "detail": 2.0}
+    hr = [heights[r[0]] for r in rows]
+    fig = plt.figure(figsize=(8.0, sum(hr) + 0.8), layout="constrained")
+    gs = fig.add_gridspec(len(rows), 1, height_ratios=hr)
+    axes = []
+    main = None
+    for i, (kind, q) in enumerate(rows):
+        ax = fig.add_subplot(gs[i, 0], sharex=main if kind != "detail" else None)
+        if kind != "detail" and main is None:
+            main = ax
+        axes.append((kind, q, ax))
+    legend_ax = axes[0][2]
+    last_shared = [ax for kind, _, ax in axes if kind != "detail"][-1]
+    for kind, q, ax in axes:
+        if kind == "q":
+            y, lab = spec[q]
+            if not dense:
+                shade_stick(ax, traj, t0, t1, label=(ax is legend_ax))
+            ax.plot(t, y, color="tab:blue", lw=1.0, label="vibration" if q == "u" else None)
+            if q == "u" and not u_small:
+                ax.axhline(zl * 1e3, **LOCK_STYLE, label=LABEL_LOCK)
+                ax.axhline(-zl * 1e3, **LOCK_STYLE)
+            elif q == "u":  # named in the legend: drawn, the lines would flatten the motion
+                ax.plot([], [], **LOCK_STYLE, label=rf"lock zone $\pm z_l$ = ±{zl * 1e3:.3g} mm, off scale "
+                        rf"($|u| \leq$ {np.max(np.abs(st.u)) / zl * 100:.2g} % of $z_l$)")
+            ax.set_ylabel(lab)
+        elif kind == "density":
+            n_bins = 150
+            edges, frac = stick_fraction_bins(traj, t0, t1, n_bins)
+            ax.stairs(frac * 100, edges, fill=True, color="0.6", lw=0)
+            ax.set_ylim(0, 100)
+            ax.set_yticks([0, 50, 100])
+            ax.set_ylabel("stuck (%)", fontsize=8)
+            density_label = (f"time stuck per {(t1 - t0) / n_bins * 1e3:.3g} ms bin (strip below; "
+                             f"{sa.size} sticks, median {np.median(sb - sa) * 1e3:.2g} ms)")
+        else:
+            za, zb = max(detail[0], t0), min(detail[1], t1)
+            tz = _sample_times(traj, za, zb, 2000)
+            shade_stick(ax, traj, za, zb, label=False)
+            ax.plot(tz, traj.evaluate(tz).u * 1e6, color="tab:blue", lw=1.0)
+            ax.set_xlim(za, zb)
+            ax.set_ylabel(r"$u$ (µm)")
+            ax.set_xlabel(LABEL_TIME + f", detail {za:g}-{zb:g} s (every stick shaded)")
+            # where the detail window lies on the whole span
+            for _, _, a_ in axes:
+                if a_ is main:
+                    a_.axvspan(za, zb, ymin=0.0, ymax=0.04, color="k", lw=0, zorder=3)
+                    a_.text(zb, 0.05, " detail (bottom panel)", transform=a_.get_xaxis_transform(), fontsize=7,
+                            ha="left", va="bottom")
         ax.grid(True, lw=0.3, alpha=0.6)
-    handles, labels = axes[0].get_legend_handles_labels()
-    if handles:
-        axes[0].legend(loc="lower right" if zoom else "upper right", fontsize=8, framealpha=0.9)
+    for kind, _, ax in axes:
+        if kind != "detail" and ax is not last_shared:
+            ax.tick_params(labelbottom=False)
+    last_shared.set_xlabel(LABEL_TIME)
+    last_shared.set_xlim(t0, t1)
     if zoom and "u" in quantities:
-        ax = axes[list(quantities).index("u")]
+        ax = [a_ for kind, q, a_ in axes if q == "u"][0]
         za, zb = max(zoom[0], t0), min(zoom[1], t1)
-        tz = t[(t >= za) & (t <= zb)]
-        uz = traj.evaluate(tz).u * 1e6
-        ins = ax.inset_axes([0.52, 0.58, 0.46, 0.38])
-        shade_stick(ins, traj, za, zb, label=False)
-        ins.plot(tz, uz, color="tab:blue", lw=0.8)
+        tz = _sample_times(traj, za, zb, 2000)
+        ins = ax.inset_axes([0.50, 0.57, 0.47, 0.36])
+        if not _sticks_too_dense(*_stick_runs(traj, za, zb), za, zb, width_px=500):
+            shade_stick(ins, traj, za, zb, label=False, width_px=500)
+        ins.plot(tz, traj.evaluate(tz).u * 1e6, color="tab:blue", lw=0.8)
         ins.set_xlim(za, zb)
-        ins.set_title("zoom: u (µm)", fontsize=7, pad=2)
+        ins.set_ylabel(r"$u$ (µm)", fontsize=7, labelpad=1)
+        ins.text(0.98, 0.94, f"zoom {za:g}-{zb:g} s", transform=ins.transAxes, ha="right", va="top", fontsize=7)
         ins.tick_params(labelsize=6)
         ins.grid(True, lw=0.3, alpha=0.6)
-    axes[-1].set_xlabel("time t (s)")
-    axes[-1].set_xlim(t0, t1)
+    handles, labels = legend_ax.get_legend_handles_labels()
+    if dense:
+        from matplotlib.patches import Patch
+
+        handles.append(Patch(color="0.6", label=density_label))
+    if handles:
+        # above the first panel: a legend inside would cover the motion somewhere
+        legend_ax.legend(handles=handles, loc="lower right", bbox_to_anchor=(1.0, 1.0), ncol=len(handles),
+                         fontsize=7, frameon=False, borderaxespad=0.2)
     if title:
-        axes[0].set_title(title, fontsize=10)
-    fig.tight_layout()
+        fig.suptitle(title, fontsize=10)
     return fig
 
 
@@ -133,12 +312,29 @@ def save(fig, path, field: str = "plot"):
     return p
 
 
-def hb_period_figure(sol, exact=None, title: str | None = None, n_samples: int = 1500):
-    """One period of a harmonic-balance solution (u, z'', dQ), stick phases shaded;
-    with ``exact`` (a :class:`hbfric.steady.SteadyState`) the exact trajectory is
-    drawn underneath, shifted to the same time origin (``t = 0`` at ``omega t = 0``)."""
-    import math
+def _diff_scale(values, unit_si: str):
+    """A readable unit for a difference signal: (scale, unit) from its largest value."""
+    finite = np.abs(np.asarray(values, float))
+    finite = finite[np.isfinite(finite)]
+    big = float(finite.max()) if finite.size else 0.0
+    table = {"m": [(1e3, "mm"), (1e6, "µm"), (1e9, "nm"), (1e12, "pm")],
+             "m/s²": [(1.0, "m/s²"), (1e3, "mm/s²"), (1e6, "µm/s²")],
+             "N": [(1e-3, "kN"), (1.0, "N"), (1e3, "mN"), (1e6, "µN")]}[unit_si]
+    for sc, name in table:
+        if big * sc >= 1.0:
+            return sc, name
+    return table[-1]
 
+
+def hb_period_figure(sol, exact=None, title: str | None = None, n_samples: int = 1500):
+    """One period of a harmonic-balance solution (u, z'', dQ), stick phases shaded.
+
+    With ``exact`` (a :class:`hbfric.steady.SteadyState`) the exact trajectory is drawn
+    dashed over the HB curve, at the same phase of the track (``t = 0`` at
+    ``omega t = 0``), and under each quantity a panel shows the difference
+    ``HB - exact`` in a unit chosen for its size (the two curves agree far below the
+    line width, so only the difference shows how far apart they are).
+    """
     plt = _plt()
     T = 2 * math.pi / sol.omega
     t = np.linspace(0.0, T, n_samples)
@@ -147,118 +343,453 @@ def hb_period_figure(sol, exact=None, title: str | None = None, n_samples: int =
     t = np.unique(np.concatenate([t, ev_t - d, ev_t + d]))
     t = t[(t >= 0) & (t <= T)]
     rec = sol.evaluate(t)
-    fig, axes = plt.subplots(3, 1, figsize=(8.0, 8.4), sharex=True)
-    spec = [("u", 1e3, "deflection u (mm)"), ("z_acc", 1.0, "suspended-mass acc. z'' (m/s²)"),
-            ("dQ", 1e-3, "contact force ΔQ (kN)")]
-    st = rec["phase"] == 0
-    for ax, (key, scale, lab) in zip(axes, spec):
-        # shade stick runs
-        if np.any(st):
-            edges = np.flatnonzero(np.diff(np.concatenate(([0], st.astype(int), [0]))))
-            for k, (a, b) in enumerate(zip(edges[::2], edges[1::2])):
-                ax.axvspan(t[a], t[min(b, len(t) - 1)], color=STICK_COLOUR, lw=0, zorder=0,
-                           label="stick (HB)" if (k == 0 and key == "u") else None)
-        if exact is not None:
-            te = exact.t_section + (t - exact.t_section) % T  # same phase of the track
-            te = exact.t_section + np.mod(t - exact.t_section, T)
-            e = exact.trajectory.evaluate(np.clip(te, exact.trajectory.t0, exact.trajectory.t_end))
-            val = {"u": e.u, "z_acc": e.z_acc, "dQ": e.dQ}[key]
-            ax.plot(t, val * scale, color="k", lw=2.2, alpha=0.35, label="exact (time domain)" if key == "u" else None)
-        ax.plot(t, rec[key] * scale, color="tab:blue", lw=1.0,
-                label=f"HB, H = {sol.options.harmonics}{'' if sol.options.tail else ', no tail'}" if key == "u" else None)
-        if key == "u":
-            zl = sol.model.lock_zone * 1e3
-            if np.max(np.abs(rec["u"])) * 1e3 > 0.3 * zl:
-                ax.axhline(zl, **LOCK_STYLE, label="lock zone ±z_l")
-                ax.axhline(-zl, **LOCK_STYLE)
-        ax.set_ylabel(lab)
+    spec = [("u", 1e3, LABEL_U_MM, "m"), ("z_acc", 1.0, LABEL_ACC, "m/s²"), ("dQ", 1e-3, LABEL_DQ, "N")]
+    short = {"u": "$u$", "z_acc": r"$\ddot{z}$", "dQ": r"$\Delta Q$"}
+    ex = None
+    near_event = np.zeros(t.size, bool)
+    dt_events = math.nan
+    guard = 0.0
+    if exact is not None:
+        tr = exact.trajectory
+        te = exact.t_section + np.mod(t - exact.t_section, T)  # same phase of the track
+        e = tr.evaluate(np.clip(te, tr.t0, tr.t_end))
+        ex = {"u": e.u, "z_acc": e.z_acc, "dQ": e.dQ}
+        # z'' and dQ jump at every event: where the two event instants differ by dt, the
+        # difference is a jump-sized spike of width dt; those samples are left out of the
+        # difference and the event mismatch is reported instead
+        in_period = tr.seg_t1[(tr.seg_t1 >= exact.t_section) & (tr.seg_t1 < exact.t_section + T)]
+        ev_x = np.mod(in_period, T)
+        if ev_t.size and ev_x.size:
+            gap = np.abs(ev_t[:, None] - ev_x[None, :])
+            gap = np.minimum(gap, T - gap)
+            dt_events = float(np.max(np.min(gap, axis=1)))
+        guard = min(max(1e-6 * T, 3.0 * dt_events if np.isfinite(dt_events) else 0.0), 0.01 * T)
+        for tev in np.concatenate([ev_t, ev_x]):
+            dd = np.abs(t - tev)
+            near_event |= np.minimum(dd, T - dd) <= guard
+    rows = [(k, False) for k, *_ in spec]
+    if ex is not None:
+        rows = [r for k, *_ in spec for r in ((k, False), (k, True))]
+    hr = [1.0 if diff else 2.6 for _, diff in rows]
+    fig, axes = plt.subplots(len(rows), 1, figsize=(8.0, sum(hr) + 1.0), sharex=True, layout="constrained",
+                             gridspec_kw=dict(height_ratios=hr))
+    stuck = rec["phase"] == 0
+    edges = np.flatnonzero(np.diff(np.concatenate(([0], stuck.astype(int), [0])))) if np.any(stuck) else []
+    for ax, (key, diff) in zip(axes, rows):
+        _, scale, lab, unit = next(s for s in spec if s[0] == key)
+        for k, (a, b) in enumerate(zip(edges[::2], edges[1::2])):
+            ax.axvspan(t[a], t[min(b, len(t) - 1)], color=STICK_COLOUR, lw=0, zorder=0,
+                       label="stick (HB)" if (k == 0 and key == "u" and not diff) else None)
+        if diff:
+            dv = rec[key] - ex[key]
+            if key != "u":  # u is continuous at the events; z'' and dQ jump
+                dv = np.where(near_event, np.nan, dv)
+            sc, uname = _diff_scale(dv, unit)
+            ax.plot(t, dv * sc, color="tab:purple", lw=0.9)
+            ax.axhline(0.0, color="0.3", lw=0.6)
+            ax.set_ylabel(f"HB − exact\n{short[key]} ({uname})", fontsize=8)
+            note = f"max |HB − exact| = {np.nanmax(np.abs(dv)) * sc:.3g} {uname}"
+            if key == "u" and np.isfinite(dt_events):
+                note += f"; event instants differ by ≤ {dt_events:.2g} s"
+            elif key != "u":
+                note += f" (samples within {guard:.2g} s of an event left out)"
+            ax.text(0.99, 0.92, note, transform=ax.transAxes,
+                    ha="right", va="top", fontsize=7, bbox=dict(fc="white", ec="none", alpha=0.8, pad=1))
+        else:
+            ax.plot(t, rec[key] * scale, color="tab:blue", lw=1.6,
+                    label=f"HB, H = {sol.options.harmonics}{'' if sol.options.tail else ', no tail'}"
+                    if key == "u" else None)
+            if ex is not None:
+                ax.plot(t, ex[key] * scale, color="k", lw=0.9, ls=(0, (4, 3)),
+                        label="exact (time domain)" if key == "u" else None)
+            if key == "u":
+                zl = sol.model.lock_zone * 1e3
+                if np.max(np.abs(rec["u"])) * 1e3 > 0.3 * zl:
+                    ax.axhline(zl, **LOCK_STYLE, label=LABEL_LOCK)
+                    ax.axhline(-zl, **LOCK_STYLE)
+                else:
+                    ax.plot([], [], **LOCK_STYLE, label=rf"lock zone $\pm z_l$ = ±{zl:.3g} mm, off scale")
+            ax.set_ylabel(lab)
         ax.grid(True, lw=0.3, alpha=0.6)
-    axes[0].legend(loc="upper right", fontsize=8, framealpha=0.9)
-    axes[-1].set_xlabel("time t (s), one period")
+    axes[0].legend(loc="lower right", bbox_to_anchor=(1.0, 1.0), ncol=4, fontsize=7, frameon=False,
+                   borderaxespad=0.2)
+    axes[-1].set_xlabel(LABEL_TIME + ", one period")
     axes[-1].set_xlim(0, T)
-    axes[0].set_title(title or f"{sol.freq_hz:g} Hz, η0 = {sol.track.primary.amp_m * 1e6:.1f} µm, "
-                      f"A = {sol.A:.3f}, topology {sol.topology.label}", fontsize=10)
-    fig.tight_layout()
+    fig.suptitle(title or f"{sol.freq_hz:g} Hz, $\\eta_0$ = {sol.track.primary.amp_m * 1e6:.1f} µm, "
+                 f"A = {sol.A:.3f}, topology {sol.topology.label}", fontsize=10)
     return fig
 
 
+# ----------------------------------------------------------------------------------
+# response curves, stability, multipliers
+# ----------------------------------------------------------------------------------
 TOPOLOGY_COLOURS = {"locked": "tab:gray", "slip": "tab:blue"}
+
+# kind -> (marker, size, face, legend label); every kind a marker of its own
+SPECIAL_MARKERS = {
+    "breakaway": ("o", 8, "none", "breakaway (A = 1)"),
+    "topology change": ("D", 6.5, "none", "topology change"),
+    "fold": ("X", 8, "k", "fold"),
+    "symmetry-breaking": ("^", 8, "none", "symmetry-breaking"),
+    "period-doubling": ("s", 7, "none", "period-doubling"),
+    "neimark-sacker": ("*", 11, "none", "Neimark-Sacker"),
+}
+BRANCH_MARKERS = ("o", "s", "v", "d", "<", ">")
+UNSTABLE_STYLE = (0, (4, 2.5))
 
 
 def _topology_colour(label: str):
     if label in TOPOLOGY_COLOURS:
         return TOPOLOGY_COLOURS[label]
-    return "tab:orange" if label == "stick-slip(2)" else "tab:red"
+    return "tab:orange" if str(label).startswith("stick-slip") else "tab:red"
 
 
-def _plot_branch_line(ax, x, y, topo, style="-", marker=None, label=None, lw=1.6):
-    """Draw a curve coloured by topology (one run of points per topology)."""
-    x, y = np.asarray(x, float), np.asarray(y, float)
-    topo = np.asarray(topo, dtype=object)
-    start = 0
-    first = True
-    for i in range(1, len(x) + 1):
-        if i == len(x) or topo[i] != topo[start]:
-            j0 = max(start - 1, 0) if start > 0 and topo[start - 1] != topo[start] else start
-            ax.plot(x[j0:i], y[j0:i], style, color=_topology_colour(topo[start]), lw=lw, marker=marker,
-                    ms=3, markevery=max(1, (i - j0) // 8), label=label if first else None)
-            first = False
+def _field(obj, name):
+    """A per-point field of a result: an attribute, else a column (``None`` when absent)."""
+    v = getattr(obj, name, None)
+    if v is None:
+        cols = getattr(obj, "columns", None)
+        if isinstance(cols, dict):
+            v = cols.get(name)
+    return v
+
+
+def _stable_of(br, n):
+    """The branch's boolean stability per point, or ``None`` when it does not carry one."""
+    s = _field(br, "stable")
+    if s is None:
+        return None
+    s = np.asarray(s)
+    if s.shape != (n,):
+        return None
+    if s.dtype.kind in "OUS":  # read back from a CSV as text
+        s = np.array([str(v).strip().lower() in ("true", "1") for v in s])
+    return s.astype(bool)
+
+
+def _multipliers_of(br, n):
+    """Floquet multipliers per point as a complex (n, k) array, or ``None``."""
+    m = _field(br, "floquet_multipliers")
+    if m is None:
+        return None
+    m = np.asarray(m)
+    if m.dtype.kind != "c" and m.ndim == 3 and m.shape[-1] == 2:  # [[re, im], ...] per point
+        m = m[..., 0] + 1j * m[..., 1]
+    m = np.asarray(m, complex)
+    if m.ndim != 2 or m.shape[0] != n:
+        return None
+    return m
+
+
+def _runs(keys):
+    """(start, stop) of runs of equal consecutive ``keys``."""
+    out, start = [], 0
+    for i in range(1, len(keys) + 1):
+        if i == len(keys) or keys[i] != keys[start]:
+            out.append((start, i))
             start = i
+    return out
+
+
+def _plot_branch_line(ax, x, y, topo, stable=None, lw=1.6):
+    """Draw a curve coloured by topology, solid where stable (or unknown), dashed where
+    unstable; each run starts at the last point of the previous one so it is joined."""
+    x, y = np.asarray(x, float), np.asarray(y, float)
+    topo = [str(t) for t in topo]
+    keys = [(t, True if stable is None else bool(s)) for t, s in zip(topo, stable if stable is not None else topo)]
+    lines = []
+    for a, b in _runs(keys):
+        t, st = keys[a]
+        j0 = a - 1 if a > 0 else a
+        (ln,) = ax.plot(x[j0:b], y[j0:b], color=_topology_colour(t), lw=lw, ls="-" if st else UNSTABLE_STYLE)
+        ln.set_gid("unstable" if not st else "stable")
+        lines.append(ln)
+    return lines
+
+
+def _locate_special(br, sp, stable):
+    """Fractional point index of special point ``sp`` on branch ``br`` (``nan`` if none).
+
+    The point lies where the branch's own parameter passes ``sp.parameter``; on a
+    folded branch that happens more than once, so the segment where the point's own
+    indicator changes is preferred (topology for a topology change, stability for a
+    bifurcation, the direction of the parameter for a fold)."""
+    idx = getattr(sp, "index", None)
+    lam = np.asarray(br[br.parameter], float)
+    n = lam.size
+    if idx is not None and 0 <= idx < n:
+        return float(idx)
+    if n == 0:
+        return math.nan
+    if n == 1:
+        return 0.0
+    p = float(sp.parameter)
+    cand = [i for i in range(n - 1) if (lam[i] - p) * (lam[i + 1] - p) <= 0 and lam[i] != lam[i + 1]]
+    topo = [str(t) for t in br["topology"]]
+
+    def changes(i):
+        if sp.kind in ("topology change", "breakaway"):
+            return topo[i] != topo[i + 1]
+        if sp.kind == "fold":
+            d = np.diff(lam)
+            return any(0 < k < d.size and d[k - 1] * d[k] < 0 for k in (i, i + 1))
+        if stable is not None:
+            return bool(stable[i]) != bool(stable[i + 1])
+        return False
+
+    pick = [i for i in cand if changes(i)] or cand
+    if not pick:
+        return float(np.argmin(np.abs(lam - p)))
+    i = pick[0]
+    return i + (p - lam[i]) / (lam[i + 1] - lam[i])
+
+
+def _at(v, fi):
+    """``v`` interpolated at fractional index ``fi``."""
+    v = np.asarray(v, float)
+    if not np.isfinite(fi):
+        return math.nan
+    i = min(int(math.floor(fi)), v.size - 1)
+    if i >= v.size - 1:
+        return float(v[-1])
+    w = fi - i
+    return float((1 - w) * v[i] + w * v[i + 1])
+
+
+def _positive_ratio(num, den):
+    """The constant ratio ``num / den`` of two proportional columns (median over den > 0)."""
+    num, den = np.asarray(num, float), np.asarray(den, float)
+    ok = (den > 0) & np.isfinite(num) & np.isfinite(den)
+    return float(np.median(num[ok] / den[ok])) if np.any(ok) else math.nan
 
 
 def response_figure(branches, labels, x="A", title=None):
     """Response curves of several branches (e.g. 6 and 9 Hz): rms and peak of the
-    suspended-mass acceleration and of the contact force versus ``x`` (``"A"`` or
-    ``"freq_hz"`` or ``"amp_m"``). Line colour gives the topology (grey locked, orange
-    stick-slip, blue pure sliding), the line style the branch; folds (x) and topology
-    changes (o) are marked."""
+    suspended-mass acceleration and of the contact force versus ``x`` (``"A"``,
+    ``"freq_hz"`` or ``"amp_m"``).
+
+    Colour gives the topology (grey locked, orange stick-slip, blue pure sliding), line
+    style the stability (solid stable, dashed unstable, when the branch carries a
+    boolean ``stable`` per point), small filled markers and a label at the curve's end
+    the branch. Special points (breakaway, topology change, fold, symmetry-breaking,
+    period-doubling, Neimark-Sacker) each have their own open marker, in the legend
+    only when one occurs. Over ``A`` the lock zone ``A <= 1`` is shaded and a top axis
+    per frequency gives the track amplitude ``eta0 = A mu_s N / (M omega^2)`` in mm;
+    over frequency the top axis gives ``A``.
+    """
     plt = _plt()
-    fig, axes = plt.subplots(2, 2, figsize=(10.5, 7.5), sharex=True)
-    styles = ["-", "--", "-.", ":"]
-    markers = [None, "o", "s", "^"]
-    qty = [("rms_acc_m_s2", "rms z'' (m/s²)"), ("peak_acc_m_s2", "peak |z''| (m/s²)"),
-           ("rms_dq_N", "rms ΔQ (kN)"), ("peak_dq_N", "peak |ΔQ| (kN)")]
-    xlab = {"A": "non-dimensional amplitude A = M ω² η0 / (μs N)", "freq_hz": "excitation frequency (Hz)",
-            "amp_m": "track amplitude η0 (mm)"}[x]
+    from matplotlib.lines import Line2D
+    from matplotlib.patches import Patch
+
+    if x not in ("A", "freq_hz", "amp_m"):
+        from .errors import ValidationError
+
+        raise ValidationError("x", x, "must be 'A', 'freq_hz' or 'amp_m'")
+    fig, axes = plt.subplots(2, 2, figsize=(12.0, 7.8), sharex=True, layout="constrained")
+    qty = [("rms_acc_m_s2", r"rms $\ddot{z}$ (m/s²)"), ("peak_acc_m_s2", r"peak $|\ddot{z}|$ (m/s²)"),
+           ("rms_dq_N", r"rms $\Delta Q$ (kN)"), ("peak_dq_N", r"peak $|\Delta Q|$ (kN)")]
+    xlab = {"A": LABEL_A, "freq_hz": LABEL_FREQ, "amp_m": LABEL_ETA0}[x]
+    nb = len(branches)
+    kinds_seen, any_stability, any_unstable, topo_seen = [], False, False, []
     for k, (br, lab) in enumerate(zip(branches, labels)):
-        xs = br[x] * (1e3 if x == "amp_m" else 1.0)
+        n = len(br)
+        if n == 0:
+            continue
+        xs = np.asarray(br[x], float) * (1e3 if x == "amp_m" else 1.0)
+        stable = _stable_of(br, n)
+        any_stability |= stable is not None
+        any_unstable |= stable is not None and not np.all(stable)
+        for t in br["topology"]:
+            key = "stick-slip" if str(t).startswith("stick-slip") else str(t)
+            if key not in topo_seen:
+                topo_seen.append(key)
+        # branch markers at equal steps of arc length, staggered between branches so
+        # curves that coincide (the locked part) still show every branch's markers
+        s = np.concatenate(([0.0], np.cumsum(np.abs(np.diff(xs)))))
+        n_mark = 10
+        at = (np.arange(n_mark) + (k + 0.5) / max(nb, 1)) / n_mark * (s[-1] or 1.0)
+        mi = np.unique(np.clip(np.searchsorted(s, at), 0, n - 1))
         for ax, (col, ylab) in zip(axes.ravel(), qty):
             sc = 1e-3 if col.endswith("_N") else 1.0
-            _plot_branch_line(ax, xs, br[col] * sc, br["topology"], styles[k % 4], markers[k % 4], lab)
+            ys = np.asarray(br[col], float) * sc
+            _plot_branch_line(ax, xs, ys, br["topology"], stable)
+            ax.scatter(xs[mi], ys[mi], s=14, marker=BRANCH_MARKERS[k % len(BRANCH_MARKERS)],
+                       c=[_topology_colour(str(br["topology"][i])) for i in mi], edgecolors="k", linewidths=0.4,
+                       zorder=4)
+            ax.annotate(lab, (xs[-1], ys[-1]), xytext=(4, 0), textcoords="offset points", fontsize=8,
+                        va="center", ha="left", color="0.15")
             for sp in br.special:
-                if sp.kind not in ("fold", "topology change", "breakaway"):
+                if sp.kind not in SPECIAL_MARKERS:
                     continue
-                px = sp.A if x == "A" else sp.parameter
-                if x == "amp_m":
-                    px = float(np.interp(sp.A, br["A"], br["amp_m"])) * 1e3
-                py = float(np.interp(px, xs, br[col] * sc)) if np.all(np.diff(xs) > 0) else np.nan
-                ax.plot([px], [py], "x" if sp.kind == "fold" else "o", color="k", ms=6, mfc="none")
+                fi = _locate_special(br, sp, stable)
+                px, py = _at(xs, fi), _at(ys, fi)
+                mk, ms, face, _ = SPECIAL_MARKERS[sp.kind]
+                ax.plot([px], [py], mk, color="k", ms=ms, mfc=face, mew=1.3, zorder=6)
+                if sp.kind not in kinds_seen:
+                    kinds_seen.append(sp.kind)
             ax.set_ylabel(ylab)
             ax.grid(True, lw=0.3, alpha=0.6)
     for ax in axes[1]:
         ax.set_xlabel(xlab)
-    # legend: branches (style) + topology (colour)
-    from matplotlib.lines import Line2D
-
-    handles = [Line2D([], [], color="k", ls=styles[k % 4], marker=markers[k % 4], label=lab)
-               for k, lab in enumerate(labels)]
-    handles += [Line2D([], [], color=_topology_colour(t), lw=3, label=t)
-                for t in ("locked", "stick-slip(2)", "slip")]
-    handles += [Line2D([], [], color="k", marker="o", ls="", mfc="none", label="topology change"),
-                Line2D([], [], color="k", marker="x", ls="", label="fold")]
-    axes[0, 0].legend(handles=handles, fontsize=7, loc="lower right", framealpha=0.9)
+    allx = np.concatenate([np.asarray(br[x], float) * (1e3 if x == "amp_m" else 1.0) for br in branches
+                           if len(br)] or [np.zeros(1)])
+    xlo, xhi = float(np.nanmin(allx)), float(np.nanmax(allx))
+    span = (xhi - xlo) or 1.0
+    for ax in axes.ravel():  # room on the right for the end labels
+        ax.set_xlim(xlo - 0.02 * span, xhi + 0.09 * span)
+    # the lock zone A <= 1 and the second axis
+    lock_note = None
     if x == "A":
         for ax in axes.ravel():
-            ax.axvspan(0, 1, color="0.93", zorder=0)
-            ax.text(0.5, 0.97, "locked\n(A ≤ 1)", transform=ax.get_xaxis_transform(), ha="center", va="top",
-                    fontsize=7, color="0.4")
+            ax.axvspan(ax.get_xlim()[0], 1.0, color="0.93", zorder=0)
+        if nb > 1:
+            lock_note = "locked (A ≤ 1): z = η, the curves of\nall frequencies coincide"
+        seen = []
+        for br in branches:
+            if br.parameter != "A" or len(br) == 0:
+                continue
+            f = float(np.median(br["freq_hz"]))
+            r = _positive_ratio(br["amp_m"], br["A"]) * 1e3  # mm per unit A
+            if not np.isfinite(r) or any(abs(f - g) < 1e-9 * f for g in seen):
+                continue
+            seen.append(f)
+            for ax in axes[0]:
+                sec = ax.secondary_xaxis(1.0 + 0.13 * (len(seen) - 1),
+                                         functions=(lambda a, r=r: a * r, lambda e, r=r: e / r))
+                sec.set_xlabel(rf"$\eta_0$ at {f:g} Hz (mm)", fontsize=8, labelpad=2)
+                sec.tick_params(labelsize=7)
+    elif x == "freq_hz":
+        amps = [float(np.median(br["amp_m"])) for br in branches if br.parameter == "freq_hz" and len(br)]
+        if len(amps) == 1 or (amps and np.ptp(amps) <= 1e-12 * max(amps)):
+            br = next(b for b in branches if b.parameter == "freq_hz" and len(b))
+            c = _positive_ratio(br["A"], np.asarray(br["freq_hz"], float) ** 2)  # A = c f^2
+            if np.isfinite(c) and c > 0:
+                f_lock = math.sqrt(1.0 / c)
+                for ax in axes.ravel():
+                    lo = ax.get_xlim()[0]
+                    if f_lock > lo:
+                        ax.axvspan(lo, f_lock, color="0.93", zorder=0)
+                lock_note = f"locked (A ≤ 1 below {f_lock:.3g} Hz)"
+                for ax in axes[0]:
+                    sec = ax.secondary_xaxis("top", functions=(lambda f, c=c: c * np.square(f),
+                                                               lambda a, c=c: np.sqrt(np.maximum(a, 0) / c)))
+                    sec.set_xlabel(rf"$A$ at $\eta_0$ = {amps[0] * 1e3:.3g} mm", fontsize=8, labelpad=2)
+                    sec.tick_params(labelsize=7)
+    # legend beside the panels: branches, topology, stability, special points present
+    handles = [Line2D([], [], color="0.4", ls="", marker=BRANCH_MARKERS[k % len(BRANCH_MARKERS)], mec="k",
+                      mew=0.4, ms=5, label=lab) for k, lab in enumerate(labels)]
+    handles += [Patch(color=_topology_colour(t), label={"slip": "pure sliding"}.get(t, t))
+                for t in ("locked", "stick-slip", "slip") if t in topo_seen]
+    if any_stability:
+        handles.append(Line2D([], [], color="k", ls="-", label="stable"))
+        if any_unstable:
+            handles.append(Line2D([], [], color="k", ls=UNSTABLE_STYLE, label="unstable"))
+    else:
+        handles.append(Line2D([], [], color="none", label="(stability not computed)"))
+    for kind in SPECIAL_MARKERS:
+        if kind in kinds_seen:
+            mk, ms, face, name = SPECIAL_MARKERS[kind]
+            handles.append(Line2D([], [], color="k", marker=mk, ms=ms * 0.8, mfc=face, ls="", label=name))
+    if lock_note:
+        handles.append(Patch(color="0.93", label=lock_note))
+    fig.legend(handles=handles, loc="outside right center", fontsize=8, frameon=False)
     if title:
-        fig.suptitle(title, fontsize=11)
-    fig.tight_layout()
+        model = _model_of(getattr(branches[0], "meta", None)) if branches else None
+        fig.suptitle(_title_with_model(title, model), fontsize=11)
     return fig
 
 
-FLAG_COLOURS = {"invalid": "tab:red", "inaccurate": "gold"}
+def multiplier_figure(branch, x=None, title=None):
+    """The Floquet multipliers along a branch.
+
+    Left: ``|lambda|`` of each multiplier and their maximum versus the branch parameter
+    (``A``, or frequency in Hz), with the stability limit ``|lambda| = 1`` and the
+    unstable stretches shaded. Right: the multipliers in the complex plane with the unit
+    circle, coloured by the parameter. Needs ``branch.floquet_multipliers`` (complex,
+    shape (n_points, k)); ``max_abs_multiplier`` is drawn when present.
+    """
+    plt = _plt()
+    from .errors import ValidationError
+
+    n = len(branch)
+    mult = _multipliers_of(branch, n)
+    if mult is None:
+        raise ValidationError("branch", "floquet_multipliers", "the branch carries no Floquet multipliers")
+    x = x or branch.parameter
+    xs = np.asarray(branch[x], float)
+    xlab = {"A": LABEL_A, "freq_hz": LABEL_FREQ, "amp_m": LABEL_ETA0}.get(x, x)
+    if x == "amp_m":
+        xs = xs * 1e3
+    mabs = _field(branch, "max_abs_multiplier")
+    mabs = np.abs(mult).max(axis=1) if mabs is None else np.asarray(mabs, float)
+    fig, (ax, axc) = plt.subplots(1, 2, figsize=(12.0, 5.0), layout="constrained",
+                                  gridspec_kw=dict(width_ratios=[1.5, 1.0]))
+    unst = mabs > 1.0
+    for a, b in _runs(list(unst)):
+        if unst[a]:
+            lo = xs[a - 1] if a > 0 else xs[a]
+            hi = xs[b] if b < n else xs[b - 1]
+            ax.axvspan(min(lo, hi), max(lo, hi), color="tab:red", alpha=0.12, lw=0, zorder=0)
+    if x == "A":
+        ax.axvspan(min(0.0, np.nanmin(xs)), 1.0, color="0.93", zorder=0, label="locked (A ≤ 1)")
+    cols = ("tab:blue", "tab:green", "tab:olive", "tab:cyan")
+    for j in range(mult.shape[1]):
+        ax.plot(xs, np.abs(mult[:, j]), ".", ms=3.5, color=cols[j % 4], label=rf"$|\lambda_{j + 1}|$")
+    ax.plot(xs, mabs, "-", color="k", lw=0.9, label=r"max $|\lambda|$")
+    ax.axhline(1.0, **LOCK_STYLE, label=r"$|\lambda| = 1$ (stability limit)")
+    for sp in getattr(branch, "special", ()):
+        if sp.kind in SPECIAL_MARKERS and sp.kind not in ("topology change", "breakaway"):
+            fi = _locate_special(branch, sp, _stable_of(branch, n))
+            mk, ms, face, name = SPECIAL_MARKERS[sp.kind]
+            ax.plot([_at(xs, fi)], [1.0], mk, color="k", ms=ms, mfc=face, ls="", zorder=6, label=name)
+    h, lab = ax.get_legend_handles_labels()
+    uniq = dict(zip(lab, h))
+    if np.any(unst):
+        from matplotlib.patches import Patch
+
+        uniq["unstable (max |λ| > 1)"] = Patch(color="tab:red", alpha=0.12)
+    ax.legend(uniq.values(), uniq.keys(), fontsize=7, loc="upper left", bbox_to_anchor=(0.0, 1.0), framealpha=0.9)
+    top = max(1.25, float(np.nanmax(np.abs(mult))) * 1.08) if np.any(np.isfinite(np.abs(mult))) else 1.25
+    ax.set_ylim(0.0, top)
+    ax.set_xlabel(xlab)
+    ax.set_ylabel(r"multiplier modulus $|\lambda|$ (–)")
+    ax.grid(True, lw=0.3, alpha=0.6)
+    th = np.linspace(0, 2 * np.pi, 361)
+    axc.plot(np.cos(th), np.sin(th), **LOCK_STYLE, label="unit circle")
+    axc.axhline(0, color="0.5", lw=0.5)
+    axc.axvline(0, color="0.5", lw=0.5)
+    cc = np.repeat(xs[:, None], mult.shape[1], axis=1)
+    sc = axc.scatter(mult.real.ravel(), mult.imag.ravel(), c=cc.ravel(), s=10, cmap="viridis", zorder=3)
+    cb = fig.colorbar(sc, ax=axc, shrink=0.85)
+    cb.set_label({"A": "A (–)", "freq_hz": "f (Hz)", "amp_m": r"$\eta_0$ (mm)"}.get(x, x))
+    r = max(1.2, float(np.nanmax(np.abs(mult))) * 1.05) if mult.size else 1.2
+    axc.set_xlim(-r, r)
+    axc.set_ylim(-r, r)
+    axc.set_aspect("equal")
+    axc.set_xlabel(r"Re $\lambda$ (–)")
+    axc.set_ylabel(r"Im $\lambda$ (–)")
+    axc.legend(fontsize=7, loc="upper right")
+    axc.grid(True, lw=0.3, alpha=0.6)
+    model = _model_of(getattr(branch, "meta", None))
+    where = ""
+    if branch.parameter == "A" and n:
+        where = f" at {float(np.median(branch['freq_hz'])):g} Hz"
+    elif n:
+        where = rf" at $\eta_0$ = {float(np.median(branch['amp_m'])) * 1e3:.3g} mm"
+    fig.suptitle(title or f"{model_label(model) if model else 'branch'}{where}: Floquet multipliers", fontsize=11)
+    return fig
+
+
+# ----------------------------------------------------------------------------------
+# cross-checks and the stick-slip map
+# ----------------------------------------------------------------------------------
+FLAG_COLOURS = {"valid": "#d9f0d3", "invalid": "tab:red", "inaccurate": "gold"}
+FLAG_LABELS = {"valid": "valid", "invalid": "invalid (topology differs)", "inaccurate": "inaccurate (beyond tolerance)"}
+OTHER_FLAG_COLOUR = "0.55"
+
+
+def _flag_colour(flag):
+    return FLAG_COLOURS.get(str(flag), OTHER_FLAG_COLOUR)
 
 
 def _flag_spans(x, flags):
@@ -281,107 +812,214 @@ def _flag_spans(x, flags):
     return spans
 
 
+def _branch_description(cc) -> str:
+    """Which branch a cross-check is of: '6 Hz, A = 0.25-5' or 'eta0 = 1 mm, 2-12 Hz'."""
+    pts = cc.points
+    if not pts:
+        return "an empty branch"
+    f = np.array([p.freq_hz for p in pts])
+    a = np.array([p.amp_m for p in pts])
+    A = np.array([p.A for p in pts])
+    if cc.meta.get("branch_parameter") == "freq_hz":
+        return rf"the $\eta_0$ = {np.median(a) * 1e3:.3g} mm branch, f = {f.min():.3g}-{f.max():.3g} Hz"
+    return f"the {np.median(f):g} Hz branch, A = {A.min():.3g}-{A.max():.3g}"
+
+
 def crosscheck_figure(checks, title=None):
     """Response curves of one or more cross-checked approximations against the exact
-    time-domain points: rms/peak of z'' and dQ versus A. Each approximation is a line,
-    the exact steady states are black dots; the bottom rows show, per approximation,
-    the A-ranges where it is ``invalid`` (red) or ``inaccurate`` (yellow)."""
+    time-domain points: rms/peak of z'' and dQ versus A (or frequency). Each
+    approximation is a line (drawn over the exact points, which are open circles, so
+    both show); the bottom rows show, per approximation, the ranges where it is
+    ``valid`` (pale green), ``invalid`` (red) or ``inaccurate`` (yellow). The title
+    names the branch, the legend only the approximations that have a value to draw."""
     plt = _plt()
+    from matplotlib.lines import Line2D
     from matplotlib.patches import Patch
 
-    fig = plt.figure(figsize=(10.5, 8.6))
+    fig = plt.figure(figsize=(12.0, 8.6), layout="constrained")
     gs = fig.add_gridspec(3, 2, height_ratios=[3, 3, 0.35 + 0.25 * len(checks)])
     axes = np.array([[fig.add_subplot(gs[0, 0]), fig.add_subplot(gs[0, 1])],
                      [fig.add_subplot(gs[1, 0]), fig.add_subplot(gs[1, 1])]])
     bands = [fig.add_subplot(gs[2, 0], sharex=axes[1, 0]), fig.add_subplot(gs[2, 1], sharex=axes[1, 1])]
-    qty = [("rms_acc_m_s2", "rms z'' (m/s²)", 1.0), ("peak_acc_m_s2", "peak |z''| (m/s²)", 1.0),
-           ("rms_dq_N", "rms ΔQ (kN)", 1e-3), ("peak_dq_N", "peak |ΔQ| (kN)", 1e-3)]
-    styles = {"hb": ("tab:blue", "-"), "slip-only": ("tab:purple", ":"), "describing": ("tab:green", "--")}
+    qty = [("rms_acc_m_s2", r"rms $\ddot{z}$ (m/s²)", 1.0), ("peak_acc_m_s2", r"peak $|\ddot{z}|$ (m/s²)", 1.0),
+           ("rms_dq_N", r"rms $\Delta Q$ (kN)", 1e-3), ("peak_dq_N", r"peak $|\Delta Q|$ (kN)", 1e-3)]
+    styles = {"hb": ("tab:blue", "-", 1.4), "slip-only": ("tab:purple", (0, (1, 1.5)), 2.2),
+              "describing": ("tab:green", "--", 1.4)}
     names = {"hb": "HB (events)", "slip-only": "HB slip-only", "describing": "describing function"}
     over_freq = checks[0].meta.get("branch_parameter") == "freq_hz"
-    xlabel = "excitation frequency (Hz)" if over_freq else "non-dimensional amplitude A = M ω² η0 / (μs N)"
+    xlabel = LABEL_FREQ if over_freq else LABEL_A
 
     def xs(cc):
         return np.array([p.freq_hz for p in cc.points]) if over_freq else cc.A
 
+    handles = []
+    flags_seen = set()
     for k, cc in enumerate(checks):
         A = xs(cc)
         order = np.argsort(A)
         A = A[order]
         pts = [cc.points[i] for i in order]
-        col, ls = styles.get(cc.method, ("tab:gray", "-"))
+        col, ls, lw = styles.get(cc.method, ("tab:gray", "-", 1.4))
+        drawn = False
         for ax, (key, lab, sc) in zip(axes.ravel(), qty):
-            v = np.array([p.values.get(key, np.nan) for p in pts]) * sc
-            ax.plot(A, v, ls, color=col, lw=1.4, label=names.get(cc.method, cc.method))
+            v = np.array([p.values.get(key, np.nan) for p in pts], float) * sc
+            drawn |= bool(np.any(np.isfinite(v)))
+            ax.plot(A, v, ls=ls, color=col, lw=lw, zorder=4 + k)
             if k == 0:
                 tv = np.array([p.td_values[key] for p in pts]) * sc
-                ax.plot(A, tv, "o", color="k", ms=3, zorder=5, label="exact (time domain)")
+                ax.plot(A, tv, "o", color="k", ms=4.5, mfc="none", mew=0.8, zorder=3)
             ax.set_ylabel(lab)
             ax.grid(True, lw=0.3, alpha=0.6)
+        if drawn:
+            handles.append(Line2D([], [], ls=ls, color=col, lw=lw, label=names.get(cc.method, cc.method)))
+        else:
+            handles.append(Line2D([], [], color="none", label=f"{names.get(cc.method, cc.method)}: no value"))
         for bax in bands:
-            bax.barh(k, A[-1] - A[0], left=A[0], height=0.7, color="#d9f0d3", lw=0)
+            if len(A):
+                bax.barh(k, A[-1] - A[0], left=A[0], height=0.7, color=FLAG_COLOURS["valid"], lw=0)
             for lo, hi, f in _flag_spans(A, [p.flag for p in pts]):
-                bax.barh(k, hi - lo, left=lo, height=0.7, color=FLAG_COLOURS[f], lw=0)
+                bax.barh(k, hi - lo, left=lo, height=0.7, color=_flag_colour(f), lw=0)
+        flags_seen |= {str(p.flag) for p in pts}
+    handles.insert(0, Line2D([], [], ls="", marker="o", color="k", mfc="none", ms=4.5, label="exact (time domain)"))
     for bax in bands:
         bax.set_yticks(range(len(checks)))
         bax.set_yticklabels([names.get(c.method, c.method) for c in checks], fontsize=7)
         bax.invert_yaxis()
         bax.set_xlabel(xlabel)
-    lo = min(float(np.min(xs(c))) for c in checks)
-    hi = max(float(np.max(xs(c))) for c in checks)
+    lo = min(float(np.min(xs(c))) for c in checks if c.points)
+    hi = max(float(np.max(xs(c))) for c in checks if c.points)
     for ax in list(axes.ravel()) + bands:
         ax.set_xlim(lo, hi)
+    if not over_freq and lo < 1.0:
+        for ax in axes.ravel():
+            ax.axvspan(lo, 1.0, color="0.93", zorder=0)
     for ax in axes.ravel():
         ax.tick_params(labelbottom=False)
-    h, l_ = axes[0, 0].get_legend_handles_labels()
-    h += [Patch(color="#d9f0d3", label="valid"), Patch(color=FLAG_COLOURS["invalid"], label="invalid (topology differs)"),
-          Patch(color=FLAG_COLOURS["inaccurate"], label="inaccurate (beyond tolerance)")]
-    axes[0, 0].legend(handles=h, fontsize=7, loc="lower right", framealpha=0.9)
+    for f in ("valid", "invalid", "inaccurate"):
+        if f in flags_seen or f == "valid":
+            handles.append(Patch(color=FLAG_COLOURS[f], label=FLAG_LABELS[f]))
+    for f in sorted(flags_seen - set(FLAG_COLOURS)):
+        handles.append(Patch(color=OTHER_FLAG_COLOUR, label=f))
+    if not over_freq and lo < 1.0:
+        handles.append(Patch(color="0.93", label="locked (A ≤ 1)"))
+    fig.legend(handles=handles, loc="outside right center", fontsize=8, frameon=False)
     tol = checks[0].tolerances
-    fig.suptitle(title or f"cross-check against the exact time domain (tolerances: {tol.rel:g} relative, "
-                 f"{tol.phase_rad:g} rad, stick fraction {tol.stick_fraction:g})", fontsize=10)
-    fig.tight_layout()
+    model = _model_of(checks[0].meta)
+    who = f"{model_label(model)}: " if model else ""
+    fig.suptitle(title or f"{who}cross-check of {_branch_description(checks[0])} against the exact time domain\n"
+                 f"(tolerances: {tol.rel:g} relative, {tol.phase_rad:g} rad, stick fraction {tol.stick_fraction:g})",
+                 fontsize=10)
     return fig
 
 
-def map_figure(smap, title=None):
-    """The stick-slip map: exact topology over (frequency, A), the breakaway boundary
-    A = 1, the no-stick boundary (closed form line, computed points), and one panel per
-    approximation with its invalid/inaccurate cells hatched."""
-    plt = _plt()
+ATTRACTOR_COLOURS = {"locked": "0.80", "stick-slip": "tab:orange", "slip": "tab:blue",
+                     "several attractors": "tab:green", "no periodic attractor": "0.15"}
+SUBHARMONIC_COLOURS = ("#c9a0dc", "#9b59b6", "#6c3483", "#4a235a")
+
+
+def _attractor_colour(cat: str):
+    if cat in ATTRACTOR_COLOURS:
+        return ATTRACTOR_COLOURS[cat]
+    if cat.startswith("subharmonic"):
+        try:
+            k = int(cat.split()[-1])
+        except ValueError:
+            k = 2
+        return SUBHARMONIC_COLOURS[min(max(k - 2, 0), len(SUBHARMONIC_COLOURS) - 1)]
+    return "tab:pink"
+
+
+def _topology_category(t) -> str:
+    t = str(t)
+    if t.startswith("stick-slip"):
+        return "stick-slip"
+    return t if t in ("locked", "slip") else "no steady state"
+
+
+def _cell_edges(v):
+    """Cell edges around grid values ``v``: midpoints, half a step beyond the ends."""
+    v = np.asarray(v, float)
+    if v.size == 1:
+        return np.array([v[0] * 0.95, v[0] * 1.05])
+    mid = 0.5 * (v[1:] + v[:-1])
+    return np.concatenate(([v[0] - (mid[0] - v[0])], mid, [v[-1] + (v[-1] - mid[-1])]))
+
+
+def _column_edges(A, cats, no_stick_A):
+    """A-edges of the cells of one frequency column, with each edge between two regimes
+    on the boundary that is known there: ``A = 1`` between locked and moving cells (exact
+    breakaway), the computed no-stick amplitude between stick-slip and pure sliding;
+    elsewhere the midpoint between the samples."""
+    e = _cell_edges(A)
+    e[0] = max(e[0], 0.0)
+    for i in range(len(A) - 1):
+        a, b = cats[i], cats[i + 1]
+        if (a == "locked") != (b == "locked") and min(A[i], A[i + 1]) <= 1.0 < max(A[i], A[i + 1]):
+            e[i + 1] = 1.0
+        elif {a, b} == {"stick-slip", "slip"} and np.isfinite(no_stick_A) and A[i] < no_stick_A < A[i + 1]:
+            e[i + 1] = no_stick_A
+    return e
+
+
+def _draw_categories(ax, fe, A, cats_grid, colour_of, col_edges):
+    """Fill the cells of a (len(A), len(f)) grid of categories, column by column."""
     from matplotlib.colors import ListedColormap
+
+    present = sorted({str(c) for c in np.ravel(cats_grid)})
+    idx = {c: i for i, c in enumerate(present)}
+    cmap = ListedColormap([colour_of(c) for c in present])
+    for j in range(cats_grid.shape[1]):
+        code = np.array([[idx[str(c)]] for c in cats_grid[:, j]], float)
+        ax.pcolormesh(fe[j:j + 2], col_edges[j], code, cmap=cmap, vmin=-0.5, vmax=len(present) - 0.5,
+                      shading="flat", edgecolors="face", linewidth=0.0)
+    return present
+
+
+def map_figure(smap, title=None):
+    """The stick-slip map over (frequency, A).
+
+    Panels: the exact topology of the periodic steady state; what the motion settles on
+    from rest (when the map carries ``attractor``, an array of str shaped like the grid:
+    "locked", "stick-slip", "slip", "subharmonic k", "several attractors", "no periodic
+    attractor"); one panel per approximation coloured by its verdict (valid, inaccurate,
+    invalid). Every panel carries the breakaway line ``A = 1`` and the no-stick boundary
+    (closed form line, computed points). Cells end on those boundaries where they are
+    known (:func:`_column_edges`), so no locked cell is drawn above ``A = 1``.
+    """
+    plt = _plt()
+    from matplotlib.lines import Line2D
     from matplotlib.patches import Patch
 
     methods = list(smap.flags)
-    n = 1 + len(methods)
+    f, A = np.asarray(smap.freq_hz, float), np.asarray(smap.A, float)
+    topo = np.vectorize(_topology_category, otypes=[object])(np.asarray(smap.td_topology, dtype=object))
+    attractor = getattr(smap, "attractor", None)
+    if attractor is not None:
+        attractor = np.asarray(attractor, dtype=object)
+        if attractor.shape != topo.shape:
+            attractor = None
+    panels = [("exact periodic steady state (time domain)", "topology")]
+    if attractor is not None:
+        panels.append(("from rest: what the motion settles on", "attractor"))
+    panels += [(f"validity: {m}", m) for m in methods]
+    n = len(panels)
     ncol = 2 if n > 1 else 1
-    nrow = int(np.ceil(n / ncol))
-    fig, axes = plt.subplots(nrow, ncol, figsize=(5.4 * ncol, 4.2 * nrow), squeeze=False, sharex=True, sharey=True)
-    cats = {"locked": 0, "stick-slip": 1, "slip": 2}
-    code = np.vectorize(lambda t: cats["stick-slip"] if str(t).startswith("stick-slip")
-                        else cats.get(str(t), np.nan), otypes=[float])(smap.td_topology)
-    cmap = ListedColormap(["0.80", "tab:orange", "tab:blue"])
-    f, A = smap.freq_hz, smap.A
-
-    def edges(v):
-        v = np.asarray(v, float)
-        if v.size == 1:
-            return np.array([v[0] * 0.95, v[0] * 1.05])
-        mid = 0.5 * (v[1:] + v[:-1])
-        return np.concatenate(([v[0] - (mid[0] - v[0])], mid, [v[-1] + (v[-1] - mid[-1])]))
-
-    fe, Ae = edges(f), edges(A)
-    panels = [("exact motion (time domain)", None)] + [(f"validity: {m}", m) for m in methods]
-    for ax, (name, m) in zip(axes.ravel(), panels):
-        ax.pcolormesh(fe, Ae, code, cmap=cmap, vmin=-0.5, vmax=2.5, alpha=0.55 if m else 0.9, shading="flat")
-        if m:
-            fl = smap.flags[m]
-            for i in range(len(A)):
-                for j in range(len(f)):
-                    if fl[i, j] in FLAG_COLOURS:
-                        ax.add_patch(plt.Rectangle((fe[j], Ae[i]), fe[j + 1] - fe[j], Ae[i + 1] - Ae[i],
-                                                   fill=False, hatch="xx" if fl[i, j] == "invalid" else "..",
-                                                   edgecolor=FLAG_COLOURS[fl[i, j]], lw=0))
+    legend_slot = n % 2 == 1 and n > 1  # the empty last cell holds the legend
+    nrow = int(np.ceil((n + (1 if legend_slot else 0)) / ncol))
+    fig, axes = plt.subplots(nrow, ncol, figsize=(5.6 * ncol, 3.9 * nrow + 0.6), squeeze=False, sharex=True,
+                             sharey=True, layout="constrained")
+    fe = _cell_edges(f)
+    col_edges = [_column_edges(A, list(topo[:, j]), float(smap.no_stick_computed_A[j])) for j in range(f.size)]
+    seen = {"topology": set(), "attractor": set(), "flag": set()}
+    for ax, (name, what) in zip(axes.ravel(), panels):
+        if what == "topology":
+            seen["topology"] |= set(_draw_categories(ax, fe, A, topo, lambda c: ATTRACTOR_COLOURS.get(
+                c, "white"), col_edges))
+        elif what == "attractor":
+            seen["attractor"] |= set(_draw_categories(ax, fe, A, attractor, _attractor_colour, col_edges))
+        else:
+            seen["flag"] |= set(_draw_categories(ax, fe, A, np.asarray(smap.flags[what], dtype=object),
+                                                 _flag_colour, col_edges))
         ax.axhline(1.0, color="k", lw=1.2, ls="--")
         ok = np.isfinite(smap.no_stick_closed_form_A)
         ax.plot(f[ok], smap.no_stick_closed_form_A[ok], "-", color="k", lw=1.4)
@@ -389,23 +1027,33 @@ def map_figure(smap, title=None):
         ax.plot(f[okc], smap.no_stick_computed_A[okc], "o", color="w", mec="k", ms=4)
         ax.set_title(name, fontsize=9)
         ax.set_xlim(fe[0], fe[-1])
-        ax.set_ylim(Ae[0], Ae[-1])
-    for ax in axes[-1]:
-        ax.set_xlabel("excitation frequency (Hz)")
+        ax.set_ylim(col_edges[0][0], max(e[-1] for e in col_edges))
+    for ax in axes.ravel()[:n]:
+        ax.set_xlabel(LABEL_FREQ)
+        ax.tick_params(labelbottom=True)
     for ax in axes[:, 0]:
-        ax.set_ylabel("A = M ω² η0 / (μs N)")
-    for ax in axes.ravel()[len(panels):]:
+        ax.set_ylabel(r"$A = M\omega^2\eta_0/(\mu_s N)$ (–)")
+    for ax in axes.ravel()[n:]:
         ax.axis("off")
-    from matplotlib.lines import Line2D
-
-    handles = [Patch(color="0.80", label="locked"), Patch(color="tab:orange", label="stick-slip"),
-               Patch(color="tab:blue", label="pure sliding"),
-               Line2D([], [], color="k", ls="--", label="breakaway A = 1"),
-               Line2D([], [], color="k", label="no-stick boundary (closed form)"),
-               Line2D([], [], color="w", marker="o", mec="k", ls="", label="no-stick boundary (computed)"),
-               Patch(fill=False, hatch="xx", edgecolor=FLAG_COLOURS["invalid"], label="invalid"),
-               Patch(fill=False, hatch="..", edgecolor=FLAG_COLOURS["inaccurate"], label="inaccurate")]
-    fig.legend(handles=handles, loc="lower center", ncol=4, fontsize=7, frameon=False)
-    fig.suptitle(title or "stick-slip map", fontsize=11)
-    fig.tight_layout(rect=(0, 0.07, 1, 0.97))
+    names = {"slip": "pure sliding", "no steady state": "no steady state (not converged)"}
+    handles = [Patch(color=ATTRACTOR_COLOURS.get(c, "white"), ec="0.5", lw=0.5, label=names.get(c, c))
+               for c in ("locked", "stick-slip", "slip", "no steady state") if c in seen["topology"]]
+    if attractor is not None:
+        extra = sorted(seen["attractor"] - {"locked", "stick-slip", "slip"})
+        handles += [Patch(color=_attractor_colour(c), label=f"from rest: {c}") for c in extra]
+    handles += [Patch(color=_flag_colour(c), label=FLAG_LABELS.get(c, c))
+                for c in ["valid", "inaccurate", "invalid"] + sorted(seen["flag"] - set(FLAG_COLOURS))
+                if c in seen["flag"]]
+    handles += [Line2D([], [], color="k", ls="--", label="breakaway A = 1"),
+                Line2D([], [], color="k", label="no-stick boundary (closed form)"),
+                Line2D([], [], color="w", marker="o", mec="k", ls="", label="no-stick boundary (computed)")]
+    if legend_slot:
+        lax = axes.ravel()[n]
+        lax.legend(handles=handles, loc="center", fontsize=8, frameon=False)
+    else:
+        fig.legend(handles=handles, loc="outside lower center", ncol=4, fontsize=8, frameon=False)
+    model = _model_of(getattr(smap, "meta", None))
+    fig.suptitle(_title_with_model(title, model) or
+                 f"{model_label(model) + ': ' if model else ''}stick-slip map and validity of the approximations",
+                 fontsize=11)
     return fig
