@@ -198,16 +198,22 @@ def test_response_figure_without_stability_or_folds(tmp_path):
 
 
 def test_response_figure_reads_stable_from_a_stand_in():
-    """Only the attributes the figure reads: columns by key, ``stable`` as an attribute."""
+    """Only the attributes the figure reads: ``parameter``, ``special``, ``meta``,
+    columns by key, and ``stable`` as an attribute rather than a column."""
     br = _synthetic_branch()
-    stand_in = SimpleNamespace(parameter="A", columns=br.columns, special=(), meta={},
-                               stable=br["A"] < 2.0)
-    stand_in.__len__ = None
-    obj = type("B", (), {"__len__": lambda s: len(br), "__getitem__": lambda s, k: br.columns[k]})()
-    for k, v in vars(stand_in).items():
-        setattr(obj, k, v)
-    fig = response_figure([obj], ["6 Hz"])
-    assert _dashed(fig)
+
+    class StandIn:
+        parameter, special, meta = "A", (), {}
+        columns = br.columns
+        stable = br["A"] < 2.0
+
+        def __len__(self):
+            return len(br)
+
+        def __getitem__(self, key):
+            return br.columns[key]
+
+    assert _dashed(response_figure([StandIn()], ["6 Hz"]))
 
 
 def test_response_figure_real_branch(wagon, tmp_path):

@@ -122,7 +122,8 @@ def make_figures(out_dir, model: Oscillator | None = None, fmt: str = "png", pro
 
     b6, b9 = fig8_branches(m)
     fig = response_figure([b6, b9], ["6 Hz", "9 Hz"],
-                          title=r"Fig. 8: suspended-mass acceleration $\ddot{z}$ and contact force $\Delta Q$ vs $A$ (rms and peak)")
+                          title=r"Fig. 8: suspended-mass acceleration $\ddot{z}$ and contact force $\Delta Q$ "
+                                r"vs $A$ (rms and peak)")
     paths["fig8"] = save(fig, Path(out) / f"fig8.{fmt}")
     if progress:
         progress("fig8")
