@@ -406,8 +406,10 @@ def _stroboscopic(run: Trajectory, T: float):
 
 
 def _recurrences(run: Trajectory, T: float, kmax: int, zl: float, tol: float = 0.1):
-    """The ``k = 2..kmax`` with which the run's last stroboscopic samples repeat to
-    ``tol`` (relative to their size), smallest first; multiples of one found are left out."""
+    """The ``k = 1..kmax`` with which the run's last stroboscopic samples repeat to
+    ``tol`` (relative to their size), smallest first; multiples of one found are left
+    out. A run that repeats with none (a transient far from any orbit, or a motion
+    with no periodic attractor) gives none, and Newton is not tried on it."""
     x = _stroboscopic(run, T)
     if len(x) < 3:
         return []
@@ -415,14 +417,13 @@ def _recurrences(run: Trajectory, T: float, kmax: int, zl: float, tol: float = 0
     sc = np.array([U, U * 2 * math.pi / T])
     xs = x / sc
     found = []
-    for k in range(2, kmax + 1):
+    for k in range(1, kmax + 1):
         if len(xs) < 2 * k + 1:
             break
         if any(k % j == 0 for j in found):
             continue
         d = np.max(np.abs(xs[-k:] - xs[-2 * k:-k]))
-        near_one = np.max(np.abs(xs[-1] - xs[-2]))
-        if d < tol and d < 0.5 * near_one:
+        if d < tol:
             found.append(k)
     return found
 
@@ -567,8 +568,12 @@ def _search(model, track, T, opts, u0, v0, t0) -> SteadyState:
         ts, us = _slip_ends(run)
         if len(ts):
             x0 = (float(ts[-1]), float(us[-1]))
-            tries = [(1, True)] if use_sym else []
-            tries += [(1, False)] + [(k, False) for k in _recurrences(run, T, opts.max_period_multiple, zl)]
+            # the first run-in always tries the period-T maps (most orbits are reached
+            # fast); later ones only the periods the run is seen to repeat with
+            ks = _recurrences(run, T, opts.max_period_multiple, zl)
+            if total == n_run:
+                ks = [1] + [k for k in ks if k != 1]
+            tries = ([(1, True)] if use_sym and 1 in ks else []) + [(k, False) for k in ks]
             for k, sym in tries:
                 orb, why = _solve_orbit(x0, model, track, T, k, sym, opts)
                 if orb is None and k == 1 and not sym:
