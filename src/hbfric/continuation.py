@@ -333,8 +333,8 @@ class Branch:
     switched: tuple = ()
 
     def __post_init__(self):
-        if self.floquet_multipliers is None:
-            object.__setattr__(self, "floquet_multipliers", np.full((len(self), 2), np.nan + 0j))
+        if self.floquet_multipliers is None and "floquet_multipliers" in self.columns:
+            object.__setattr__(self, "floquet_multipliers", np.asarray(self.columns["floquet_multipliers"], complex))
 
     def __len__(self):
         return len(self.columns["A"])
@@ -349,11 +349,11 @@ class Branch:
     @property
     def stable(self) -> np.ndarray:
         """Per point: asymptotically stable (or neutral locked)."""
-        return self.columns["stable"]
+        return self.columns.get("stable")
 
     @property
     def max_abs_multiplier(self) -> np.ndarray:
-        return self.columns["max_abs_multiplier"]
+        return self.columns.get("max_abs_multiplier")
 
     def topology_changes(self):
         return [s for s in self.special if s.kind in ("topology change", "breakaway")]
@@ -392,8 +392,9 @@ class Branch:
             cp = p.with_name(f"{p.stem}_{child.meta.get('name', 'switched')}{p.suffix or '.csv'}")
             child.save(cp)
             children.append({"csv": cp.name, **child.meta.get("switched_from", {})})
-        cols = {k: self.columns[k] for k in COLUMNS}
-        lam = np.asarray(self.floquet_multipliers, complex).reshape(len(self), -1)
+        cols = {k: self.columns[k] if k in self.columns else np.full(len(self), math.nan) for k in COLUMNS}
+        lam = (np.full((len(self), 2), np.nan + 0j) if self.floquet_multipliers is None
+               else np.asarray(self.floquet_multipliers, complex).reshape(len(self), -1))
         for i in range(lam.shape[1]):
             cols[f"multiplier{i + 1}_re"] = lam[:, i].real
             cols[f"multiplier{i + 1}_im"] = lam[:, i].imag
