@@ -313,6 +313,8 @@ def cmd_continue(args) -> int:
         groups = {}
         for b, lab in zip(branches, labels):
             groups.setdefault(b.parameter, []).append((b, lab))
+            for child in b.switched:  # the branches switched onto at bifurcations
+                groups[b.parameter].append((child, f"{lab} ({child.meta.get('name', 'switched')})"))
         for param, items in groups.items():
             # one figure per kind of branch (over A, over frequency): a shared x axis
             # would draw an amplitude branch as a vertical line
