@@ -124,3 +124,34 @@ def test_mixed_study_draws_one_figure_per_kind_of_branch(capsys, tmp_path):
     assert code == 0, err
     for name in ("c_amplitude.png", "c_frequency.png", "branch_6Hz.csv", "branch_1000um.csv"):
         assert (tmp_path / "out" / name).exists(), name
+
+
+@pytest.mark.parametrize(
+    "overrides, freq, amp, key",
+    [
+        ([], "2", "0.005121407349472891", "peak_dq_N"),
+        (["--c", "1757.156794369814"], "4.5", "0.00300485946430386", "peak_acc_m_s2"),
+    ],
+)
+def test_steady_peak_in_the_end_cell_of_a_piece(capsys, overrides, freq, amp, key):
+    # the peak lies in the last sampling cell of a slip phase (just before an event);
+    # reference: dense evaluation of the same exact trajectory (1e6 points per period
+    # plus a bounded refinement, tests/dense_reference.py), independent of
+    # metrics.peaks_abs. Both are |x| of the same closed-form trajectory, so they agree
+    # to the refinement's accuracy (~1e-11 measured worst); 1e-9 is the requirement.
+    from dense_reference import dense_peak_abs
+
+    from hbfric import Track, preset
+    from hbfric.steady import steady_state
+
+    code, out, err = run(capsys, "steady", *overrides, "--freq", freq, "--amp", amp, "--json", "-")
+    assert code == 0, err
+    got = json.loads(out)[key]
+    model = preset("y25-empty")
+    if overrides:
+        model = model.with_(c=float(overrides[1]))
+    ss = steady_state(model, Track.harmonic(float(amp), float(freq)))
+    traj = ss.trajectory
+    attr = {"peak_dq_N": "dQ", "peak_acc_m_s2": "z_acc"}[key]
+    ref = dense_peak_abs(lambda t: getattr(traj.evaluate(t), attr), traj.seg_t1[:-1], ss.t_section, ss.period)
+    assert got == pytest.approx(ref, rel=1e-9)

@@ -814,3 +814,25 @@ def test_jit_gives_the_same_solution():
     # same expressions, compiled: identical to rounding
     np.testing.assert_allclose(b.z, a.z, rtol=0, atol=1e-13)
     assert b.rms_acc == pytest.approx(a.rms_acc, rel=1e-12)
+
+
+# --------------------------------------------------------------------------------
+# peaks in the end cell of a smooth piece
+# --------------------------------------------------------------------------------
+def test_hb_peak_in_the_end_cell_of_a_piece():
+    # 2.9 Hz, 5 mm, pure slip: the peak of dQ lies in the last sampling cell of a slip
+    # phase; reference: dense evaluation of the same HB reconstruction (1e5 points per
+    # period plus a bounded refinement, tests/dense_reference.py), independent of
+    # metrics.peaks_abs, and the exact steady state (pure slip, tailed HB exact to
+    # ~1e-13: module docstring). 1e-9 is the required accuracy of the peak search.
+    from dense_reference import dense_peak_abs
+
+    tr = _track(2.9, 5e-3)
+    sol = solve_hb(Y25, tr, HBOptions(harmonics=25))
+    assert sol.converged and sol.consistent and sol.topology.label == "slip"
+    T = TWO_PI / sol.omega
+    bps = np.sort(np.asarray(sol.event_tau) % TWO_PI) / sol.omega
+    for attr, got in (("dQ", sol.peak_dq), ("z_acc", sol.peak_acc), ("u", sol.peak_u)):
+        ref = dense_peak_abs(lambda t: sol.evaluate(t)[attr], bps, 0.0, T, n_total=100_000)
+        assert got == pytest.approx(ref, rel=1e-9), attr
+    assert sol.peak_dq == pytest.approx(_steady(2.9, 5e-3).peak_dq, rel=1e-9)

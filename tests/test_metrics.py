@@ -141,3 +141,89 @@ def test_amplitude_phase():
     assert amp[3] == pytest.approx(2.0, abs=TOL)
     assert ph[3] == pytest.approx(0.7, abs=TOL)
     assert np.max(np.delete(amp, 3)) < TOL
+
+
+# -- peaks in the end cells of a piece ----------------------------------------------------
+def _random_piecewise(rng, n_signals=3):
+    """Random piecewise-smooth periodic signals on [0, T): on each piece a sum of three
+    sinusoids (angular frequencies up to W_C) plus a level, with jumps at the random
+    breakpoints; one piece's main sinusoid has its crest inside the first or last
+    sampling cell of the piece (or just outside it, so the sup is the one-sided limit),
+    raised so that it holds the global peak."""
+    n_b = int(rng.integers(1, 6))
+    bps = np.sort(rng.uniform(0.0, T, n_b))
+    edges = np.r_[0.0, bps, T]
+    h = 2 * math.pi / W_C / 32  # the sampling step of peaks_abs
+    sigs = []
+    for _ in range(n_signals):
+        pieces = []
+        hold = int(rng.integers(0, len(edges) - 1))
+        for j, (a, b) in enumerate(zip(edges[:-1], edges[1:])):
+            w = rng.uniform(0.2, 1.0, 3) * W_C
+            amp = rng.uniform(0.05, 0.3, 3)
+            ph = rng.uniform(0, 2 * math.pi, 3)
+            level = rng.uniform(-0.5, 0.5)
+            if j == hold:
+                # crest of a unit sinusoid at a fraction of a cell from one end
+                off = rng.uniform(-0.3, 1.0) * min(h, 0.5 * (b - a))
+                crest = a + off if rng.random() < 0.5 else b - off
+                w[0], amp[0], level = rng.uniform(0.3, 1.0) * W_C, 1.0, 1.0
+                ph[0] = -w[0] * crest
+                sign = rng.choice([-1.0, 1.0])
+                amp *= sign
+                level *= sign
+            pieces.append((a, b, w, amp, ph, level))
+        sigs.append(pieces)
+
+    def one(k):
+        def f(t):
+            tt = np.mod(np.asarray(t, dtype=float), T)
+            out = np.zeros(tt.size)
+            for a, b, w, amp, ph, level in sigs[k]:
+                sel = (tt >= a) & (tt < b)
+                out[sel] = level + np.sum(amp[:, None] * np.cos(np.outer(w, tt[sel]) + ph[:, None]), axis=0)
+            return out
+
+        return f
+
+    each = [one(k) for k in range(n_signals)]
+    return (lambda t: np.vstack([f(t) for f in each])), each, bps
+
+
+W_C = 7.0 * W  # the fastest content of the random signals (rad/s)
+
+
+@pytest.mark.parametrize("seed", range(30))
+def test_peaks_abs_end_cell_maximum_random(seed):
+    # peaks_abs must find the global maximum of every smooth piece including its ends;
+    # reference: the independent dense search of tests/dense_reference.py (5e4 samples
+    # per period plus a bounded Brent refinement). The zoom-plus-parabola refinement
+    # of peaks_abs is accurate to ~1e-11 of the amplitude (its docstring); 1e-9
+    # relative is the stated requirement and leaves that margin.
+    from dense_reference import dense_peak_abs
+
+    rng = np.random.default_rng(seed)
+    fun, each, bps = _random_piecewise(rng)
+    t0 = 0.0
+    peaks, tp = metrics.peaks_abs(fun, bps, t0, T, W_C)
+    for k in range(peaks.size):
+        ref = dense_peak_abs(each[k], bps, t0, T, n_total=50_000)
+        assert peaks[k] == pytest.approx(ref, rel=1e-9), (seed, k)
+        # the reported value is |x| at the reported time
+        assert peaks[k] == pytest.approx(abs(fun(np.array([tp[k]]))[k, 0]), rel=1e-15)
+
+
+def test_peaks_abs_end_cell_maximum_just_before_the_end():
+    # a crest 0.3 sampling cells before a breakpoint (the slip phase just before a
+    # reversal): the sample at the end is below the crest and is no interior maximum
+    h = 2 * math.pi / W / 32
+    crest = 0.5 * T - 0.3 * h
+
+    def f(t):
+        tt = np.mod(t, T)
+        return np.where(tt < 0.5 * T, np.cos(W * (tt - crest)), 0.2 * np.sin(W * tt))
+
+    peak, tp = metrics.peak_abs(f, [0.5 * T], 0.0, T, W)
+    # closed form: the crest value 1 at t = crest
+    assert peak == pytest.approx(1.0, abs=1e-12)
+    assert tp == pytest.approx(crest, abs=1e-6 * T)

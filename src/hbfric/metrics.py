@@ -114,31 +114,48 @@ def amplitude_phase(X):
     return np.abs(X), np.angle(X)
 
 
-def peaks_abs(fun: Callable, breakpoints, t0: float, period: float, omega_content: float, rounds: int = 5):
+def peaks_abs(fun: Callable, breakpoints, t0: float, period: float, omega_content: float, rounds: int = 2):
     """``max |x_k(t)|`` over one period for several piecewise-smooth signals at once.
+
+    The peak of ``|x|`` is the largest of the maxima of every smooth piece over the whole
+    piece, its ends included: a one-sided limit at a breakpoint (a jump) and a maximum
+    inside the first or last sampling cell of a piece (just before a reversal) count
+    like any interior maximum.
 
     Parameters
     ----------
     fun : callable
         ``fun(t) -> array (K, len(t))``: the K signals at the times ``t``.
     breakpoints, t0, period, omega_content
-        As in :func:`fourier_coefficients`.
+        As in :func:`fourier_coefficients`; every piece must be smooth with content up
+        to ``omega_content`` (rad/s).
     rounds : int
-        Zoom rounds around the best three interior local maxima of each signal (each
-        round shrinks a bracket 10x, so a peak's location error falls to
-        ``h 10^-rounds`` of the sampling step h and the peak's relative error to about
-        ``(2 pi / 32 * 10^-rounds)^2 / 2``: 2e-12 for the default 5 rounds).
+        Zoom rounds before the final parabolic step (each round re-samples every
+        bracket at 21 points and shrinks it 10x).
 
     Returns
     -------
     (peaks, t_peaks) : arrays of shape (K,)
+        Each peak is ``|fun|`` at the returned time (never an extrapolation).
 
     Notes
     -----
-    Each smooth piece is sampled 32 times per period of the fastest content,
-    including both of its ends (nudged inwards by 1e-12 s relative, so the one-sided
-    limits at a jump count). The best local maxima of each signal are then refined by
-    re-sampling their neighbourhoods (one vectorised call per round for all signals).
+    Each smooth piece ``[a, b]`` is sampled at spacing ``h <= 2 pi / (32 omega_content)``
+    (at least 8 cells), its ends nudged inwards by ``1e-12 max(1, |a|, |b|)`` s so the
+    one-sided limits at a jump count. A *candidate* is a sample not below its neighbours
+    inside the same piece (an end sample has one neighbour; of a run of equal samples
+    only the first), with the bracket of its
+    neighbouring samples (one-sided at a piece end, so the zoom never leaves the
+    piece). Every candidate within ``delta = max_i |x_{i+1} - 2 x_i + x_{i-1}| / 2`` of
+    the best sample is refined (the sample nearest a true maximum is within
+    ``|x''| h^2 / 8 <= delta / 4`` of it, so no maximum that could be the peak is
+    skipped). A bracket of width ``W`` around the best sample shrinks to ``W/10`` per
+    round; after ``R`` rounds the grid spacing is ``s = h 10^-R / 10`` and the vertex of
+    the parabola through the best grid sample and its neighbours is evaluated too. With
+    ``omega_content s <= 2e-3`` (``R = 2``) the vertex lies within about
+    ``omega_content s^2`` of the maximum, a relative error of the peak of about
+    ``(omega_content s)^4 / 2 ~ 1e-11`` of the signal's amplitude. Cost: ``R + 2``
+    vectorised calls of ``fun``.
     """
     bps = np.asarray(breakpoints, dtype=float)
     bps = np.sort(bps[(bps > t0) & (bps < t0 + period)])
@@ -159,39 +176,63 @@ def peaks_abs(fun: Callable, breakpoints, t0: float, period: float, omega_conten
     first = (k == 0) & ok
     last = (k == np.repeat(m, m + 1)) & ok
     t = np.where(first, t + nudge, np.where(last, t - nudge, t))
-    vals = np.abs(np.atleast_2d(fun(t)))
+    raw = np.atleast_2d(np.asarray(fun(t), dtype=float))
+    vals = np.abs(raw)
     K = vals.shape[0]
     peaks = np.max(vals, axis=1).astype(float)
     tpk = t[np.argmax(vals, axis=1)].astype(float)
-    # brackets around the best few interior local maxima of each signal (two nearly
-    # equal maxima: the better sample need not be near the better peak)
-    same_prev = np.r_[False, pid[1:] == pid[:-1]]
-    same_next = np.r_[pid[:-1] == pid[1:], False]
-    brackets = []  # (signal, lo, hi)
-    for k in range(K):
-        v = vals[k]
-        inner = same_prev & same_next
-        is_max = np.zeros(len(t), dtype=bool)
-        is_max[1:-1] = inner[1:-1] & (v[1:-1] >= v[:-2]) & (v[1:-1] >= v[2:])
-        cand = np.flatnonzero(is_max)
-        if cand.size:
-            best = cand[np.argsort(v[cand])[::-1][:3]]
-            for i in best:
-                if v[i] >= 0.9 * peaks[k]:
-                    brackets.append([k, t[i - 1], t[i + 1]])
+    # neighbours inside the same piece
+    has_prev = np.r_[False, pid[1:] == pid[:-1]]
+    has_next = np.r_[pid[:-1] == pid[1:], False]
+    ip = np.maximum(np.arange(t.size) - 1, 0)
+    inx = np.minimum(np.arange(t.size) + 1, t.size - 1)
+    # second differences of the signal itself (not of |x|, whose kinks at zero are no maxima)
+    inner = has_prev & has_next
+    d2 = np.where(inner[None, :], np.abs(raw[:, inx] - 2.0 * raw + raw[:, ip]), 0.0)
+    delta = 0.5 * np.max(d2, axis=1)
+    cand = ((~has_prev[None, :]) | (vals > vals[:, ip])) & ((~has_next[None, :]) | (vals >= vals[:, inx]))
+    cand &= vals >= (peaks - delta)[:, None]
+    sig, idx = np.nonzero(cand)
+    if sig.size == 0:
+        return peaks, tpk
+    lo = np.where(has_prev[idx], t[ip[idx]], t[idx])
+    hi = np.where(has_next[idx], t[inx[idx]], t[idx])
+    live = hi > lo
+    sig, lo, hi = sig[live], lo[live], hi[live]
+    nb = sig.size
+    if nb == 0:
+        return peaks, tpk
+    rows = np.arange(nb)
     n_z = 21
-    for _ in range(rounds):
-        if not brackets:
-            break
-        grid = np.concatenate([np.linspace(lo, hi, n_z) for _, lo, hi in brackets])
-        v = np.abs(np.atleast_2d(fun(grid)))
-        for r, br in enumerate(brackets):
-            k = br[0]
-            seg = v[k, r * n_z:(r + 1) * n_z]
-            g = grid[r * n_z:(r + 1) * n_z]
-            i = int(np.argmax(seg))
-            if seg[i] > peaks[k]:
-                peaks[k], tpk[k] = float(seg[i]), float(g[i])
-            i = min(max(i, 1), n_z - 2)
-            br[1], br[2] = g[i - 1], g[i + 1]
+    frac = np.linspace(0.0, 1.0, n_z)
+
+    def take(grid):
+        v = np.abs(np.atleast_2d(np.asarray(fun(grid.ravel()), dtype=float)))
+        return v.reshape(K, nb, -1)[sig, rows]
+
+    def record(v, g):
+        j = np.argmax(v, axis=1)
+        per_sig = np.full((K, nb), -np.inf)
+        per_sig[sig, rows] = v[rows, j]
+        r = np.argmax(per_sig, axis=1)
+        bv = per_sig[np.arange(K), r]
+        up = bv > peaks
+        peaks[up], tpk[up] = bv[up], g[r[up], j[r[up]]]
+        return j
+
+    for _ in range(max(int(rounds), 1)):
+        g = lo[:, None] + (hi - lo)[:, None] * frac[None, :]
+        v = take(g)
+        j = np.clip(record(v, g), 1, n_z - 2)
+        gl, gc, gh = g[rows, j - 1], g[rows, j], g[rows, j + 1]
+        vl, vc, vh = v[rows, j - 1], v[rows, j], v[rows, j + 1]
+        lo, hi = gl, gh
+    # the vertex of the parabola through the last three samples around the best one
+    # (equally spaced), clamped into their bracket
+    den = vl - 2.0 * vc + vh
+    with np.errstate(divide="ignore", invalid="ignore"):
+        off = np.where(den < 0, 0.5 * (vl - vh) / den, 0.0)
+    off = np.clip(np.nan_to_num(off), -1.0, 1.0)
+    tv = np.clip(gc + off * (gh - gc), gl, gh)
+    record(take(tv[:, None]), tv[:, None])
     return peaks, tpk
