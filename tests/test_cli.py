@@ -155,3 +155,27 @@ def test_steady_peak_in_the_end_cell_of_a_piece(capsys, overrides, freq, amp, ke
     attr = {"peak_dq_N": "dQ", "peak_acc_m_s2": "z_acc"}[key]
     ref = dense_peak_abs(lambda t: getattr(traj.evaluate(t), attr), traj.seg_t1[:-1], ss.t_section, ss.period)
     assert got == pytest.approx(ref, rel=1e-9)
+
+
+def test_hb_at_subharmonic_resonance_exits_3_with_a_working_suggestion(capsys):
+    # n = 2 (omega0/2 of y25-empty, c = 0), stick-slip at 20 mm: refused with exit 3 and
+    # one line that names a frequency; that frequency converges (exit 0) and agrees with
+    # 'hbfric steady' there (HB at H = 25 measured within 2e-8: test_harmonic_balance)
+    import re
+
+    from hbfric import preset
+
+    f_res = preset("y25-empty").f0 / 2
+    code, out, err = run(capsys, "hb", "--freq", repr(f_res), "--amp", "0.02")
+    assert code == 3, err
+    assert len(err.strip().splitlines()) == 1 and "resonance" in err
+    f_new = re.search(r"move the frequency to ([0-9.eE+-]+) Hz", err).group(1)
+    code, out, err = run(capsys, "hb", "--freq", f_new, "--amp", "0.02", "--json", "-")
+    assert code == 0, err
+    hb = json.loads(out)
+    code, out, err = run(capsys, "steady", "--freq", f_new, "--amp", "0.02", "--json", "-")
+    assert code == 0, err
+    st = json.loads(out)
+    assert hb["converged"] and hb["consistent"]
+    for k in ("u1_amplitude_m", "rms_acc_m_s2", "peak_acc_m_s2", "peak_dq_N"):
+        assert hb[k] == pytest.approx(st[k], rel=1e-7), k

@@ -44,8 +44,9 @@ spectra X_0..X_H of u, F, z'', dQ follow X_1(u). With viscous damping (zeta 0.05
 0.2), an asymmetric two-harmonic track (one stick + one reversal per period) and near
 resonance the same accuracy holds (see the tests).
 
-At exactly ``n Omega = 1`` (c = 0) the HB refuses with a ValidationError naming the
-frequency (the elimination is singular there); the exact time domain covers that point.
+Within a relative 1e-8 of ``n Omega = 1`` (c = 0) the HB refuses with a SolverError
+``"resonance"`` (the elimination is singular there); the exact time domain covers that
+point, and from 1e-8 on the HB converges (``harmonic_balance._check_not_resonant``).
 """
 
 from __future__ import annotations
@@ -67,7 +68,7 @@ from hbfric.harmonic_balance import (
     nondimensional,
     solve_hb,
 )
-from hbfric.errors import ValidationError
+from hbfric.errors import SolverError, ValidationError
 from hbfric.steady import steady_state
 
 from den_hartog import for_model, max_friction_ratio, no_stick_threshold_amplitude
@@ -468,10 +469,12 @@ def test_resonance_with_too_little_friction_is_reported_not_a_number():
     assert for_model(m, amp, f) is None
     tr = _track(f, amp)
     # documented: at exactly n Omega = 1 (c = 0) the HB is singular and says so with a
-    # ValidationError naming the frequency -- never a number
-    for kw in ({"topology": Topology.pure_slip(), "guess": [0.5 * math.pi, 1.5 * math.pi]}, {}):
-        with pytest.raises(ValidationError, match="freq_hz.*exact resonance"):
-            solve_hb(m, tr, HBOptions(harmonics=7), **kw)
+    # SolverError (never a number): "resonance" for a given topology; without one the
+    # exact steady state that would give it says there is no bounded motion
+    with pytest.raises(SolverError, match="resonance: .*n Omega = 1 of harmonic n = 1"):
+        solve_hb(m, tr, HBOptions(harmonics=7), topology=Topology.pure_slip(), guess=[0.5 * math.pi, 1.5 * math.pi])
+    with pytest.raises(SolverError, match="unbounded: .*unbounded response"):
+        solve_hb(m, tr, HBOptions(harmonics=7))
     # and the exact time domain names the physics: no finite steady state
     ss = steady_state(m, tr)
     assert ss.converged is False and ss.message.startswith("unbounded")
@@ -525,9 +528,9 @@ def test_near_resonance_with_enough_friction_is_bounded_and_accurate():
 
 def test_exact_resonance_is_refused_with_a_clear_error():
     # at exactly Omega = 1 the n = 1 balance is 0 * X_1 = G_1 - F_1: the elimination is
-    # singular, so the HB refuses (naming the frequency) instead of returning NaN; the
-    # time domain solves the bounded stick-slip there
-    with pytest.raises(ValidationError, match="exact resonance with harmonic 1"):
+    # singular, so the HB refuses (a SolverError naming the resonance) instead of
+    # returning NaN; the time domain solves the bounded stick-slip there
+    with pytest.raises(SolverError, match="resonance: .*harmonic n = 1"):
         _resonant_stick_slip(1.0)
 
 
@@ -836,3 +839,54 @@ def test_hb_peak_in_the_end_cell_of_a_piece():
         ref = dense_peak_abs(lambda t: sol.evaluate(t)[attr], bps, 0.0, T, n_total=100_000)
         assert got == pytest.approx(ref, rel=1e-9), attr
     assert sol.peak_dq == pytest.approx(_steady(2.9, 5e-3).peak_dq, rel=1e-9)
+
+
+# --------------------------------------------------------------------------------
+# close to a sub-harmonic resonance n Omega = 1 (c = 0)
+# --------------------------------------------------------------------------------
+SUBHARMONIC_POINTS = [(2, 0.02), (3, 0.03)]  # (n, eta0): stick-slip, twice per period
+
+
+@pytest.mark.parametrize("n,amp", SUBHARMONIC_POINTS)
+@pytest.mark.parametrize("d", [1e-6, -1e-6, 1e-7])
+def test_hb_near_subharmonic_resonance_converges(n, amp, d):
+    # within 1e-6 of n Omega = 1 the elimination amplifies rounding by ~1/d, and Newton
+    # used to stop with "no descent" at a residual of ~eps |dR/dz| |z|; it must converge
+    # and agree with the exact steady state. Measured (benchmarks/hb_resonance.py,
+    # H = 25): <= 1.8e-8 for these points and distances; 1e-7 leaves 5x.
+    freq = Y25.f0 / n * (1.0 + d)
+    sol = solve_hb(Y25, _track(freq, amp), HBOptions(harmonics=25))
+    assert sol.converged and sol.consistent, sol.message
+    ss = steady_state(Y25, _track(freq, amp))
+    e = _errors(sol, ss)
+    for k in ("u1", "rms_acc", "peak_acc", "rms_dq", "peak_dq", "peak_u"):
+        assert e[k] < 1e-7, (k, e)
+
+
+@pytest.mark.parametrize("n,amp", SUBHARMONIC_POINTS)
+def test_hb_at_subharmonic_resonance_refuses_with_a_suggestion_that_works(n, amp):
+    # at (and within 1e-8 of) n Omega = 1 the HB refuses with a SolverError whose
+    # suggested frequency converges and agrees with the exact steady state there
+    for d in (0.0, 1e-9):
+        tr = _track(Y25.f0 / n * (1.0 + d), amp)
+        with pytest.raises(SolverError, match=f"resonance: .*harmonic n = {n}") as info:
+            solve_hb(Y25, tr)
+        f_new = info.value.reached["suggested_freq_hz"]
+        assert f"{f_new:.12g} Hz" in str(info.value)
+        # a relative 1e-6 from the resonance (the suggestion, rounded as printed)
+        f_new = float(f"{f_new:.12g}")
+        assert abs(f_new * n / Y25.f0 - 1.0) == pytest.approx(1e-6, rel=1e-4)
+        sol = solve_hb(Y25, _track(f_new, amp))
+        ss = steady_state(Y25, _track(f_new, amp))
+        assert sol.converged and sol.consistent, sol.message
+        e = _errors(sol, ss)
+        assert max(e[k] for k in ("u1", "rms_acc", "peak_acc", "rms_dq", "peak_dq", "peak_u")) < 1e-7, e
+
+
+def test_hb_at_subharmonic_resonance_locked_state_is_solved():
+    # the locked state balances no harmonic of the linear part: no singularity to refuse
+    tr = _track(Y25.f0 / 2, 5e-3)
+    assert Y25.amplitude_ratio(5e-3, Y25.f0 / 2) < 1.0
+    sol = solve_hb(Y25, tr)
+    assert sol.converged and sol.consistent and sol.topology.locked
+    assert _rel(sol.peak_acc, steady_state(Y25, tr).peak_acc) < 1e-12

@@ -750,6 +750,15 @@ def _phase_after(traj, t):
 # ----------------------------------------------------------------------------------
 # Newton
 # ----------------------------------------------------------------------------------
+_EPS = float(np.finfo(float).eps)
+
+#: relative distance to a resonance ``n Omega = 1`` of the linear part below which the
+#: harmonic balance refuses (see :func:`_check_not_resonant`)
+RESONANCE_GUARD = 1e-8
+#: the relative distance from the resonance that the refusal suggests
+RESONANCE_SUGGESTED_SHIFT = 1e-6
+
+
 def rounding_scale(topology: Topology, z, nd: _NonDim, H: int) -> float:
     """Size of the rounding error of the event residuals in units of eps.
 
@@ -775,10 +784,21 @@ def rounding_scale(topology: Topology, z, nd: _NonDim, H: int) -> float:
 
 
 def _newton(funs, z0, Pv, tol, max_iter, floor=None):
-    """Damped Newton on the condensed event system. ``floor(z)`` (optional) gives the
-    rounding scale of the residual (:func:`rounding_scale`): when no step lowers the
-    residual any more and it lies below ``tol * floor(z)``, the solve has reached the
-    precision double arithmetic allows and is reported converged (with that residual)."""
+    """Damped Newton on the condensed event system.
+
+    When no step lowers the residual any more, the solve has reached the precision
+    double arithmetic allows, and is reported converged (with that residual), if the
+    residual ``|R|`` (max-norm) lies below either rounding floor:
+
+    - ``tol * floor(z)``, ``floor`` (optional) the rounding scale of the residual's
+      terms (:func:`rounding_scale`);
+    - ``eps ||J||_inf max(1, ||z||_inf)``: the root is representable only to
+      ``eps |z_i| / 2`` per unknown, so even the floating-point point nearest the root
+      has a residual up to ``||J||_inf eps ||z||_inf / 2`` (``J = dR/dz``). This is
+      what limits the balance near a resonance of the linear part where the harmonic's
+      own forcing vanishes (a symmetric orbit at ``n Omega = 1``, ``n`` even): the
+      terms stay small but ``J`` grows like ``1 / |1 - n^2 Omega^2|``.
+    """
     fun, fres = funs[0], funs[1]
     z = np.array(z0, dtype=float)
     r, J = fun(z, Pv)
@@ -815,6 +835,11 @@ def _newton(funs, z0, Pv, tol, max_iter, floor=None):
                     sc = floor(z)
                     if nr <= tol * sc:
                         return z, nr, it, True, f"converged to the rounding floor (residual {nr:.3g}, scale {sc:.3g})"
+                jz = _EPS * float(np.max(np.sum(np.abs(np.asarray(J, dtype=float)), axis=1))) * max(
+                    1.0, float(np.max(np.abs(z))))
+                if nr <= jz:
+                    return z, nr, it, True, (f"converged to the rounding floor (residual {nr:.3g}, "
+                                             f"eps |J| |z| = {jz:.3g})")
                 return z, nr, it, False, f"no descent (residual stuck at {nr:.3g})"
             rn, Jn = fun(zn, Pv)
             rn = np.asarray(rn, dtype=float).ravel()
@@ -823,22 +848,75 @@ def _newton(funs, z0, Pv, tol, max_iter, floor=None):
     return z, nr, max_iter, False, f"no convergence in {max_iter} iterations (residual {nr:.3g})"
 
 
-def _check_not_resonant(nd: _NonDim):
-    """Refuse an exact resonance of a harmonic of the undamped linear part.
+def _check_not_resonant(nd: _NonDim, freq_hz: float | None = None):
+    """Refuse a point too close to a resonance ``n Omega = 1`` of the linear part.
 
-    With ``c = 0`` and ``n Omega = 1`` for an integer ``n`` the balance of harmonic ``n``
-    reads ``0 * X_n = G_n - F_n``: ``X_n`` is no longer determined by the elimination
-    (and for ``n > H`` the closed-form tail is singular). The exact time-domain steady
-    state handles it; the harmonic balance says so instead of returning NaN."""
-    if nd.zeta > 0 or nd.Omega <= 0:
+    The balance of harmonic ``n`` reads ``D_n X_n = G_n - F_n`` with
+    ``D_n = 1 - n^2 Omega^2 + 2 i zeta n Omega``; at ``D_n = 0`` (``c = 0``, ``n Omega = 1``)
+    ``X_n`` is not determined by the elimination (for ``n > H`` the closed-form tail is
+    singular). Close to it the elimination amplifies rounding by ``1 / |D_n|``: the
+    event residual's floor grows like ``eps ||dR/dz|| ~ 1 / d`` and so does the
+    error of the reconstruction, with the relative distance
+    ``d = |D_n| / 2`` (``~ |n Omega - 1|`` for ``c = 0``).
+
+    Rule (tailed balance, Y25 with ``c = 0``, ``n`` = 1, 2, 3, stick-slip and pure
+    slip; ``benchmarks/hb_resonance.py``):
+
+    - ``d < RESONANCE_GUARD = 1e-8``: refused here (:class:`SolverError`
+      ``"resonance"``), with the frequency a relative ``RESONANCE_SUGGESTED_SHIFT = 1e-6``
+      away from the resonance as the alternative (or the exact time domain, which has
+      no such singularity).
+    - ``d >= 1e-8``: Newton converges (mostly to the rounding floor of :func:`_newton`)
+      and the error against the exact steady state is the balance's error away from
+      resonance (its ``H``-dependent truncation, ~1e-8 in stick-slip at H = 25) plus
+      at most about ``3e-15 / d`` (u1, rms and peaks of z'' and dQ, peak u): at H = 25
+      at most 2.9e-7 at ``d = 1e-8``, 4.3e-8 at ``1e-7``, 1.8e-8 at ``1e-6``.
+    - At small ``H`` (7, 13) Newton from the exact steady state's events may fail for
+      ``d <= 1e-7`` (its basin shrinks with ``d`` while the truncation moves the
+      events); such a failure is reported as not converged, with this advice.
+    """
+    if nd.Omega <= 0:
         return
-    n = round(1.0 / nd.Omega)
-    if n >= 1 and abs(n * nd.Omega - 1.0) < 1e-12:
-        raise ValidationError(
-            "freq_hz", f"omega0/{n}" if n > 1 else "omega0",
-            f"the excitation is in exact resonance with harmonic {n} of the undamped linear part "
-            f"(n Omega = 1): the harmonic balance is singular there; use hbfric.steady.steady_state "
-            f"or move the frequency by a relative 1e-9")
+    n, dist = _resonance_distance(nd)
+    q = n * nd.Omega
+    if dist >= RESONANCE_GUARD:
+        return
+    where = "omega0" if n == 1 else f"omega0/{n}"
+    suggestion = "use hbfric.steady.steady_state (the exact time-domain steady state)"
+    reached = {"n": n, "relative_distance": dist}
+    if freq_hz is not None:
+        f_res = freq_hz / q
+        side = 1.0 if freq_hz >= f_res else -1.0
+        f_new = f_res * (1.0 + side * RESONANCE_SUGGESTED_SHIFT)
+        reached.update(resonance_freq_hz=f_res, suggested_freq_hz=f_new)
+        suggestion = (f"use 'hbfric steady' / hbfric.steady.steady_state (the exact time-domain steady state), "
+                      f"or move the frequency to {f_new:.12g} Hz (a relative {RESONANCE_SUGGESTED_SHIFT:g} from "
+                      f"the resonance, where the harmonic balance is as accurate as away from it)")
+    raise SolverError(
+        "resonance",
+        f"the excitation is at a relative distance {dist:.2g} from the resonance n Omega = 1 of harmonic n = {n} of "
+        f"the undamped linear part ({where}), closer than {RESONANCE_GUARD:g}: the harmonic balance is too "
+        f"ill-conditioned there (it loses about log10(1/distance) digits); {suggestion}",
+        reached=reached,
+    )
+
+
+def _resonance_distance(nd: _NonDim):
+    """``(n, d)``: the harmonic ``n`` nearest to resonance and the relative distance
+    ``d = |1 - n^2 Omega^2 + 2 i zeta n Omega| / 2`` (``~ |n Omega - 1|`` for c = 0)."""
+    n = max(1, int(round(1.0 / nd.Omega)))
+    q = n * nd.Omega
+    return n, 0.5 * math.hypot(1.0 - q * q, 2.0 * nd.zeta * q)
+
+
+def _resonance_hint(nd: _NonDim, freq_hz: float) -> str:
+    """What to try when Newton failed close to a resonance ``n Omega = 1`` (else "")."""
+    n, dist = _resonance_distance(nd)
+    if dist >= 1e-4:
+        return ""
+    f_res = freq_hz / (n * nd.Omega)
+    return (f" (within a relative {dist:.2g} of the resonance n Omega = 1 of harmonic {n}, {f_res:.12g} Hz, where "
+            f"the balance is ill-conditioned: use 'hbfric steady' / hbfric.steady.steady_state, or more harmonics)")
 
 
 def solve_events(topology: Topology, z0, nd: _NonDim, options: HBOptions):
@@ -885,6 +963,12 @@ def solve_hb(
     ------
     ValidationError
         On bad input (flat track, incommensurate components, guess of the wrong size).
+    SolverError
+        ``"unbounded"`` / ``"no_convergence"``: the exact steady state that would give
+        the topology and guess did not converge (its message says why; at resonance
+        with too little friction there is no bounded periodic motion). ``"resonance"``:
+        the point is too close to a resonance of the linear part
+        (:func:`_check_not_resonant`); the message says what works instead.
     """
     opts = options or HBOptions()
     if not isinstance(model, Oscillator):
@@ -892,13 +976,18 @@ def solve_hb(
     if not isinstance(track, Track):
         raise ValidationError("track", track, "must be an hbfric.Track")
     nd = nondimensional(model, track)
-    _check_not_resonant(nd)
     if max(nd.p) > opts.harmonics:
         raise ValidationError("harmonics", opts.harmonics, f"must be >= the highest excitation order {max(nd.p)}")
     if topology is None or guess is None:
         from .steady import steady_state
 
         ss = steady_state(model, track)
+        if not ss.converged:
+            # no periodic motion to balance (or none found): say why, never balance a
+            # topology read off a failed run
+            reason = "unbounded" if ss.message.startswith("unbounded") else "no_convergence"
+            raise SolverError(reason, f"the exact time-domain steady state that gives the harmonic balance its "
+                                      f"topology and guess did not converge: {ss.message}", reached=ss)
         topo_td, z_td = guess_from_steady_state(ss)
         if topology is None:
             topology = topo_td
@@ -907,6 +996,8 @@ def solve_hb(
                 raise ValidationError("guess", None, f"needed for topology {topology.label} "
                                       f"(the time domain gives {topo_td.label})")
             guess = z_td
+    if not topology.locked:  # the locked state balances no harmonic of the linear part
+        _check_not_resonant(nd, track.primary.freq_hz)
     z0 = np.asarray(guess, dtype=float).ravel()
     need = topology.n_unknowns if not topology.locked else 1
     if z0.size != need:
@@ -914,6 +1005,8 @@ def solve_hb(
     t0 = time.perf_counter()
     z, res, it, ok, why = solve_events(topology, z0, nd, opts)
     elapsed = time.perf_counter() - t0
+    if not ok and not topology.locked:
+        why += _resonance_hint(nd, track.primary.freq_hz)
     return _finish(model, track, opts, topology, z, nd, res, it, ok, why, elapsed)
 
 
