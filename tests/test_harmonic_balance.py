@@ -890,3 +890,28 @@ def test_hb_at_subharmonic_resonance_locked_state_is_solved():
     sol = solve_hb(Y25, tr)
     assert sol.converged and sol.consistent and sol.topology.locked
     assert _rel(sol.peak_acc, steady_state(Y25, tr).peak_acc) < 1e-12
+
+
+# --------------------------------------------------------------------------------
+# mu_s == mu_k: zero-length events of the time domain
+# --------------------------------------------------------------------------------
+def test_hb_with_equal_static_and_kinetic_friction_at_low_frequency():
+    # with mu_s = mu_k a stick ends exactly at the kinetic level, so the time domain
+    # records a cascade of zero-length "reversals" (same direction before and after)
+    # at each breakaway; the guess must not turn them into events (it used to build an
+    # invalid topology: "a reversal must flip the slip direction"). Reference: the
+    # exact steady state; measured u1 4.9e-9, peak z'' 1e-9 (H = 25, stick-slip);
+    # 1e-7 as for the other stick-slip points.
+    m = Y25.with_(mu_s=0.17, mu_k=0.17)
+    tr = _track(0.6, 0.05)
+    ss = steady_state(m, tr)
+    assert ss.converged and ss.stick_intervals_per_period == 2
+    topo, z = guess_from_steady_state(ss)
+    assert topo == Topology.two_stick() or topo.label == "stick-slip(2)"
+    b = np.array([z[0], z[1], z[3], z[4]])
+    assert np.all(np.diff(b) > 0) and b[-1] - b[0] < TWO_PI
+    sol = solve_hb(m, tr, HBOptions(harmonics=25))
+    assert sol.converged and sol.consistent, (sol.message, sol.violations)
+    e = _errors(sol, ss)
+    for k in ("u1", "rms_acc", "peak_acc", "rms_dq", "peak_dq", "peak_u", "stick_fraction"):
+        assert e[k] < 1e-7, (k, e)

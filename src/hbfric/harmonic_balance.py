@@ -703,48 +703,69 @@ def check_solution(topology: Topology, z, nd: _NonDim, H: int, tail: bool, sampl
 # ----------------------------------------------------------------------------------
 def guess_from_steady_state(ss) -> tuple[Topology, np.ndarray]:
     """Topology and event unknowns from an exact time-domain steady state
-    (:class:`hbfric.steady.SteadyState`)."""
+    (:class:`hbfric.steady.SteadyState`).
+
+    Built from the trajectory's phases over the period ``[t_s, t_s + T]``: pieces
+    shorter than ``1e-9 T`` are dropped and neighbouring pieces of the same phase
+    merged. A zero-length stick (slip ends exactly at the static limit and breaks
+    away at once, as when ``mu_s = mu_k``) or a zero-length slip between events at
+    the same instant thereby disappears: between two slips of opposite direction it is
+    a reversal, between two of the same direction a touch (``u' = 0`` without a
+    change of direction), which the topology needs no event for.
+
+    Raises
+    ------
+    SolverError
+        ``"topology"`` when the phases give no periodic slip sequence (e.g. a single
+        slip direction throughout).
+    """
     if ss.locked:
         return Topology(()), np.array([ss.trajectory.seg_u0[0] / ss.model.lock_zone])
     traj = ss.trajectory
     zl = ss.model.lock_zone
     w = ss.omega
-    times, kinds = list(ss.transition_times), list(ss.transition_kinds)
-    # the phase after each event, from the trajectory
+    T = ss.period
+    t_s = float(ss.t_section)
+    t_end = t_s + T
+    # phases over one period, as (phase, start, end); the run-in is not part of it
+    segs = []
+    for ph, a, b in zip(traj.seg_phase, traj.seg_t0, traj.seg_t1):
+        a, b = max(float(a), t_s), min(float(b), t_end)
+        if b - a <= 1e-9 * T:
+            continue
+        if segs and segs[-1][0] == int(ph):
+            segs[-1][2] = b
+        else:
+            segs.append([int(ph), a, b])
+    if len(segs) > 1 and segs[0][0] == segs[-1][0]:  # the section cut one phase in two
+        ph, a, b = segs.pop()
+        segs[0] = [ph, a - T, segs[0][2]]
+    if len(segs) == 1 and segs[0][0] == 0:
+        return Topology(()), np.array([float(traj.evaluate([0.5 * (segs[0][1] + segs[0][2])]).u[0]) / zl])
+    if len(segs) < 2:
+        raise SolverError("topology", f"the exact steady state has no periodic slip sequence "
+                                      f"(phases over the period: {[g[0] for g in segs]})", reached=ss)
+    if segs[-1][0] == 0:  # the period would open with a breakaway: start at that stick
+        ph, a, b = segs.pop()
+        segs.insert(0, [ph, a - T, b - T])
+    shift = (w * t_s) % TWO_PI
+
+    def tau(t):
+        return w * (t - t_s) + shift
+
     events, z = [], []
-    i = 0
-    t0 = times[0]
-    while i < len(times):
-        k, t = kinds[i], times[i]
-        tau = w * (t - t0) + (w * t0) % TWO_PI
-        if k == "reversal":
-            ph_after = _phase_after(traj, t)
-            events.append((REVERSAL, ph_after))
-            z.append(tau)
-            i += 1
-        elif k == "stick":
-            # the breakaway that ends it: next event (or the first, across the period)
-            if i + 1 < len(times):
-                tb = times[i + 1]
-            else:
-                tb = times[0] + ss.period  # cannot happen with the section at a slip end
-            us = float(traj.evaluate([t]).u[0]) / zl
-            ph_after = _phase_after(traj, min(tb, traj.t_end))
-            events.append((STICK_EVENT, ph_after))
-            z += [tau, tau + w * (tb - t), us]
-            i += 2
-        else:  # a breakaway not preceded by its stick inside the period: wrap
-            i += 1
+    n = len(segs)
+    for k, (ph, a, b) in enumerate(segs):
+        if ph == 0:
+            after = segs[(k + 1) % n][0]
+            mid = t_s + (0.5 * (a + b) - t_s) % T  # the same stuck state, inside the computed period
+            us = float(traj.evaluate([min(max(mid, traj.t0), traj.t_end)]).u[0]) / zl
+            events.append((STICK_EVENT, after))
+            z += [tau(a), tau(b), us]
+        elif segs[k - 1][0] != 0:  # slip after slip (of the other direction): a reversal
+            events.append((REVERSAL, ph))
+            z.append(tau(a))
     return Topology(tuple(events)), np.array(z)
-
-
-def _phase_after(traj, t):
-    tt = min(t + 1e-9 * traj.model.f0 ** -1, traj.t_end)
-    j = int(traj.segment_index([tt])[0])
-    ph = int(traj.seg_phase[j])
-    if ph == 0 and j + 1 < len(traj.seg_phase):
-        ph = int(traj.seg_phase[j + 1])
-    return ph if ph != 0 else 1
 
 
 # ----------------------------------------------------------------------------------
