@@ -912,6 +912,12 @@ def test_hb_with_equal_static_and_kinetic_friction_at_low_frequency():
     assert np.all(np.diff(b) > 0) and b[-1] - b[0] < TWO_PI
     sol = solve_hb(m, tr, HBOptions(harmonics=25))
     assert sol.converged and sol.consistent, (sol.message, sol.violations)
-    e = _errors(sol, ss)
-    for k in ("u1", "rms_acc", "peak_acc", "rms_dq", "peak_dq", "peak_u", "stick_fraction"):
-        assert e[k] < 1e-7, (k, e)
+    # (not _errors: the steady state's own transition list still holds the zero-length
+    # reversals, so its event comparison does not apply; the stick intervals do)
+    assert _rel(sol.u_harmonics[1], ss.u_harmonics[1]) < 1e-7
+    for k in ("rms_acc", "peak_acc", "rms_dq", "peak_dq", "peak_u"):
+        assert _rel(getattr(sol, k), getattr(ss, k)) < 1e-7, k
+    assert abs(sol.stick_fraction - ss.stick_fraction) < 1e-7
+    starts = sorted(float(t) for t, k in zip(sol.event_tau, sol.event_kind) if k == "stick")
+    exact = sorted((ss.omega * a) % TWO_PI for a, _ in ss.stick_intervals)
+    assert max(_circ(a, b) for a, b in zip(starts, exact)) < 1e-6
