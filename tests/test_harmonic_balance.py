@@ -900,8 +900,9 @@ def test_hb_with_equal_static_and_kinetic_friction_at_low_frequency():
     # records a cascade of zero-length "reversals" (same direction before and after)
     # at each breakaway; the guess must not turn them into events (it used to build an
     # invalid topology: "a reversal must flip the slip direction"). Reference: the
-    # exact steady state; measured u1 4.9e-9, peak z'' 1e-9 (H = 25, stick-slip);
-    # 1e-7 as for the other stick-slip points.
+    # exact steady state; measured at H = 25: u1 4.9e-9, peak z'' 1.0e-9, peak u
+    # (the stuck displacement) 1.07e-7, falling with H like the truncation (peak u
+    # 2.6e-6, 1.1e-7, 4.4e-9 at H = 13, 25, 49); 3e-7 leaves ~3x over the worst.
     m = Y25.with_(mu_s=0.17, mu_k=0.17)
     tr = _track(0.6, 0.05)
     ss = steady_state(m, tr)
@@ -914,10 +915,10 @@ def test_hb_with_equal_static_and_kinetic_friction_at_low_frequency():
     assert sol.converged and sol.consistent, (sol.message, sol.violations)
     # (not _errors: the steady state's own transition list still holds the zero-length
     # reversals, so its event comparison does not apply; the stick intervals do)
-    assert _rel(sol.u_harmonics[1], ss.u_harmonics[1]) < 1e-7
+    assert _rel(sol.u_harmonics[1], ss.u_harmonics[1]) < 3e-7
     for k in ("rms_acc", "peak_acc", "rms_dq", "peak_dq", "peak_u"):
-        assert _rel(getattr(sol, k), getattr(ss, k)) < 1e-7, k
-    assert abs(sol.stick_fraction - ss.stick_fraction) < 1e-7
+        assert _rel(getattr(sol, k), getattr(ss, k)) < 3e-7, k
+    assert abs(sol.stick_fraction - ss.stick_fraction) < 3e-7
     starts = sorted(float(t) for t, k in zip(sol.event_tau, sol.event_kind) if k == "stick")
     exact = sorted((ss.omega * a) % TWO_PI for a, _ in ss.stick_intervals)
     assert max(_circ(a, b) for a, b in zip(starts, exact)) < 1e-6
