@@ -179,3 +179,34 @@ def test_hb_at_subharmonic_resonance_exits_3_with_a_working_suggestion(capsys):
     assert hb["converged"] and hb["consistent"]
     for k in ("u1_amplitude_m", "rms_acc_m_s2", "peak_acc_m_s2", "peak_dq_N"):
         assert hb[k] == pytest.approx(st[k], rel=1e-7), k
+
+
+@pytest.mark.parametrize("extra", [[], ["--method", "dlft"]])
+@pytest.mark.parametrize("freq", ["3.007", "3.0071"])
+def test_hb_at_resonance_with_too_little_friction_exits_3_unbounded_like_steady(capsys, freq, extra):
+    # primary resonance of y25-empty (f0 = 3.00710 Hz, c = 0) with mu_k N / (k eta0) =
+    # 0.37 < pi/4: no bounded motion (Den Hartog). 'steady' says "unbounded response"
+    # with exit 3; 'hb' must give the same reason and exit (not an internal topology
+    # error, exit 2), and the DLFT must not report its km-sized orbit as converged
+    code, out, err_steady = run(capsys, "steady", "--freq", freq, "--amp", "5e-3")
+    assert code == 3 and "unbounded response" in err_steady
+    code, out, err = run(capsys, "hb", "--freq", freq, "--amp", "5e-3", *extra)
+    assert code == 3, err
+    assert len(err.strip().splitlines()) == 1 and "unbounded response" in err
+    assert "Traceback" not in err
+
+
+def test_hb_with_equal_static_and_kinetic_friction_solves_like_steady(capsys):
+    # mu_s = mu_k at low Omega: the HB used to fail building its topology (exit 2,
+    # "a reversal must flip the slip direction"); it must agree with 'steady' (HB at
+    # H = 25 measured within 1.1e-7 there: test_harmonic_balance)
+    args = ["--mu-s", "0.17", "--mu-k", "0.17", "--freq", "0.6", "--amp", "0.05", "--json", "-"]
+    code, out, err = run(capsys, "hb", *args)
+    assert code == 0, err
+    hb = json.loads(out)
+    code, out, err = run(capsys, "steady", *args)
+    assert code == 0, err
+    st = json.loads(out)
+    assert hb["converged"] and hb["consistent"] and hb["topology"] == "stick-slip(2)"
+    for k in ("u1_amplitude_m", "rms_acc_m_s2", "peak_acc_m_s2", "peak_dq_N", "stick_fraction"):
+        assert hb[k] == pytest.approx(st[k], rel=3e-7), k

@@ -377,3 +377,18 @@ def test_default_start_converges_over_a_grid_of_points():
         if ref.stick_fraction == 0 or ref.stick_fraction > 0.15:
             assert sol.topology == expect, (f, a, sol.topology, expect)
         assert abs(sol.stick_fraction - ref.stick_fraction) < 0.1, (f, a)
+
+
+def test_dlft_near_resonance_with_too_little_friction_is_not_converged():
+    # Omega = 1 + 4e-7 with mu_k N < (pi/4) M omega^2 eta0 (Den Hartog's bound): the
+    # balance has a sliding orbit of u1 ~ 5.5 km that the motion from rest never
+    # reaches; the exact time domain reports "unbounded response" and so must the DLFT
+    # (converged False, that reason), instead of "converged, consistent"
+    tr = hbfric.Track.harmonic(5e-3, 3.0071)
+    assert Y25.kinetic_friction < 0.25 * math.pi * Y25.M * tr.primary.omega ** 2 * 5e-3
+    sol = solve_dlft(Y25, tr, DLFTOptions(harmonics=7))
+    assert not sol.converged and "unbounded response" in sol.message
+    assert sol.summary()["consistent"] is False
+    # away from the resonance the same forcing is bounded and the verdict is not applied
+    ok = solve_dlft(Y25, hbfric.Track.harmonic(5e-3, 1.1 * Y25.f0), DLFTOptions(harmonics=7))
+    assert ok.converged and "unbounded" not in ok.message

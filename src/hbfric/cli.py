@@ -211,7 +211,8 @@ def cmd_hb(args) -> int:
                   "u1_amplitude_m", "stick_fraction", "residual", "iterations", "converged"):
             print(f"{k:28s} {out.get(k)}")
     if not sol.converged:
-        print(f"hbfric: error: harmonic balance not converged: {sol.message}", file=sys.stderr)
+        why = sol.message[len("not converged: "):] if sol.message.startswith("not converged: ") else sol.message
+        print(f"hbfric: error: harmonic balance not converged: {why}", file=sys.stderr)
         return EXIT_SOLVE
     if not out.get("consistent", True):
         print(f"hbfric: warning: the solution violates its topology: {'; '.join(out['violations'])}", file=sys.stderr)

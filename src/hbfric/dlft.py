@@ -577,6 +577,35 @@ def _guess_vector(guess, model, H):
     return g.astype(float)
 
 
+def _unbounded_verdict(model, track, nd, G):
+    """The exact time domain's "unbounded response" message where the friction cannot
+    bound the motion at the primary resonance, else ``None``.
+
+    Criterion (Den Hartog 1931, "Forced vibrations with combined Coulomb and viscous
+    friction", Trans. ASME 53, APM-53-9; the non-stop solution is bounded at resonance
+    only for ``F / P0 > pi / 4``): with ``c = 0`` and ``Omega = 1`` a periodic motion
+    must satisfy the balance of harmonic 1, ``(1 - Omega^2) X_1 = G_1 - F_1``, i.e.
+    ``F_1 = G_1``. A force of constant magnitude ``mu_k N`` (pure sliding) has a first
+    harmonic of at most ``(4 / pi) mu_k N`` (the square wave), so no sliding orbit exists
+    when ``mu_k N < (pi / 4) P0`` (non-dimensional ``r < (pi / 4) |G_1|``, ``P0 = M omega^2
+    eta0`` the forcing amplitude). Near ``Omega = 1`` the balance then has a sliding
+    orbit of amplitude ``~ 1 / |1 - Omega^2|`` (kilometres within 1e-6), which the
+    motion from rest does not reach in any practical time. Where this criterion holds
+    and ``|1 - Omega^2 + 2 i zeta Omega| < 0.05`` the exact steady state is consulted,
+    so that the DLFT gives the verdict ``hbfric steady`` gives.
+    """
+    G1 = math.hypot(G[1], G[2]) if len(G) > 2 else 0.0
+    near = math.hypot(1.0 - nd.Omega**2, 2.0 * nd.zeta * nd.Omega) < 0.05
+    if not (near and nd.r < 0.25 * math.pi * G1):
+        return None
+    from .steady import steady_state
+
+    ss = steady_state(model, track)
+    if not ss.converged and ss.message.startswith("unbounded"):
+        return ss.message
+    return None
+
+
 def _solve(funs, z0, G, P, tol, max_iter):
     """Powell hybrid (MINPACK hybrj) with the exact casadi Jacobian, then a few Newton
     steps to polish. Returns ``(z, residual, evaluations, ok, why)``."""
@@ -819,5 +848,10 @@ def solve_dlft(model: Oscillator, track: Track, options: DLFTOptions | None = No
     periodic = float(mism[0]) <= 1e-9 * max(1.0, float(np.max(np.abs(z))))
     if ok and not periodic:
         why = "converged, but the stick/slip correction is not periodic (no slip in the period?)"
+    unbounded = _unbounded_verdict(model, track, nd, G)
+    if unbounded is not None:
+        ok = False
+        why = (f"not converged: no bounded steady state -- {unbounded} (the balance reached u1 = "
+               f"{abs(_to_complex(z)[1]) * model.lock_zone:.3g} m, residual {res:.3g})")
     why = f"{why}; initial guess: {how}"
     return _finish(model, track, opts, nd, G, z, lam, alt, frac, stw, res, its, ok, periodic, why, elapsed, bt)
