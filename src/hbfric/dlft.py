@@ -589,13 +589,16 @@ def _unbounded_verdict(model, track, nd, G):
     harmonic of at most ``(4 / pi) mu_k N`` (the square wave), so no sliding orbit exists
     when ``mu_k N < (pi / 4) P0`` (non-dimensional ``r < (pi / 4) |G_1|``, ``P0 = M omega^2
     eta0`` the forcing amplitude). Near ``Omega = 1`` the balance then has a sliding
-    orbit of amplitude ``~ 1 / |1 - Omega^2|`` (kilometres within 1e-6), which the
-    motion from rest does not reach in any practical time. Where this criterion holds
-    and ``|1 - Omega^2 + 2 i zeta Omega| < 0.05`` the exact steady state is consulted,
-    so that the DLFT gives the verdict ``hbfric steady`` gives.
+    orbit of amplitude ``|X_1| ~ sqrt(|G_1|^2 - (4 r / pi)^2) / |D|``,
+    ``D = 1 - Omega^2 + 2 i zeta Omega`` (kilometres at ``|D| ~ 1e-6``), while the
+    motion from rest grows by at most ``~ pi |G_1|`` per period, so it needs at least
+    ``~ 1 / (pi |D|)`` periods to get there. Where the criterion holds and
+    ``|D| < 2e-4`` (orbit beyond ~5000 static deflections, reached after more than ~1600
+    periods) the exact steady state is consulted, so that the DLFT gives the verdict
+    ``hbfric steady`` gives.
     """
     G1 = math.hypot(G[1], G[2]) if len(G) > 2 else 0.0
-    near = math.hypot(1.0 - nd.Omega**2, 2.0 * nd.zeta * nd.Omega) < 0.05
+    near = math.hypot(1.0 - nd.Omega**2, 2.0 * nd.zeta * nd.Omega) < 2e-4
     if not (near and nd.r < 0.25 * math.pi * G1):
         return None
     from .steady import steady_state
@@ -775,7 +778,10 @@ def solve_dlft(model: Oscillator, track: Track, options: DLFTOptions | None = No
     Returns
     -------
     DLFTSolution
-        Non-convergence is reported in ``converged`` and ``message``, never raised.
+        Non-convergence is reported in ``converged`` and ``message``, never raised;
+        so is a balance that converged to an orbit the motion cannot have (at an
+        undamped primary resonance with too little friction, ``_unbounded_verdict``:
+        ``converged`` False, the exact steady state's "unbounded response" message).
 
     Raises
     ------
