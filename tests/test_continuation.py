@@ -614,7 +614,9 @@ def test_preset_symmetry_breaking_located_and_confirmed_by_the_time_domain(freq,
     b = _preset_branch(freq)
     assert b.stop_reason == "end of range", b.message
     (sb,) = [s for s in b.special if s.kind == "symmetry-breaking"]
-    assert sb.A == pytest.approx(A_sb, rel=1e-9)
+    # regression value, at the location target (1e-8): the corrector's acceptance at
+    # the rounding floor moves the located point by ~1e-9
+    assert sb.A == pytest.approx(A_sb, rel=1e-8)
     opts = SteadyOptions(attractor=False, symmetric=True)
     mus = []
     for A in (sb.A * (1 - 1e-8), sb.A * (1 + 1e-8)):
