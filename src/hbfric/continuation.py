@@ -1118,7 +1118,14 @@ def _segment(eng: _Engine, topo, z, lam, lam_to, direction, t_init=None, lam_bac
         if fold_here:
             lam_f, z_f = _locate_fold(eng, topo, y, t, h)
             fl_f = eng.floquet(topo, z_f, lam_f, symmetric=eng.symmetric) if z_f is not None else None
-            eng.note("fold", lam_f, f"turning point of the {topo.label} branch (multiplier +1)", fl_f)
+            what = "multiplier +1"
+            if fl_f is not None:
+                lam1 = fl_f.multipliers[int(np.argmin(np.abs(fl_f.multipliers - 1.0)))]
+                if abs(lam1 - 1.0) > 1e-3:
+                    # a turning point where the topology ends (a non-smooth fold): no
+                    # multiplier passes through +1, they jump with the topology
+                    what = f"no multiplier at +1: nearest {lam1.real:.4g}; a non-smooth fold at a topology change"
+            eng.note("fold", lam_f, f"turning point of the {topo.label} branch ({what})", fl_f)
             eng.bif_rows.add(len(eng.rows))
         # -- accept ------------------------------------------------------------------
         y_old = y
