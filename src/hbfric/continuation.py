@@ -44,6 +44,7 @@ import numpy as np
 
 from . import harmonic_balance as hbm
 from .errors import SolverError, ValidationError
+from .validation import check_fields
 from .harmonic_balance import REVERSAL, STICK_EVENT, HBOptions, Topology
 from .model import Harmonic, Oscillator, Track
 
@@ -98,6 +99,7 @@ class ContinuationOptions:
     jit: bool = False
 
     def __post_init__(self):
+        check_fields(self, harmonics=("harmonics",), ints=("max_corrector", "max_points", "locked_points"), bools=("tail", "jit"))  # noqa: E501
         HBOptions(harmonics=self.harmonics, tail=self.tail, tol=self.tol)  # validates those
         for k in ("step_init", "step_min", "step_max", "unbounded_amplitude", "max_parameter_step"):
             v = getattr(self, k)
@@ -279,8 +281,8 @@ class Branch:
         from . import files
 
         csv_path = files.check_writable(csv_path, "csv")
-        json_path = files.check_writable(json_path or str(csv_path) + ".json", "json")
         cols = {k: self.columns[k] for k in COLUMNS}
+        cols["wheel_unloading"] = np.asarray(self.columns["dq_over_q0"], float) >= 1.0
         cols["events_rad"] = [";".join(repr(float(x)) for x in ev) for ev in self.event_tau]
         cols["event_kinds"] = [";".join(k) for k in self.event_kind]
         H = self.u_harmonics.shape[1] - 1 if self.u_harmonics.size else 0
@@ -295,27 +297,31 @@ class Branch:
             "special_points": [s.__dict__ for s in self.special],
             "csv": csv_path.name,
         })
-        csv_text = files.csv_text(cols)
-        json_text = files.to_json(side)
-        files.write_atomic(csv_path, csv_text, "csv")
-        files.write_atomic(json_path, json_text, "json")
-        return csv_path, json_path
+        return files.write_pair(csv_path, files.csv_text(cols), side, json_path)
 
     @classmethod
     def load(cls, csv_path, json_path=None) -> "Branch":
-        """Read a branch written by :meth:`save`."""
-        import csv
-        import json
-        from pathlib import Path
+        """Read a branch written by :meth:`save` (the pair is verified by
+        :func:`hbfric.files.read_pair`; a damaged file raises ValidationError)."""
+        try:
+            return cls._load(csv_path, json_path)
+        except (KeyError, ValueError, TypeError, AttributeError) as exc:
+            if isinstance(exc, ValidationError):
+                raise
+            raise ValidationError("branch", str(csv_path), f"is not a branch file written by hbfric "
+                                  f"({type(exc).__name__}: {exc})") from None
 
-        p = Path(csv_path)
-        jp = Path(json_path) if json_path else Path(str(p) + ".json")
-        for q, name in ((p, "csv"), (jp, "json")):
-            if not q.exists():
-                raise ValidationError(name, str(q), "file does not exist")
-        side = json.loads(jp.read_text())
-        with p.open(newline="") as fh:
-            rows = list(csv.DictReader(fh))
+    @classmethod
+    def _load(cls, csv_path, json_path=None) -> "Branch":
+        import csv
+        import io
+
+        from . import files
+
+        text, side = files.read_pair(csv_path, json_path, "branch")
+        rows = list(csv.DictReader(io.StringIO(text, newline="")))
+        if not rows:
+            raise ValidationError("branch", str(csv_path), "has no points")
         txt = {"topology"}
         cols = {}
         for k in COLUMNS:

@@ -349,15 +349,11 @@ class CrossCheck:
         with the tolerances, written atomically."""
         from . import files
 
-        csv_path = files.check_writable(csv_path, "csv")
-        json_path = files.check_writable(json_path or str(csv_path) + ".json", "json")
         text = files.csv_text(self.columns())
         side = dict(self.meta)
         side.update({"method": self.method, "tolerances": self.tolerances.__dict__,
                      "flags": {f: int(np.sum(self.flags == f)) for f in (VALID, INACCURATE, INVALID)}})
-        files.write_atomic(csv_path, text, "csv")
-        files.write_json(json_path, side, "json")
-        return csv_path, json_path
+        return files.write_pair(csv_path, text, side, json_path)
 
 
 def _check_point(job):
@@ -559,16 +555,12 @@ class StickSlipMap:
     def save(self, csv_path, json_path=None):
         from . import files
 
-        csv_path = files.check_writable(csv_path, "csv")
-        json_path = files.check_writable(json_path or str(csv_path) + ".json", "json")
         text = files.csv_text(self.columns())
         side = dict(self.meta)
         side.update({"tolerances": self.tolerances.__dict__,
                      "no_stick_boundary": {"freq_hz": self.freq_hz, "closed_form_A": self.no_stick_closed_form_A,
                                            "computed_A": self.no_stick_computed_A}})
-        files.write_atomic(csv_path, text, "csv")
-        files.write_json(json_path, side, "json")
-        return csv_path, json_path
+        return files.write_pair(csv_path, text, side, json_path)
 
 
 def stick_slip_map(model: Oscillator, freq_hz, A, *, methods=METHODS, harmonics: int = 25,

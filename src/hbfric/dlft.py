@@ -115,6 +115,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from .errors import ValidationError
+from .validation import DLFT_MAX_HARMONICS, check_fields
 from .harmonic_balance import nondimensional
 from .model import Oscillator, Track
 
@@ -317,6 +318,7 @@ class DLFTOptions:
     max_iter: int = 200
 
     def __post_init__(self):
+        check_fields(self, harmonics=("harmonics",), ints=("max_iter",), positive=("tol",), max_harmonics=DLFT_MAX_HARMONICS)  # noqa: E501
         if isinstance(self.harmonics, bool) or int(self.harmonics) != self.harmonics or self.harmonics < 1:
             raise ValidationError("harmonics", self.harmonics, "must be an integer >= 1")
         object.__setattr__(self, "harmonics", int(self.harmonics))

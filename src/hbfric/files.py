@@ -9,6 +9,7 @@ clear :class:`~hbfric.errors.ValidationError` naming the path.
 from __future__ import annotations
 
 import csv
+import hashlib
 import io
 import json
 import math
@@ -24,16 +25,55 @@ import numpy as np
 from .errors import ValidationError
 
 
+#: Figure formats the plotting module writes (from the path's suffix).
+FIGURE_SUFFIXES = (".png", ".pdf", ".svg")
+
+
+def check_path_text(path, field: str = "path", *, allow_stdout: bool = False) -> str:
+    """The rules a typed output path must follow before anything is computed: not
+    empty, not ``-`` (unless ``allow_stdout``), not ending in a folder separator."""
+    text = os.fspath(path) if isinstance(path, os.PathLike) else path
+    if not isinstance(text, str) or not text.strip():
+        raise ValidationError(field, text, "must be a file path (not empty)")
+    if text == "-" and not allow_stdout:
+        raise ValidationError(field, text, "cannot write to stdout ('-' is accepted by --json only)")
+    if text.endswith(("/", os.sep)):
+        raise ValidationError(field, text, "names a folder; give a file path (e.g. folder/result.csv)")
+    return text
+
+
 def check_writable(path: str | os.PathLike, field: str = "path") -> Path:
-    """Raise :class:`ValidationError` unless ``path``'s folder exists and is writable."""
+    """Raise :class:`ValidationError` unless a file can be written at ``path``.
+
+    The folder must exist, and a file must be creatable in it: the check creates and
+    removes a probe file, so a folder that permissions, a read-only mount or a
+    pseudo file system (``/proc``) make unwritable is found before the work. A symlink
+    is followed: its target's folder is the one written.
+    """
+    check_path_text(path, field, allow_stdout=False)
     p = Path(path)
-    folder = p.parent if str(p.parent) else Path(".")
     if p.is_dir():
         raise ValidationError(field, str(path), "is a directory, not a file path")
+    target = _target(p)
+    folder = target.parent if str(target.parent) else Path(".")
     if not folder.exists():
         raise ValidationError(field, str(path), f"folder {str(folder)!r} does not exist")
-    if not os.access(folder, os.W_OK):
-        raise ValidationError(field, str(path), f"folder {str(folder)!r} is not writable")
+    if not folder.is_dir():
+        raise ValidationError(field, str(path), f"{str(folder)!r} is not a folder")
+    try:
+        fd, probe = tempfile.mkstemp(prefix=f".{target.name}.", suffix=".probe", dir=str(folder))
+    except OSError as exc:
+        raise ValidationError(field, str(path), f"folder {str(folder)!r} is not writable ({exc.strerror})") from None
+    os.close(fd)
+    os.unlink(probe)
+    return p
+
+
+def check_figure_path(path, field: str = "plot") -> Path:
+    """:func:`check_writable` plus a figure suffix (:data:`FIGURE_SUFFIXES`)."""
+    p = check_writable(path, field)
+    if p.suffix.lower() not in FIGURE_SUFFIXES:
+        raise ValidationError(field, str(path), f"must end in {', '.join(FIGURE_SUFFIXES)}")
     return p
 
 
@@ -49,22 +89,185 @@ def ensure_dir(path: str | os.PathLike, field: str = "out") -> Path:
     return p
 
 
-def write_atomic(path: str | os.PathLike, data: bytes | str, field: str = "path") -> Path:
-    """Write ``data`` to ``path`` atomically (temporary file + rename)."""
+def _target(p: Path) -> Path:
+    """The file a write to ``p`` changes: ``p`` itself, or a symlink's final target."""
+    return Path(os.path.realpath(p)) if p.is_symlink() else p
+
+
+def _umask() -> int:
+    mask = os.umask(0o022)
+    os.umask(mask)
+    return mask
+
+
+def _new_file_mode(target: Path) -> int:
+    """The mode a result file gets: an existing file keeps its mode; a new one gets
+    ``0o666`` less the umask, as ``open()`` would give it."""
+    try:
+        return os.stat(target).st_mode & 0o7777
+    except OSError:
+        return 0o666 & ~_umask()
+
+
+def _stage(path: str | os.PathLike, raw: bytes, field: str) -> tuple[Path, str]:
+    """Write ``raw`` to a temporary file beside the target of ``path`` (flushed to
+    disk, with the target's mode); returns the target and the temporary path."""
     p = check_writable(path, field)
-    raw = data.encode("utf-8") if isinstance(data, str) else data
-    fd, tmp = tempfile.mkstemp(prefix=f".{p.name}.", suffix=".tmp", dir=str(p.parent if str(p.parent) else "."))
+    target = _target(p)
+    folder = target.parent if str(target.parent) else Path(".")
+    fd, tmp = tempfile.mkstemp(prefix=f".{target.name}.", suffix=".tmp", dir=str(folder))
     try:
         with os.fdopen(fd, "wb") as fh:
             fh.write(raw)
-        os.replace(tmp, p)
+            fh.flush()
+            os.fsync(fh.fileno())
+        os.chmod(tmp, _new_file_mode(target))
     except BaseException:
-        try:
-            os.unlink(tmp)
-        except OSError:
-            pass
+        _unlink(tmp)
         raise
-    return p
+    return target, tmp
+
+
+def _unlink(path) -> None:
+    try:
+        os.unlink(path)
+    except OSError:
+        pass
+
+
+def write_atomic(path: str | os.PathLike, data: bytes | str, field: str = "path") -> Path:
+    """Write ``data`` to ``path`` atomically (temporary file + rename).
+
+    The file gets the mode of the file it replaces, or ``0o666`` less the umask when
+    new. When ``path`` is a symlink, its target is replaced and the link is kept.
+    """
+    raw = data.encode("utf-8") if isinstance(data, str) else data
+    target, tmp = _stage(path, raw, field)
+    try:
+        os.replace(tmp, target)
+    except BaseException:
+        _unlink(tmp)
+        raise
+    return Path(path)
+
+
+# -- verifiable CSV + JSON sidecar pairs --------------------------------------------
+#: Sidecar key of the CSV's identity: ``{"sha256": ..., "rows": ..., "bytes": ...}``.
+PAIR_KEY = "csv_check"
+
+
+def _digest(raw: bytes) -> str:
+    return hashlib.sha256(raw).hexdigest()
+
+
+def _lock(csv_target: Path, exclusive: bool):
+    """An advisory lock (POSIX ``flock``) on the folder of ``csv_target``: it serialises
+    the writers of the pairs in one folder and keeps a reader out of a writer's two
+    renames, without leaving a lock file behind. ``None`` where ``flock`` is
+    unavailable (the digest still catches a mixed pair)."""
+    try:
+        import fcntl
+    except ImportError:  # pragma: no cover - not POSIX
+        return None
+    folder = csv_target.parent if str(csv_target.parent) else Path(".")
+    try:
+        fd = os.open(str(folder), os.O_RDONLY)
+    except OSError:
+        return None
+    try:
+        fcntl.flock(fd, fcntl.LOCK_EX if exclusive else fcntl.LOCK_SH)
+    except OSError:
+        os.close(fd)
+        return None
+    return fd
+
+
+def _unlock(fd) -> None:
+    if fd is not None:
+        os.close(fd)
+
+
+def write_pair(csv_path, csv_content: str, sidecar: dict, json_path=None,
+               csv_field: str = "csv", json_field: str = "json") -> tuple[Path, Path]:
+    """Write a CSV and its JSON sidecar as a verifiable pair.
+
+    The sidecar records the CSV's SHA-256 digest, byte count and data-row count
+    (:data:`PAIR_KEY`), so :func:`read_pair` refuses a CSV beside another write's
+    sidecar. Both files are staged first; the CSV is renamed into place, then the
+    sidecar, under an exclusive lock on the folder. A concurrent writer therefore
+    waits, and a writer killed between the two renames leaves a new CSV beside the old
+    sidecar, which every reader rejects (the digest differs).
+    """
+    raw = csv_content.encode("utf-8")
+    rows = max(csv_content.count("\n") - 1, 0)
+    side = dict(sidecar)
+    side[PAIR_KEY] = {"sha256": _digest(raw), "rows": rows, "bytes": len(raw)}
+    csv_p = check_writable(csv_path, csv_field)
+    json_p = check_writable(json_path or str(csv_path) + ".json", json_field)
+    csv_t = _target(csv_p)
+    lock = _lock(csv_t, exclusive=True)
+    staged = []
+    try:
+        c_target, c_tmp = _stage(csv_p, raw, csv_field)
+        staged.append(c_tmp)
+        j_target, j_tmp = _stage(json_p, to_json(side).encode("utf-8"), json_field)
+        staged.append(j_tmp)
+        os.replace(c_tmp, c_target)
+        staged.remove(c_tmp)
+        os.replace(j_tmp, j_target)
+        staged.remove(j_tmp)
+    finally:
+        for t in staged:
+            _unlink(t)
+        _unlock(lock)
+    return csv_p, json_p
+
+
+def read_pair(csv_path, json_path=None, field: str = "branch") -> tuple[str, dict]:
+    """Read and verify a pair written by :func:`write_pair`: ``(csv_text, sidecar)``.
+
+    Raises
+    ------
+    ValidationError
+        Naming the file and the fault: a missing file, a sidecar that is not a JSON
+        object, a CSV that is not UTF-8 text, or a CSV whose digest, size or row count
+        differs from its sidecar's record (truncated, edited, or from another write).
+    """
+    p = Path(csv_path)
+    jp = Path(json_path) if json_path else Path(str(p) + ".json")
+    for q, name in ((p, "csv"), (jp, "json")):
+        if not q.exists():
+            raise ValidationError(name, str(q), "file does not exist")
+        if q.is_dir():
+            raise ValidationError(name, str(q), "is a directory, not a file")
+    lock = _lock(_target(p), exclusive=False)
+    try:
+        side_raw = jp.read_bytes()
+        raw = p.read_bytes()
+    finally:
+        _unlock(lock)
+    try:
+        side = json.loads(side_raw.decode("utf-8"))
+    except (UnicodeDecodeError, ValueError):
+        raise ValidationError(field, str(jp), "sidecar is not JSON text") from None
+    if not isinstance(side, dict):
+        raise ValidationError(field, str(jp), "sidecar must be a JSON object")
+    check = side.pop(PAIR_KEY, None)
+    if not isinstance(check, dict) or not {"sha256", "rows", "bytes"} <= set(check):
+        raise ValidationError(field, str(jp), f"sidecar has no valid '{PAIR_KEY}' record of its CSV "
+                              "(not written by hbfric, or by an older version: write it again)")
+    if len(raw) != check["bytes"] or _digest(raw) != check["sha256"]:
+        raise ValidationError(field, str(p), f"does not match its sidecar {jp.name} (size {len(raw)} bytes, "
+                              f"recorded {check['bytes']}; the digest differs): truncated, edited, or written "
+                              "by another run; write the pair again")
+    try:
+        text = raw.decode("utf-8")
+    except UnicodeDecodeError:
+        raise ValidationError(field, str(p), "is not UTF-8 text") from None
+    rows = max(text.count("\n") - 1, 0)
+    if rows != check["rows"]:
+        raise ValidationError(field, str(p), f"has {rows} rows, its sidecar records {check['rows']}")
+    return text, side
 
 
 def _jsonable(x):

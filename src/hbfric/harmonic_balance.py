@@ -58,6 +58,7 @@ from ._generated import fourier as _fourier
 from ._generated import tails as _tails
 from ._generated._ns import NUMPY, casadi_namespace
 from .errors import SolverError, ValidationError
+from .validation import check_fields
 from .model import Oscillator, Track
 
 REVERSAL = "reversal"
@@ -392,6 +393,7 @@ class HBOptions:
     jit: bool = False
 
     def __post_init__(self):
+        check_fields(self, harmonics=("harmonics",), ints=("max_iter", "check_samples"), positive=("tol",), bools=("tail", "check_consistency", "jit"))  # noqa: E501
         if int(self.harmonics) != self.harmonics or self.harmonics < 1:
             raise ValidationError("harmonics", self.harmonics, "must be an integer >= 1")
         if not (self.tol > 0 and math.isfinite(self.tol)):

@@ -44,10 +44,12 @@ G_STANDARD = 9.80665
 
 
 def _finite(name: str, value) -> float:
+    if isinstance(value, (bool, str, bytes)):
+        raise ValidationError(name, value, "must be a real number")
     try:
         x = float(value)
-    except (TypeError, ValueError):
-        raise ValidationError(name, value, "must be a real number") from None
+    except (TypeError, ValueError, OverflowError):
+        raise ValidationError(name, _short(value), "must be a real number within the float range") from None
     if not math.isfinite(x):
         raise ValidationError(name, value, "must be finite")
     return x
@@ -65,6 +67,45 @@ def _nonnegative(name: str, value) -> float:
     if x < 0.0:
         raise ValidationError(name, value, "must be >= 0")
     return x
+
+
+def _within(name: str, x: float, lo: float, hi: float, unit: str) -> float:
+    if not lo <= x <= hi:
+        raise ValidationError(name, x, f"must lie in [{lo:g}, {hi:g}] {unit}".rstrip())
+    return x
+
+
+# -- the range in which the model is solved ---------------------------------------
+# The motion depends on the dimensional inputs only through the scaled quantities
+# Omega = omega / omega0, A, mu_k / mu_s and the damping ratio; the absolute scales
+# (omega0, z_l) only have to stay where double precision represents the motion with
+# its full relative accuracy. These bounds keep every product the solvers form
+# (M omega^2 eta0, k u, omega t) far from overflow and underflow, and cover any
+# mechanical oscillator (a MEMS resonator to a bridge).
+#: Bounds of M, m, k, N and g (SI units).
+PARAMETER_RANGE = (1e-30, 1e30)
+#: Bound of the friction coefficients mu_s, mu_k (--).
+MAX_FRICTION_COEFFICIENT = 10.0
+#: Bounds of the natural angular frequency omega0 = sqrt(k/M) (rad/s).
+OMEGA0_RANGE = (1e-3, 1e7)
+#: Bounds of the lock zone z_l = mu_s N / k (m).
+LOCK_ZONE_RANGE = (1e-12, 1e3)
+#: Bounds of the scaled excitation frequency Omega = omega / omega0 of a periodic
+#: steady state. Below 0.01 one excitation period holds more than a hundred free
+#: oscillations (the event count per period grows as 1/Omega); above 100 the
+#: suspension is a pure inertia and the tail of the balance is of order Omega^-2H.
+OMEGA_RANGE = (1e-2, 1e2)
+#: Largest non-dimensional amplitude A = M omega^2 eta0 / (mu_s N). Far below it the
+#: wheel already unloads (dQ/Q0 >= 1), where the permanent-contact model no longer
+#: holds; the bound only keeps the computations meaningful.
+MAX_A = 1e3
+
+
+def _short(value):
+    text = repr(value)
+    if len(text) > 40:
+        return f"{text[:12]}...({len(text)} characters)"
+    return value
 
 
 @dataclass(frozen=True)
@@ -109,9 +150,17 @@ class Oscillator:
 
     def __post_init__(self):
         set_ = object.__setattr__
-        for key in ("M", "m", "k", "mu_s", "mu_k", "N", "g"):
-            set_(self, key, _positive(key, getattr(self, key)))
+        lo, hi = PARAMETER_RANGE
+        for key in ("M", "m", "k", "N", "g"):
+            set_(self, key, _within(key, _positive(key, getattr(self, key)), lo, hi, ""))
+        for key in ("mu_s", "mu_k"):
+            x = _positive(key, getattr(self, key))
+            if x > MAX_FRICTION_COEFFICIENT:
+                raise ValidationError(key, x, f"must be <= {MAX_FRICTION_COEFFICIENT:g} (a friction coefficient)")
+            set_(self, key, x)
         set_(self, "c", _nonnegative("c", self.c))
+        if not isinstance(self.name, str):
+            raise ValidationError("name", self.name, "must be a string")
         if self.mu_s < self.mu_k:
             raise ValidationError("mu_s", self.mu_s, f"must be >= mu_k = {self.mu_k!r}")
         c_crit = 2.0 * math.sqrt(self.k * self.M)
@@ -119,6 +168,40 @@ class Oscillator:
             raise ValidationError(
                 "c", self.c, f"must be below critical damping 2 sqrt(k M) = {c_crit:.6g} N s/m"
             )
+        w0 = self.omega0
+        if not OMEGA0_RANGE[0] <= w0 <= OMEGA0_RANGE[1]:
+            raise ValidationError("k", self.k, f"gives omega0 = sqrt(k/M) = {w0:.3g} rad/s with M = {self.M:g} kg; "
+                                  f"omega0 must lie in [{OMEGA0_RANGE[0]:g}, {OMEGA0_RANGE[1]:g}] rad/s")
+        zl = self.lock_zone
+        if not LOCK_ZONE_RANGE[0] <= zl <= LOCK_ZONE_RANGE[1]:
+            raise ValidationError("N", self.N, f"gives the lock zone z_l = mu_s N / k = {zl:.3g} m; "
+                                  f"z_l must lie in [{LOCK_ZONE_RANGE[0]:g}, {LOCK_ZONE_RANGE[1]:g}] m")
+
+    def check_excitation(self, freq_hz, *, amp_m=None, A=None, freq_name="freq_hz", amp_name="amp_m",
+                         A_name="A") -> None:
+        """Raise :class:`ValidationError` unless a periodic steady state at ``freq_hz``
+        (Hz) with track amplitude ``amp_m`` (m) or ratio ``A`` lies in the solved range:
+        ``Omega = omega / omega0`` in :data:`OMEGA_RANGE` and ``A <= MAX_A``.
+
+        The ``*_name`` arguments are the names the caller's user typed (a CLI flag or a
+        study-file key), used in the message.
+        """
+        f = _positive(freq_name, freq_hz)
+        Om = 2.0 * math.pi * f / self.omega0
+        lo, hi = OMEGA_RANGE
+        if not lo <= Om <= hi:
+            raise ValidationError(freq_name, f, f"gives Omega = omega/omega0 = {Om:.3g} (f0 = {self.f0:.4g} Hz); "
+                                  f"a periodic steady state is solved for Omega in [{lo:g}, {hi:g}], "
+                                  f"i.e. {lo * self.f0:.4g} to {hi * self.f0:.4g} Hz")
+        if amp_m is not None:
+            a = self.amplitude_ratio(_nonnegative(amp_name, amp_m), f)
+            if a > MAX_A:
+                raise ValidationError(amp_name, float(amp_m), f"gives A = {a:.4g}; A must be <= {MAX_A:g} "
+                                      f"(eta0 <= {self.amplitude_for_ratio(MAX_A, f):.4g} m at {f:g} Hz)")
+        if A is not None:
+            a = _nonnegative(A_name, A)
+            if a > MAX_A:
+                raise ValidationError(A_name, a, f"must be <= {MAX_A:g} (far beyond wheel unloading)")
 
     # -- derived quantities -------------------------------------------------------
     @property
@@ -231,7 +314,10 @@ class Track:
     components: tuple[Harmonic, ...] = field(default_factory=tuple)
 
     def __post_init__(self):
-        comps = tuple(self.components)
+        try:
+            comps = tuple(self.components)
+        except TypeError:
+            raise ValidationError("components", self.components, "must be a sequence of Harmonic") from None
         for i, c in enumerate(comps):
             if not isinstance(c, Harmonic):
                 raise ValidationError(f"components[{i}]", c, "must be a Harmonic")
@@ -342,6 +428,8 @@ def preset(name: str) -> Oscillator:
     ValidationError
         If the name is unknown (the message lists the known ones).
     """
+    if not isinstance(name, str):
+        raise ValidationError("preset", name, f"must be a preset name (a string); known: {', '.join(sorted(PRESETS))}")
     try:
         return PRESETS[name]()
     except KeyError:

@@ -25,6 +25,7 @@ import numpy as np
 
 from . import metrics
 from .errors import SolverError, ValidationError
+from .validation import check_fields
 from .model import Oscillator, Track
 from .timedomain import EV_BREAKAWAY, EV_REVERSAL, EV_STICK, STICK, SolverOptions, Trajectory, simulate
 
@@ -60,6 +61,7 @@ class SteadyOptions:
     solver: SolverOptions = field(default_factory=SolverOptions)
 
     def __post_init__(self):
+        check_fields(self, harmonics=("n_harmonics",), ints=("max_newton", "run_in_periods", "max_run_in_periods"), positive=("tol",))  # noqa: E501
         if int(self.n_harmonics) != self.n_harmonics or self.n_harmonics < 1:
             raise ValidationError("n_harmonics", self.n_harmonics, "must be an integer >= 1")
         if not (self.tol > 0 and math.isfinite(self.tol)):
