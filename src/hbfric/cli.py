@@ -20,6 +20,7 @@ import sys
 
 from .errors import HbfricError, SolverError, ValidationError
 from .model import Oscillator, Track, preset, preset_names
+from .validation import DLFT_MAX_HARMONICS, MAX_HARMONICS
 
 EXIT_USAGE = 2
 EXIT_SOLVE = 3
@@ -46,42 +47,113 @@ def _float(name):
     return conv
 
 
-def _add_model_options(p):
-    g = p.add_argument_group("model (defaults: the preset)")
-    g.add_argument("--preset", default="y25-empty", help=f"built-in model: {', '.join(preset_names())} (default %(default)s)")
-    g.add_argument("--M", type=_float("--M"), help="suspended mass (kg)")
-    g.add_argument("--m", type=_float("--m"), help="wheel mass (kg)")
-    g.add_argument("--k", type=_float("--k"), help="suspension stiffness (N/m)")
-    g.add_argument("--c", type=_float("--c"), help="linear damping (N s/m)")
-    g.add_argument("--mu-s", dest="mu_s", type=_float("--mu-s"), help="static friction coefficient")
-    g.add_argument("--mu-k", dest="mu_k", type=_float("--mu-k"), help="kinetic friction coefficient")
-    g.add_argument("--N", type=_float("--N"), help="normal force (N)")
-    t = p.add_argument_group("track irregularity (flat without --freq/--amp)")
-    t.add_argument("--freq", type=_float("--freq"), help="irregularity frequency (Hz)")
-    t.add_argument("--amp", type=_float("--amp"), help="irregularity amplitude eta0 (m)")
-    t.add_argument("--dither-freq", dest="dither_freq", type=_float("--dither-freq"), help="dither frequency (Hz)")
-    t.add_argument("--dither-amp", dest="dither_amp", type=_float("--dither-amp"), help="dither amplitude (m)")
+def _int(name, lo=None, hi=None):
+    def conv(text):
+        try:
+            n = int(text)
+        except ValueError:
+            raise argparse.ArgumentTypeError(f"{name} = {text!r}: must be an integer") from None
+        if lo is not None and n < lo:
+            raise argparse.ArgumentTypeError(f"{name} = {n}: must be >= {lo}")
+        if hi is not None and n > hi:
+            raise argparse.ArgumentTypeError(f"{name} = {n}: must be <= {hi}")
+        return n
+
+    conv.__name__ = name
+    return conv
+
+
+def _path(name, allow_stdout=False):
+    def conv(text):
+        from .files import check_path_text
+
+        try:
+            return check_path_text(text, name, allow_stdout=allow_stdout)
+        except ValidationError as exc:
+            raise argparse.ArgumentTypeError(str(exc)) from None
+
+    conv.__name__ = name
+    return conv
+
+
+_MODEL_FLAGS = {"M": "--M", "m": "--m", "k": "--k", "c": "--c", "mu_s": "--mu-s", "mu_k": "--mu-k", "N": "--N"}
+_TRACK_FLAGS = {"freq": "--freq", "amp": "--amp", "dither_freq": "--dither-freq", "dither_amp": "--dither-amp"}
+
+
+def _preset_help() -> str:
+    m = preset("y25-empty")
+    return (f"y25-empty: M = {m.M:g} kg, m = {m.m:g} kg, k = {m.k:g} N/m, c = {m.c:g} N s/m, "
+            f"mu_s = {m.mu_s:g}, mu_k = {m.mu_k:g}, N = {m.N:g} N (f0 = {m.f0:.4g} Hz, "
+            f"z_l = {m.lock_zone * 1e3:.4g} mm)")
+
+
+def _add_model_options(p, track=True):
+    from .model import LOCK_ZONE_RANGE, MAX_FRICTION_COEFFICIENT, OMEGA0_RANGE, PARAMETER_RANGE
+
+    lo, hi = PARAMETER_RANGE
+    g = p.add_argument_group(
+        "model (defaults: the preset)",
+        f"{_preset_help()}. M, m, k, N lie in [{lo:g}, {hi:g}], 0 < mu_k <= mu_s <= "
+        f"{MAX_FRICTION_COEFFICIENT:g}, 0 <= c < 2 sqrt(k M); omega0 = sqrt(k/M) in "
+        f"[{OMEGA0_RANGE[0]:g}, {OMEGA0_RANGE[1]:g}] rad/s, z_l = mu_s N/k in "
+        f"[{LOCK_ZONE_RANGE[0]:g}, {LOCK_ZONE_RANGE[1]:g}] m.")
+    g.add_argument("--preset", default="y25-empty", metavar="NAME",
+                   help=f"built-in model: {', '.join(preset_names())} (default %(default)s)")
+    g.add_argument("--M", type=_float("--M"), metavar="KG", help="suspended mass (kg)")
+    g.add_argument("--m", type=_float("--m"), metavar="KG_WHEEL", help="wheel (unsprung) mass (kg)")
+    g.add_argument("--k", type=_float("--k"), metavar="N_PER_M", help="suspension stiffness (N/m)")
+    g.add_argument("--c", type=_float("--c"), metavar="N_S_PER_M", help="linear viscous damping (N s/m)")
+    g.add_argument("--mu-s", dest="mu_s", type=_float("--mu-s"), metavar="MU", help="static friction coefficient")
+    g.add_argument("--mu-k", dest="mu_k", type=_float("--mu-k"), metavar="MU", help="kinetic friction coefficient")
+    g.add_argument("--N", type=_float("--N"), metavar="NEWTON", help="normal force on the friction surfaces (N)")
+    if not track:
+        return
+    from .model import MAX_A, OMEGA_RANGE
+
+    t = p.add_argument_group(
+        "track irregularity (flat without --freq/--amp)",
+        f"eta = eta0 sin(2 pi f t) (+ a dither). A periodic steady state is solved for Omega = 2 pi f/omega0 in "
+        f"[{OMEGA_RANGE[0]:g}, {OMEGA_RANGE[1]:g}] and A = M omega^2 eta0/(mu_s N) <= {MAX_A:g}.")
+    t.add_argument("--freq", type=_float("--freq"), metavar="HZ", help="irregularity frequency (Hz)")
+    t.add_argument("--amp", type=_float("--amp"), metavar="METRES", help="irregularity amplitude eta0 (m)")
+    t.add_argument("--dither-freq", dest="dither_freq", type=_float("--dither-freq"), metavar="HZ",
+                   help="dither frequency (Hz)")
+    t.add_argument("--dither-amp", dest="dither_amp", type=_float("--dither-amp"), metavar="METRES",
+                   help="dither amplitude (m)")
 
 
 _CLI_NAMES = {"mu_s": "--mu-s", "mu_k": "--mu-k", "freq_hz": "--freq", "amp_m": "--amp", "A_from": "--A-from",
               "A_to": "--A-to", "f_from": "--freq-from", "f_to": "--freq-to",
-              "freq": "--freq", "amp": "--amp", "dither_freq": "--dither-freq", "dither_amp": "--dither-amp"}
+              "freq": "--freq", "amp": "--amp", "dither_freq": "--dither-freq", "dither_amp": "--dither-amp",
+              "M": "--M", "m": "--m", "k": "--k", "c": "--c", "N": "--N", "harmonics": "--harmonics",
+              "workers": "--workers", "duration": "--duration", "u0": "--u0", "v0": "--v0", "dt": "--dt"}
 
 
 def model_from_args(args) -> Oscillator:
     base = preset(args.preset)
-    changes = {k: getattr(args, k) for k in ("M", "m", "k", "c", "mu_s", "mu_k", "N") if getattr(args, k) is not None}
-    if changes:
-        changes["name"] = f"{args.preset}+overrides"
-    return base.with_(**changes) if changes else base
+    changes = {k: getattr(args, k) for k in _MODEL_FLAGS if getattr(args, k, None) is not None}
+    if "mu_k" in changes and "mu_s" not in changes and changes["mu_k"] > base.mu_s:
+        raise ValidationError("--mu-k", changes["mu_k"], f"must be <= mu_s = {base.mu_s:g} (the preset's static "
+                                                        "coefficient; give --mu-s too)")
+    if "mu_s" in changes and "mu_k" not in changes and changes["mu_s"] < base.mu_k:
+        raise ValidationError("--mu-s", changes["mu_s"], f"must be >= mu_k = {base.mu_k:g} (the preset's kinetic "
+                                                        "coefficient; give --mu-k too)")
+    if not changes:
+        return base
+    changes["name"] = f"{args.preset}+overrides ({', '.join(f'{_MODEL_FLAGS[k][2:]}={v:g}' for k, v in changes.items())})"
+    try:
+        return base.with_(**changes)
+    except ValidationError as exc:
+        raise ValidationError(_MODEL_FLAGS.get(exc.field, exc.field), exc.value, exc.rule) from None
 
 
 def track_from_args(args) -> Track:
     return Track.harmonic(args.amp, args.freq, dither_amp_m=args.dither_amp, dither_freq_hz=args.dither_freq)
 
 
-def _periodic_track_from_args(args) -> Track:
-    """The track of a periodic steady state: a dither must be an integer multiple of --freq."""
+def _periodic_track_from_args(args, model=None) -> Track:
+    """The track of a periodic steady state: a dither must be an integer multiple of
+    --freq, and the excitation must lie in the solved range (Omega, A)."""
     track = track_from_args(args)
     if args.dither_freq is not None and args.freq is not None and args.freq > 0:
         ratio = args.dither_freq / args.freq
@@ -89,7 +161,35 @@ def _periodic_track_from_args(args) -> Track:
             raise ValidationError("--dither-freq", args.dither_freq,
                                   f"must be an integer multiple of --freq = {args.freq:g} Hz for a periodic "
                                   "steady state (use 'hbfric simulate' for any dither)")
+    if model is not None and args.freq is not None:
+        model.check_excitation(args.freq, amp_m=args.amp, freq_name="--freq", amp_name="--amp")
     return track
+
+
+def _refuse(args, flags, why):
+    """Refuse flags that the command would ignore (one line naming the first)."""
+    for dest, flag in flags.items():
+        v = getattr(args, dest, None)
+        if v is not None and v is not False:
+            raise ValidationError(flag, v, why)
+
+
+def _finite_summary(out, keys, what):
+    """Exit 3 (SolverError) unless every reported number is finite."""
+    bad = [k for k in keys if isinstance(out.get(k), float) and not math.isfinite(out[k])]
+    if bad:
+        raise SolverError("not_finite", f"the {what} has non-finite results ({', '.join(f'{k} = {out[k]}' for k in bad)}): "
+                          "the inputs lie outside the range double precision represents; nothing was written")
+
+
+def _wheel_unloading(out) -> None:
+    """Add ``wheel_unloading`` (dQ/Q0 >= 1) to a summary and warn on stderr."""
+    q = out.get("dq_over_q0")
+    flag = bool(q is not None and math.isfinite(q) and q >= 1.0)
+    out["wheel_unloading"] = flag
+    if flag:
+        print(f"hbfric: warning: dQ/Q0 = {q:.3g} >= 1: the wheel unloads completely, where the model's "
+              "permanent wheel-rail contact no longer holds (check --amp is in metres)", file=sys.stderr)
 
 
 def _emit_json(dest, obj):
@@ -102,16 +202,46 @@ def _emit_json(dest, obj):
 
 
 def _check_outputs(args, names):
-    """Fail early (before the work) on an unwritable output path."""
-    from .files import check_writable
+    """Fail early (before the work) on an unwritable output path or a figure path
+    without a figure suffix."""
+    from .files import check_figure_path, check_writable
 
     for n in names:
         v = getattr(args, n, None)
         if v and v != "-":
-            check_writable(v, f"--{n}")
+            (check_figure_path if n == "plot" else check_writable)(v, f"--{n}")
+
+
+class _Progress:
+    """A one-line progress report on a terminal (silent otherwise), with the elapsed
+    time and an estimate of the time left."""
+
+    def __init__(self, label, enabled):
+        import time
+
+        self.label, self.enabled, self.t0 = label, enabled, time.monotonic()
+
+    def __call__(self, done, total):
+        if not self.enabled:
+            return
+        import time
+
+        el = time.monotonic() - self.t0
+        eta = el / done * (total - done) if done else math.nan
+        sys.stderr.write(f"\r  {self.label}: {done}/{total} points, {el:.0f} s elapsed, "
+                         f"{'?' if not math.isfinite(eta) else f'{eta:.0f} s'} left   ")
+        sys.stderr.flush()
+
+    def end(self):
+        if self.enabled:
+            sys.stderr.write("\n")
 
 
 # -- simulate -------------------------------------------------------------------
+#: Largest CSV time history ``simulate`` writes (samples; ~200 bytes each as text).
+MAX_SAMPLES = 10_000_000
+
+
 def cmd_simulate(args) -> int:
     from collections import Counter
 
@@ -120,6 +250,19 @@ def cmd_simulate(args) -> int:
 
     _check_outputs(args, ("csv", "plot", "json"))
     model, track = model_from_args(args), track_from_args(args)
+    if args.dt is not None and not args.csv:
+        raise ValidationError("--dt", args.dt, "sets the step of the --csv time history: give --csv too")
+    if args.dt is not None and not args.dt > 0:
+        raise ValidationError("--dt", args.dt, "must be > 0 s")
+    if not args.duration > 0:
+        raise ValidationError("--duration", args.duration, "must be > 0 s")
+    if args.csv:
+        n_samples = args.duration / args.dt + 1 if args.dt else max(2001, args.duration * 2000 + 1)
+        if n_samples > MAX_SAMPLES:
+            raise ValidationError("--dt" if args.dt else "--duration", args.dt or args.duration,
+                                  f"the --csv time history would have {n_samples:.3g} samples (about "
+                                  f"{n_samples * 200 / 2**30:.3g} GiB); at most {MAX_SAMPLES:.0e}: raise --dt "
+                                  "or shorten --duration")
     traj = simulate(model, track, args.duration, u0=args.u0, v0=args.v0)
     summary = {
         "stopped": bool(traj.stopped),
@@ -133,6 +276,7 @@ def cmd_simulate(args) -> int:
         "model": model.as_dict(),
         "track": track.as_list(),
     }
+    _finite_summary(summary, ("final_u_m", "final_v_m_s"), "time history")
     if args.csv:
         st = traj.sample(dt=args.dt) if args.dt else traj.sample(n=max(2001, int(args.duration * 2000) + 1))
         write_csv(args.csv, {
@@ -153,18 +297,26 @@ def cmd_simulate(args) -> int:
 
 
 # -- steady -----------------------------------------------------------------------
+_RESULT_KEYS = ("A", "rms_acc_m_s2", "peak_acc_m_s2", "rms_dq_N", "peak_dq_N", "dq_over_q0", "u1_amplitude_m",
+                "stick_fraction")
+
+
 def cmd_steady(args) -> int:
     from .steady import SteadyOptions, steady_state
 
     _check_outputs(args, ("plot", "json"))
     if args.freq is None or args.amp is None:
         raise ValidationError("--freq/--amp", None, "a steady state needs both --freq (Hz) and --amp (m)")
-    model, track = model_from_args(args), _periodic_track_from_args(args)
+    model = model_from_args(args)
+    track = _periodic_track_from_args(args, model)
     ss = steady_state(model, track, SteadyOptions(n_harmonics=args.harmonics))
     out = ss.summary()
     out["model"] = model.as_dict()
     out["track"] = track.as_list()
-    if args.plot:
+    if ss.converged:
+        _finite_summary(out, _RESULT_KEYS, "steady state")
+    _wheel_unloading(out)
+    if args.plot and ss.converged:
         from .plotting import save, time_history_figure
 
         save(time_history_figure(ss.trajectory, quantities=("u", "acc", "dq"),
@@ -173,7 +325,7 @@ def cmd_steady(args) -> int:
     if args.json:
         _emit_json(args.json, out)
     else:
-        for k in ("A", "rms_acc_m_s2", "peak_acc_m_s2", "rms_dq_N", "peak_dq_N", "dq_over_q0",
+        for k in ("A", "rms_acc_m_s2", "peak_acc_m_s2", "rms_dq_N", "peak_dq_N", "dq_over_q0", "wheel_unloading",
                   "u1_amplitude_m", "stick_fraction", "stick_intervals_per_period", "converged"):
             print(f"{k:28s} {out[k]}")
     if not ss.converged:
@@ -187,7 +339,10 @@ def cmd_hb(args) -> int:
     _check_outputs(args, ("plot", "json"))
     if args.freq is None or args.amp is None:
         raise ValidationError("--freq/--amp", None, "harmonic balance needs both --freq (Hz) and --amp (m)")
-    model, track = model_from_args(args), _periodic_track_from_args(args)
+    model = model_from_args(args)
+    track = _periodic_track_from_args(args, model)
+    if args.method == "dlft" and args.harmonics > DLFT_MAX_HARMONICS:
+        raise ValidationError("--harmonics", args.harmonics, f"must be <= {DLFT_MAX_HARMONICS} with --method dlft")
     if args.method == "events":
         from .harmonic_balance import HBOptions, solve_hb
 
@@ -199,6 +354,9 @@ def cmd_hb(args) -> int:
     out = sol.summary()
     out["model"] = model.as_dict()
     out["track"] = track.as_list()
+    if sol.converged:
+        _finite_summary(out, _RESULT_KEYS, "harmonic balance")
+    _wheel_unloading(out)
     if args.plot and sol.converged and hasattr(sol, "evaluate"):
         from .plotting import hb_period_figure, save
         from .steady import steady_state
@@ -208,7 +366,7 @@ def cmd_hb(args) -> int:
         _emit_json(args.json, out)
     else:
         for k in ("A", "topology", "rms_acc_m_s2", "peak_acc_m_s2", "rms_dq_N", "peak_dq_N", "dq_over_q0",
-                  "u1_amplitude_m", "stick_fraction", "residual", "iterations", "converged"):
+                  "wheel_unloading", "u1_amplitude_m", "stick_fraction", "residual", "iterations", "converged"):
             print(f"{k:28s} {out.get(k)}")
     if not sol.converged:
         print(f"hbfric: error: harmonic balance not converged: {sol.message}", file=sys.stderr)
@@ -219,8 +377,8 @@ def cmd_hb(args) -> int:
 
 
 # -- continue -------------------------------------------------------------------------
-class _Progress:
-    """A one-line progress report on a terminal (silent otherwise)."""
+class _BranchProgress:
+    """A one-line progress report of a continuation on a terminal (silent otherwise)."""
 
     def __init__(self, label, enabled):
         self.label, self.enabled = label, enabled
@@ -235,33 +393,92 @@ class _Progress:
             sys.stderr.write(f"\r  {self.label}: {len(br)} points, {br.stop_reason}            \n")
 
 
+_BRANCH_FLAGS = {"amp_from": "--amp-from", "amp_to": "--amp-to", "A_from": "--A-from", "A_to": "--A-to",
+                 "freq_from": "--freq-from", "freq_to": "--freq-to"}
+
+
+def _check_spec_range(model, spec):
+    """The branch's whole range must lie in the solved range (Omega, A)."""
+    from .model import MAX_A
+
+    if spec.kind == "amplitude":
+        for flag, v in (("--A-from", spec.A_from), ("--A-to", spec.A_to)):
+            if not v >= 0:
+                raise ValidationError(flag, v, "must be >= 0")
+            if v > MAX_A:
+                raise ValidationError(flag, v, f"must be <= {MAX_A:g} (A beyond it is far past wheel unloading)")
+        model.check_excitation(spec.freq_hz, freq_name="--freq")
+    else:
+        if not spec.amp_m > 0:
+            raise ValidationError("--amp", spec.amp_m, "must be > 0 m")
+        for flag, f in (("--freq-from", spec.freq_from_hz), ("--freq-to", spec.freq_to_hz)):
+            model.check_excitation(f, amp_m=spec.amp_m, freq_name=flag, amp_name="--amp")
+
+
 def _study_from_args(args):
     from .continuation import ContinuationOptions
     from .study import BranchSpec, Study, default_study, load_study
 
-    branch_flags = [args.amp_from, args.amp_to, args.A_from, args.A_to, args.freq_from, args.freq_to]
+    _refuse(args, {"dither_freq": "--dither-freq", "dither_amp": "--dither-amp"},
+            "a response curve is computed for a single-harmonic track (use 'hbfric steady' for a dither)")
+    given = {d: getattr(args, d) for d in _BRANCH_FLAGS if getattr(args, d) is not None}
     if args.study:
-        if any(v is not None for v in branch_flags):
-            raise ValidationError("--study", args.study, "cannot be combined with branch flags (--amp-from ...)")
+        if given:
+            raise ValidationError(_BRANCH_FLAGS[next(iter(given))], next(iter(given.values())),
+                                  "cannot be combined with --study (the study file holds the branches)")
+        _refuse(args, {**_MODEL_FLAGS, "freq": "--freq", "amp": "--amp", "csv": "--csv", "out": "--out"},
+                "cannot be combined with --study (put it in the study file)")
+        if args.preset != "y25-empty":
+            raise ValidationError("--preset", args.preset, "cannot be combined with --study (put it in [model])")
+        if args.harmonics is not None or args.no_tail:
+            raise ValidationError("--harmonics" if args.harmonics is not None else "--no-tail",
+                                  args.harmonics if args.harmonics is not None else True,
+                                  "cannot be combined with --study (put it in [options])")
         return load_study(args.study), None
     model = model_from_args(args)
-    opts = ContinuationOptions(harmonics=args.harmonics, tail=not args.no_tail)
-    if all(v is None for v in branch_flags):
-        st = default_study(args.out)
-        return Study(model, st.branches, opts, args.out, st.plot), None
-    if args.freq_from is not None or args.freq_to is not None:
+    opts = ContinuationOptions(harmonics=25 if args.harmonics is None else args.harmonics, tail=not args.no_tail)
+    out_dir = args.out or "hbfric-out"
+    if not given:
+        _refuse(args, {"freq": "--freq", "amp": "--amp"},
+                "needs a branch range (--A-from/--A-to or --amp-from/--amp-to with --freq, or --freq-from/--freq-to "
+                "with --amp); without one the default study (6 and 9 Hz) runs")
+        _refuse(args, {"csv": "--csv"}, "needs a branch range (e.g. --freq 6 --A-from 0 --A-to 5); the default "
+                                        "study writes one CSV per branch into --out")
+        st = default_study(out_dir)
+        return Study(model, st.branches, opts, out_dir, st.plot), None
+    if args.out is not None and args.csv:
+        raise ValidationError("--out", args.out, "is not used with --csv (a single branch is written to --csv)")
+    freq_flags = {k for k in given if k.startswith("freq")}
+    amp_flags = set(given) - freq_flags
+    if freq_flags and amp_flags:
+        raise ValidationError(_BRANCH_FLAGS[sorted(amp_flags)[0]], given[sorted(amp_flags)[0]],
+                              "cannot be combined with --freq-from/--freq-to (a branch runs over one parameter)")
+    if freq_flags:
+        if args.freq is not None:
+            raise ValidationError("--freq", args.freq, "cannot be combined with --freq-from/--freq-to "
+                                                       "(a frequency branch runs over the range)")
         if args.amp is None or args.freq_from is None or args.freq_to is None:
             raise ValidationError("--freq-from/--freq-to", None, "a frequency branch needs --amp, --freq-from and --freq-to")
         spec = BranchSpec("frequency", amp_m=args.amp, freq_from_hz=args.freq_from, freq_to_hz=args.freq_to)
     else:
         if args.freq is None:
             raise ValidationError("--freq", None, "an amplitude branch needs --freq (Hz)")
-        if args.amp_from is not None or args.amp_to is not None:
+        if args.amp is not None:
+            raise ValidationError("--amp", args.amp, "cannot be combined with an amplitude range "
+                                                     "(--A-from/--A-to or --amp-from/--amp-to)")
+        in_m = {"amp_from", "amp_to"} & set(given)
+        in_A = {"A_from", "A_to"} & set(given)
+        if in_m and in_A:
+            raise ValidationError(_BRANCH_FLAGS[sorted(in_m)[0]], given[sorted(in_m)[0]],
+                                  "cannot be combined with --A-from/--A-to (give the range one way)")
+        model.check_excitation(args.freq, freq_name="--freq")
+        if in_m:
             if args.amp_from is None or args.amp_to is None:
                 raise ValidationError("--amp-from/--amp-to", None, "give both (m)")
             for name, v in (("--amp-from", args.amp_from), ("--amp-to", args.amp_to)):
                 if v < 0:
                     raise ValidationError(name, v, "must be >= 0 m")
+                model.check_excitation(args.freq, amp_m=v, freq_name="--freq", amp_name=name)
             a0 = model.amplitude_ratio(args.amp_from, args.freq)
             a1 = model.amplitude_ratio(args.amp_to, args.freq)
         else:
@@ -269,7 +486,13 @@ def _study_from_args(args):
                 raise ValidationError("--A-from/--A-to", None, "give both")
             a0, a1 = args.A_from, args.A_to
         spec = BranchSpec("amplitude", freq_hz=args.freq, A_from=a0, A_to=a1)
-    return Study(model, (spec,), opts, args.out, ""), spec
+    _check_spec_range(model, spec)
+    return Study(model, (spec,), opts, out_dir, ""), spec
+
+
+def _branch_title(study):
+    return (f"{study.model.name}: response curves (H = {study.options.harmonics}"
+            f"{', tailed' if study.options.tail else ', truncated'} harmonic balance)")
 
 
 def cmd_continue(args) -> int:
@@ -280,18 +503,30 @@ def cmd_continue(args) -> int:
 
     study, single = _study_from_args(args)
     _check_outputs(args, ("csv", "plot"))
+    if single is None and study.plot and not args.plot:
+        from .files import check_path_text
+
+        check_path_text(study.plot, "output.plot" if args.study else "plot")
     interactive = sys.stderr.isatty()
-    branches, labels, paths = [], [], []
     out = None
+    targets = []
     for spec in study.branches:
         if single is not None and args.csv:
-            csv_path = Path(args.csv)
+            targets.append(Path(args.csv))
         else:
-            out = out or ensure_dir(study.out_dir, "--out")
-            csv_path = Path(out) / f"{branch_file_stem(spec)}.csv"
-        prog = _Progress(spec.label, interactive)
+            out = out or ensure_dir(study.out_dir, "--out" if not args.study else "output.dir")
+            targets.append(Path(out) / f"{branch_file_stem(spec)}.csv")
+    for t in targets:
+        _check_outputs(type("A", (), {"csv": str(t)})(), ("csv",))
+    plot = args.plot if single is not None else (args.plot or (str(Path(study.out_dir) / study.plot) if study.plot else None))
+    if plot:
+        _check_outputs(type("A", (), {"plot": plot})(), ("plot",))
+    branches, labels, paths = [], [], []
+    for spec, csv_path in zip(study.branches, targets):
+        prog = _BranchProgress(spec.label, interactive)
         br = run_branch(study, spec, progress=prog)
         prog.done(br)
+        _check_branch_finite(br, spec.label)
         br.save(csv_path)
         branches.append(br)
         labels.append(spec.label)
@@ -301,12 +536,11 @@ def cmd_continue(args) -> int:
             if sp.kind != "end":
                 where = f"A = {sp.A:.10g}" if br.parameter == "A" else f"{sp.parameter:.10g} Hz (A = {sp.A:.6g})"
                 print(f"    {sp.kind} at {where}: {sp.detail}")
-    plot = args.plot if single is not None else (args.plot or (str(Path(study.out_dir) / study.plot) if study.plot else None))
+        _warn_branch_unloading(br, spec.label)
     if plot:
         from .plotting import response_figure, save
 
-        title = f"{study.model.name}: response curves (H = {study.options.harmonics}" \
-                f"{', tailed' if study.options.tail else ', truncated'} harmonic balance)"
+        title = _branch_title(study)
         groups = {}
         for b, lab in zip(branches, labels):
             groups.setdefault(b.parameter, []).append((b, lab))
@@ -325,6 +559,27 @@ def cmd_continue(args) -> int:
             print(f"hbfric: error: branch stopped early ({b.stop_reason}): {b.message}", file=sys.stderr)
         return EXIT_SOLVE
     return 0
+
+
+def _check_branch_finite(br, label):
+    import numpy as np
+
+    for k in ("A", "rms_acc_m_s2", "peak_acc_m_s2", "rms_dq_N", "peak_dq_N", "u1_amplitude_m"):
+        v = np.asarray(br[k], dtype=float)
+        if v.size and not np.all(np.isfinite(v)):
+            i = int(np.flatnonzero(~np.isfinite(v))[0])
+            raise SolverError("not_finite", f"branch {label}: {k} = {v[i]} at point {i}: the inputs lie outside "
+                              "the range double precision represents; nothing was written")
+
+
+def _warn_branch_unloading(br, label):
+    import numpy as np
+
+    q = np.asarray(br["dq_over_q0"], dtype=float)
+    if q.size and np.nanmax(q) >= 1.0:
+        i = int(np.flatnonzero(q >= 1.0)[0])
+        print(f"hbfric: warning: {label}: dQ/Q0 >= 1 from A = {br['A'][i]:.4g} (column wheel_unloading): the wheel "
+              "unloads completely there, where the model's permanent contact no longer holds", file=sys.stderr)
 
 
 # -- crosscheck, map -----------------------------------------------------------------
@@ -346,7 +601,41 @@ def _executor(args):
 def _tolerances(args):
     from .crosscheck import Tolerances
 
+    for flag, v in (("--rtol", args.rtol), ("--phase-tol", args.phase_tol), ("--stick-tol", args.stick_tol)):
+        if not v > 0:
+            raise ValidationError(flag, v, "must be > 0")
     return Tolerances(rel=args.rtol, phase_rad=args.phase_tol, stick_fraction=args.stick_tol)
+
+
+def _default_output(value, default, flag):
+    """``value``, or ``default`` inside a created ``hbfric-out`` folder."""
+    from pathlib import Path
+
+    from .files import ensure_dir
+
+    if value:
+        return value
+    ensure_dir(Path(default).parent, flag)
+    return default
+
+
+def _flag_counts(flags):
+    return (f"{int((flags == 'valid').sum())} valid, {int((flags == 'inaccurate').sum())} inaccurate, "
+            f"{int((flags == 'invalid').sum())} invalid")
+
+
+def _model_from_branch(br, path):
+    m = br.meta.get("model")
+    if m is None:
+        raise ValidationError("--branch", path, "sidecar has no model: not written by 'hbfric continue'")
+    if not isinstance(m, dict):
+        raise ValidationError("--branch", path, "sidecar 'model' must be a table of the model's parameters")
+    try:
+        return Oscillator(**m)
+    except TypeError as exc:
+        raise ValidationError("--branch", path, f"sidecar 'model' is not an hbfric model ({exc})") from None
+    except ValidationError as exc:
+        raise ValidationError("--branch", path, f"sidecar model: {exc}") from None
 
 
 def cmd_crosscheck(args) -> int:
@@ -357,8 +646,16 @@ def cmd_crosscheck(args) -> int:
 
     _check_outputs(args, ("csv", "plot"))
     if args.branch:
+        _refuse(args, {**_MODEL_FLAGS, **_TRACK_FLAGS, **_BRANCH_FLAGS},
+                "cannot be combined with --branch (the branch file holds its model and range)")
+        if args.harmonics is not None or args.no_tail:
+            raise ValidationError("--harmonics" if args.harmonics is not None else "--no-tail",
+                                  args.harmonics if args.harmonics is not None else True,
+                                  "cannot be combined with --branch (the branch file records its H)")
         br = Branch.load(args.branch)
-        model = Oscillator(**br.meta["model"]) if "model" in br.meta else model_from_args(args)
+        model = _model_from_branch(br, args.branch)
+        if len(br) == 0:
+            raise ValidationError("--branch", args.branch, "has no points")
     else:
         study, single = _study_from_args(args)
         if single is None:  # no branch flags: the default 6 Hz branch of Fig. 8
@@ -368,27 +665,24 @@ def cmd_crosscheck(args) -> int:
         br = run_branch(study, single)
         model = study.model
     methods = ("hb", "slip-only", "describing") if args.method == "all" else (args.method,)
+    base = Path(_default_output(args.csv, "hbfric-out/crosscheck.csv", "--csv"))
+    outs = [base if len(methods) == 1 else base.with_name(f"{base.stem}_{m}{base.suffix}") for m in methods]
+    for o in outs:
+        _check_outputs(type("A", (), {"csv": str(o)})(), ("csv",))
     ex = _executor(args)
     interactive = sys.stderr.isatty()
     checks = []
-    for meth in methods:
-        prog = (lambda d, n, m=meth: sys.stderr.write(f"\r  {m}: {d}/{n} points   ")) if interactive else None
+    for meth, out in zip(methods, outs):
+        prog = _Progress(f"crosscheck {meth}", interactive)
         cc = crosscheck_branch(br, model, method=meth, tolerances=_tolerances(args), executor=ex,
                                workers=args.workers, progress=prog)
-        if interactive:
-            sys.stderr.write("\n")
+        prog.end()
+        if not cc.points:
+            raise ValidationError("--branch" if args.branch else "--A-to", args.branch or args.A_to,
+                                  "has no point with a track amplitude > 0 to check")
         checks.append(cc)
-        out = Path(args.csv) if args.csv else Path("hbfric-out") / "crosscheck.csv"
-        if len(methods) > 1:
-            out = out.with_name(f"{out.stem}_{meth}{out.suffix}")
-        if not args.csv:
-            from .files import ensure_dir
-
-            ensure_dir(out.parent, "--csv")
         cc.save(out)
-        fl = cc.flags
-        print(f"{meth}: {len(fl)} points: {int((fl == 'valid').sum())} valid, "
-              f"{int((fl == 'inaccurate').sum())} inaccurate, {int((fl == 'invalid').sum())} invalid; {out}")
+        print(f"{meth}: {len(cc.flags)} points: {_flag_counts(cc.flags)}; {out}")
     if args.plot:
         from .plotting import crosscheck_figure, save
 
@@ -397,33 +691,64 @@ def cmd_crosscheck(args) -> int:
     return 0
 
 
+#: Largest map grid (points): at ~20 ms per point and worker (4 methods) it is a run of
+#: hours, and the CSV about 100 MiB.
+MAX_MAP_POINTS = 1_000_000
+
+
 def cmd_map(args) -> int:
     import numpy as np
 
     from .crosscheck import METHODS, stick_slip_map
+    from .model import MAX_A
 
+    _refuse(args, _TRACK_FLAGS, "is not used by 'map' (it runs over --freq-from..--freq-to and --A-from..--A-to)")
     _check_outputs(args, ("csv", "plot"))
     model = model_from_args(args)
-    for name in ("n_freq", "n_A"):
-        if getattr(args, name) < 1:
-            raise ValidationError("--" + name.replace("_", "-"), getattr(args, name), "must be >= 1")
-    methods = tuple(args.methods.split(",")) if args.methods else METHODS
+    n = args.n_freq * args.n_A
+    if n > MAX_MAP_POINTS:
+        raise ValidationError("--n-freq" if args.n_freq >= args.n_A else "--n-A",
+                              args.n_freq if args.n_freq >= args.n_A else args.n_A,
+                              f"a {args.n_freq} x {args.n_A} map has {n:.3g} points (about {n * 0.02 / 3600:.3g} "
+                              f"h of one worker, a {n * 100 / 2**20:.3g} MiB CSV); at most {MAX_MAP_POINTS:.0e}")
+    for flag, v in (("--freq-from", args.freq_from), ("--freq-to", args.freq_to)):
+        model.check_excitation(v, freq_name=flag)
+    if args.freq_to < args.freq_from:
+        raise ValidationError("--freq-to", args.freq_to, f"must be >= --freq-from = {args.freq_from:g}")
+    for flag, v in (("--A-from", args.A_from), ("--A-to", args.A_to)):
+        if not 0 < v <= MAX_A:
+            raise ValidationError(flag, v, f"must lie in (0, {MAX_A:g}]")
+    if args.A_to < args.A_from:
+        raise ValidationError("--A-to", args.A_to, f"must be >= --A-from = {args.A_from:g}")
+    methods = tuple(m.strip() for m in args.methods.split(",")) if args.methods else METHODS
+    for m in methods:
+        if m not in METHODS:
+            raise ValidationError("--methods", args.methods, f"'{m}' is not among {','.join(METHODS)}")
+    csv_path = _default_output(args.csv, "hbfric-out/map.csv", "--csv")
+    plot = args.plot if args.plot is not None else _default_output(None, "hbfric-out/map.png", "--plot")
+    _check_outputs(type("A", (), {"csv": csv_path, "plot": plot})(), ("csv", "plot"))
     fs = np.linspace(args.freq_from, args.freq_to, args.n_freq)
     As = np.linspace(args.A_from, args.A_to, args.n_A)
-    interactive = sys.stderr.isatty()
-    prog = (lambda d, n: sys.stderr.write(f"\r  map: {d}/{n} points   ")) if interactive else None
+    prog = _Progress("map", sys.stderr.isatty())
     sm = stick_slip_map(model, fs, As, methods=methods, harmonics=args.harmonics, tolerances=_tolerances(args),
                         executor=_executor(args), workers=args.workers, progress=prog)
-    if interactive:
-        sys.stderr.write("\n")
-    sm.save(args.csv)
-    print(f"map: {len(fs)} x {len(As)} points; {args.csv} (+ .json)")
-    if args.plot:
+    prog.end()
+    sm.save(csv_path)
+    print(f"map: {len(fs)} x {len(As)} points; {csv_path} (+ .json)")
+    topo = np.asarray(sm.td_topology, dtype=object).ravel()
+    kinds = {}
+    for t in topo:
+        key = "stick-slip" if str(t).startswith("stick-slip") else str(t)
+        kinds[key] = kinds.get(key, 0) + 1
+    print("  exact motion: " + ", ".join(f"{v} {k}" for k, v in sorted(kinds.items())))
+    for m in methods:
+        print(f"  {m}: {_flag_counts(np.asarray(sm.flags[m], dtype=object).ravel())}")
+    if plot:
         from .plotting import map_figure, save
 
         save(map_figure(sm, title=f"{model.name}: stick-slip map and validity of the approximations"),
-             args.plot, "--plot")
-        print(f"figure: {args.plot}")
+             plot, "--plot")
+        print(f"figure: {plot}")
     return 0
 
 
@@ -431,6 +756,7 @@ def cmd_map(args) -> int:
 def cmd_paper(args) -> int:
     from .paper import make_figures
 
+    _refuse(args, _TRACK_FLAGS, "is not used by 'paper' (the figures use the paper's own tracks)")
     model = model_from_args(args)
     paths = make_figures(args.out, model, fmt=args.format, progress=lambda n: print(f"  {n} done", file=sys.stderr))
     for name, p in paths.items():
@@ -438,107 +764,156 @@ def cmd_paper(args) -> int:
     return 0
 
 
+_EXAMPLES = {
+    "simulate": "hbfric simulate --u0 0.0314 --duration 2 --plot free.png --json -",
+    "steady": "hbfric steady --freq 6 --amp 566e-6 --json -",
+    "hb": "hbfric hb --freq 6 --amp 566e-6 --harmonics 25 --plot hb.png",
+    "continue": "hbfric continue --freq 6 --A-from 0 --A-to 5 --csv b6.csv --plot b6.png",
+    "crosscheck": "hbfric crosscheck --branch hbfric-out/branch_6Hz.csv --method all --plot cc.png",
+    "map": "hbfric map --n-freq 17 --n-A 21 --workers 2",
+    "paper": "hbfric paper --out figs",
+}
+
+
+def _sub(sub, name, help_, description):
+    return sub.add_parser(name, help=help_, description=description, epilog=f"example: {_EXAMPLES[name]}",
+                          formatter_class=argparse.RawDescriptionHelpFormatter)
+
+
 def build_parser() -> argparse.ArgumentParser:
-    p = _Parser(prog="hbfric", description="Stick-slip oscillators with dry friction: exact time domain and harmonic balance.")
+    p = _Parser(prog="hbfric", description="Stick-slip oscillators with dry friction: exact time domain and harmonic balance.",
+                epilog="A user mistake prints one line and exits 2; a failed solve says why and exits 3.")
     from . import __version__
 
     p.add_argument("--version", action="version", version=f"hbfric {__version__}")
     sub = p.add_subparsers(dest="command", parser_class=_Parser, metavar="COMMAND")
     sub.required = True
+    H = f"highest harmonic H, 1..{MAX_HARMONICS}"
 
-    s = sub.add_parser("simulate", help="exact time history (event-driven switching solver)")
+    s = _sub(sub, "simulate", "exact time history (event-driven switching solver)",
+             "Integrate the motion exactly from (--u0, --v0) over --duration seconds (closed-form slip phases, "
+             "certified event search). Prints the events and whether the motion comes to rest.")
     _add_model_options(s)
-    s.add_argument("--duration", type=_float("--duration"), required=True, help="time span (s)")
-    s.add_argument("--u0", type=_float("--u0"), default=None, help="initial deflection (m); default 0")
-    s.add_argument("--v0", type=_float("--v0"), default=0.0, help="initial rate (m/s); default 0")
-    s.add_argument("--dt", type=_float("--dt"), default=None, help="CSV sample step (s)")
-    s.add_argument("--csv", help="write the dense time history as CSV")
-    s.add_argument("--plot", help="write a figure (.png/.pdf)")
-    s.add_argument("--json", help="write the summary as JSON (PATH, or - for stdout)")
+    s.add_argument("--duration", type=_float("--duration"), required=True, metavar="S", help="time span (s), > 0")
+    s.add_argument("--u0", type=_float("--u0"), default=None, metavar="M", help="initial deflection (m); default 0")
+    s.add_argument("--v0", type=_float("--v0"), default=0.0, metavar="M_PER_S", help="initial rate (m/s); default 0")
+    s.add_argument("--dt", type=_float("--dt"), default=None, metavar="S",
+                   help=f"CSV sample step (s), > 0 (default: 2000 samples per second, at most {MAX_SAMPLES:.0e})")
+    s.add_argument("--csv", type=_path("--csv"), help="write the dense time history as CSV")
+    s.add_argument("--plot", type=_path("--plot"), help="write a figure (.png/.pdf/.svg)")
+    s.add_argument("--json", type=_path("--json", True), help="write the summary as JSON (PATH, or - for stdout)")
     s.set_defaults(func=cmd_simulate)
 
-    st = sub.add_parser("steady", help="exact periodic steady state (shooting)")
+    st = _sub(sub, "steady", "exact periodic steady state (shooting)",
+              "The exact periodic steady state under eta0 sin(2 pi f t) (Newton shooting on the slip-end event map): "
+              "rms and peak of z'' and dQ, dQ/Q0, stick fraction, harmonics of u. Exit 3 when it does not converge "
+              "(e.g. an unbounded response at resonance).")
     _add_model_options(st)
-    st.add_argument("--harmonics", type=int, default=25, help="harmonics reported (default %(default)s)")
-    st.add_argument("--json", help="write the result as JSON (PATH, or - for stdout)")
-    st.add_argument("--plot", help="write a figure of one period (.png/.pdf)")
+    st.add_argument("--harmonics", type=_int("--harmonics", 1, MAX_HARMONICS), default=25,
+                    help=f"harmonics of u reported, 1..{MAX_HARMONICS} (default %(default)s)")
+    st.add_argument("--json", type=_path("--json", True), help="write the result as JSON (PATH, or - for stdout)")
+    st.add_argument("--plot", type=_path("--plot"), help="write a figure of one period (.png/.pdf/.svg)")
     st.set_defaults(func=cmd_steady)
 
-    hb = sub.add_parser("hb", help="periodic steady state by multi-harmonic balance")
+    hb = _sub(sub, "hb", "periodic steady state by multi-harmonic balance",
+              "The periodic steady state by the event-based harmonic balance (exact friction harmonics and the "
+              "closed-form tail above H), or by AFT with the dynamic Lagrangian (--method dlft). Reports whether "
+              "the solution is consistent with its topology.")
     _add_model_options(hb)
-    hb.add_argument("--harmonics", type=int, default=25, help="highest harmonic H (default %(default)s)")
+    hb.add_argument("--harmonics", type=_int("--harmonics", 1, MAX_HARMONICS), default=25,
+                    help=f"{H} ({DLFT_MAX_HARMONICS} with dlft; default %(default)s)")
     hb.add_argument("--method", choices=("events", "dlft"), default="events",
                     help="events: exact friction harmonics + event conditions (default); dlft: AFT with the "
                          "dynamic Lagrangian")
     hb.add_argument("--no-tail", dest="no_tail", action="store_true",
                     help="classical truncated balance (no closed-form harmonics above H)")
-    hb.add_argument("--json", help="write the result as JSON (PATH, or - for stdout)")
-    hb.add_argument("--plot", help="write a figure of one period, HB over the exact motion (.png/.pdf)")
+    hb.add_argument("--json", type=_path("--json", True), help="write the result as JSON (PATH, or - for stdout)")
+    hb.add_argument("--plot", type=_path("--plot"), help="write a figure of one period, HB over the exact motion (.png/.pdf/.svg)")
     hb.set_defaults(func=cmd_hb)
 
-    co = sub.add_parser("continue", help="response curves by continuation (default: the paper's Fig. 8 study)")
+    co = _sub(sub, "continue", "response curves by continuation (default: the paper's Fig. 8 study)",
+              "Response curves by pseudo-arclength continuation of the harmonic balance: over A (--freq with "
+              "--A-from/--A-to, or --amp-from/--amp-to in m) or over the frequency (--amp with --freq-from/--freq-to), "
+              "or every branch of a --study file. Without a range: the seed paper's Fig. 8 study (6 and 9 Hz, "
+              "A = 0..5) into --out.")
     _add_model_options(co)
-    co.add_argument("--amp-from", dest="amp_from", type=_float("--amp-from"), help="amplitude range start (m)")
-    co.add_argument("--amp-to", dest="amp_to", type=_float("--amp-to"), help="amplitude range end (m)")
-    co.add_argument("--A-from", dest="A_from", type=_float("--A-from"), help="non-dimensional amplitude start")
-    co.add_argument("--A-to", dest="A_to", type=_float("--A-to"), help="non-dimensional amplitude end")
-    co.add_argument("--freq-from", dest="freq_from", type=_float("--freq-from"), help="frequency range start (Hz)")
-    co.add_argument("--freq-to", dest="freq_to", type=_float("--freq-to"), help="frequency range end (Hz)")
-    co.add_argument("--harmonics", type=int, default=25, help="highest harmonic H (default %(default)s)")
+    co.add_argument("--amp-from", dest="amp_from", type=_float("--amp-from"), metavar="M", help="amplitude range start (m)")
+    co.add_argument("--amp-to", dest="amp_to", type=_float("--amp-to"), metavar="M", help="amplitude range end (m)")
+    co.add_argument("--A-from", dest="A_from", type=_float("--A-from"), metavar="A", help="non-dimensional amplitude start, >= 0")
+    co.add_argument("--A-to", dest="A_to", type=_float("--A-to"), metavar="A", help="non-dimensional amplitude end, <= 1000")
+    co.add_argument("--freq-from", dest="freq_from", type=_float("--freq-from"), metavar="HZ", help="frequency range start (Hz)")
+    co.add_argument("--freq-to", dest="freq_to", type=_float("--freq-to"), metavar="HZ", help="frequency range end (Hz)")
+    co.add_argument("--harmonics", type=_int("--harmonics", 1, MAX_HARMONICS), default=None, help=f"{H} (default 25)")
     co.add_argument("--no-tail", dest="no_tail", action="store_true", help="classical truncated balance")
-    co.add_argument("--study", help="a TOML study file (see hbfric.study)")
-    co.add_argument("--csv", help="CSV of the branch (a JSON sidecar is written beside it)")
-    co.add_argument("--plot", help="figure of the response curves (.png/.pdf)")
-    co.add_argument("--out", default="hbfric-out", help="output folder of a study (default %(default)s)")
+    co.add_argument("--study", help="a TOML study file (see src/hbfric/study.py); holds the model, branches and outputs")
+    co.add_argument("--csv", type=_path("--csv"), help="CSV of a single branch (a JSON sidecar is written beside it)")
+    co.add_argument("--plot", type=_path("--plot"), help="figure of the response curves (.png/.pdf/.svg)")
+    co.add_argument("--out", type=_path("--out"), default=None, help="output folder of a study (default hbfric-out)")
     co.set_defaults(func=cmd_continue)
 
-    cc = sub.add_parser("crosscheck", help="check a branch against the exact time domain, point by point")
+    cc = _sub(sub, "crosscheck", "check a branch against the exact time domain, point by point",
+              "Compare every point of a branch (a --branch file written by 'hbfric continue', or one computed from "
+              "the range flags; default the 6 Hz branch of Fig. 8) with the exact time-domain steady state: "
+              "valid / inaccurate / invalid per point, for the branch's HB, the slip-only HB or the describing "
+              "function.")
     _add_model_options(cc)
     cc.add_argument("--branch", help="a branch CSV written by 'hbfric continue' (else computed from the flags)")
-    for a, d, h in (("--amp-from", "amp_from", "amplitude range start (m)"), ("--amp-to", "amp_to", "(m)"),
+    for a, d, h in (("--amp-from", "amp_from", "amplitude range start (m)"), ("--amp-to", "amp_to", "amplitude range end (m)"),
                     ("--A-from", "A_from", "non-dimensional start"), ("--A-to", "A_to", "non-dimensional end"),
-                    ("--freq-from", "freq_from", "(Hz)"), ("--freq-to", "freq_to", "(Hz)")):
+                    ("--freq-from", "freq_from", "frequency range start (Hz)"), ("--freq-to", "freq_to", "frequency range end (Hz)")):
         cc.add_argument(a, dest=d, type=_float(a), help=h)
-    cc.add_argument("--harmonics", type=int, default=25, help="H of the branch's HB (default %(default)s)")
+    cc.add_argument("--harmonics", type=_int("--harmonics", 1, MAX_HARMONICS), default=None,
+                    help=f"H of the computed branch's HB, 1..{MAX_HARMONICS} (default 25)")
     cc.add_argument("--no-tail", dest="no_tail", action="store_true", help="truncated HB branch")
     cc.add_argument("--study", help=argparse.SUPPRESS)
-    cc.add_argument("--out", default="hbfric-out", help=argparse.SUPPRESS)
+    cc.add_argument("--out", default=None, help=argparse.SUPPRESS)
     cc.add_argument("--method", choices=("hb", "slip-only", "describing", "all"), default="hb",
                     help="approximation to check (default %(default)s)")
-    cc.add_argument("--rtol", type=_float("--rtol"), default=1e-3, help="relative tolerance (default %(default)s)")
-    cc.add_argument("--phase-tol", dest="phase_tol", type=_float("--phase-tol"), default=1e-3,
-                    help="phase/instant tolerance, rad (default %(default)s)")
+    cc.add_argument("--rtol", type=_float("--rtol"), default=1e-3, help="relative tolerance, > 0 (default %(default)s)")
+    cc.add_argument("--phase-tol", dest="phase_tol", type=_float("--phase-tol"), default=1e-3, metavar="RAD",
+                    help="phase/instant tolerance, rad, > 0 (default %(default)s)")
     cc.add_argument("--stick-tol", dest="stick_tol", type=_float("--stick-tol"), default=1e-3,
-                    help="stick-fraction tolerance (default %(default)s)")
-    cc.add_argument("--workers", type=int, default=None, help="local worker processes (default: all cores)")
+                    help="absolute tolerance on the stick fraction, > 0 (default %(default)s)")
+    cc.add_argument("--workers", type=_int("--workers", 1), default=None, help="local worker processes, >= 1 (default: all cores)")
     cc.add_argument("--scheduler", help="address of a Dask distributed scheduler to run the points on")
-    cc.add_argument("--csv", help="output CSV (default hbfric-out/crosscheck.csv)")
-    cc.add_argument("--plot", help="figure (.png/.pdf)")
+    cc.add_argument("--csv", type=_path("--csv"), help="output CSV (default hbfric-out/crosscheck.csv)")
+    cc.add_argument("--plot", type=_path("--plot"), help="figure (.png/.pdf/.svg)")
     cc.set_defaults(func=cmd_crosscheck)
 
-    mp = sub.add_parser("map", help="stick-slip map over frequency and A, with each approximation's validity")
+    mp = _sub(sub, "map", "stick-slip map over frequency and A, with each approximation's validity",
+              "Classify a grid of (frequency, A) points by the exact motion (locked / stick-slip / slip) and by the "
+              "verdict of each approximation against it; draws the breakaway and no-stick boundaries. Ends with a "
+              "summary of the verdicts. Ctrl-C stops it.")
     _add_model_options(mp)
-    mp.add_argument("--freq-from", dest="freq_from", type=_float("--freq-from"), default=4.0, help="(Hz)")
-    mp.add_argument("--freq-to", dest="freq_to", type=_float("--freq-to"), default=12.0, help="(Hz)")
-    mp.add_argument("--n-freq", dest="n_freq", type=int, default=17, help="frequencies (default %(default)s)")
-    mp.add_argument("--A-from", dest="A_from", type=_float("--A-from"), default=0.5, help="lowest A")
-    mp.add_argument("--A-to", dest="A_to", type=_float("--A-to"), default=3.0, help="highest A")
-    mp.add_argument("--n-A", dest="n_A", type=int, default=21, help="amplitudes (default %(default)s)")
+    mp.add_argument("--freq-from", dest="freq_from", type=_float("--freq-from"), default=4.0, metavar="HZ",
+                    help="lowest frequency (Hz; default %(default)s)")
+    mp.add_argument("--freq-to", dest="freq_to", type=_float("--freq-to"), default=12.0, metavar="HZ",
+                    help="highest frequency (Hz; default %(default)s)")
+    mp.add_argument("--n-freq", dest="n_freq", type=_int("--n-freq", 1), default=17, help="frequencies, >= 1 (default %(default)s)")
+    mp.add_argument("--A-from", dest="A_from", type=_float("--A-from"), default=0.5, metavar="A",
+                    help="lowest A, > 0 (default %(default)s)")
+    mp.add_argument("--A-to", dest="A_to", type=_float("--A-to"), default=3.0, metavar="A",
+                    help="highest A, <= 1000 (default %(default)s)")
+    mp.add_argument("--n-A", dest="n_A", type=_int("--n-A", 1), default=21, help="amplitudes, >= 1 (default %(default)s)")
     mp.add_argument("--methods", help="comma-separated among hb,hb-truncated,slip-only,describing (default all)")
-    mp.add_argument("--harmonics", type=int, default=25, help="H (default %(default)s)")
-    mp.add_argument("--rtol", type=_float("--rtol"), default=1e-3, help="relative tolerance")
-    mp.add_argument("--phase-tol", dest="phase_tol", type=_float("--phase-tol"), default=1e-3, help="rad")
-    mp.add_argument("--stick-tol", dest="stick_tol", type=_float("--stick-tol"), default=1e-3, help="")
-    mp.add_argument("--workers", type=int, default=None, help="local worker processes (default: all cores)")
+    mp.add_argument("--harmonics", type=_int("--harmonics", 1, MAX_HARMONICS), default=25, help=f"{H} (default %(default)s)")
+    mp.add_argument("--rtol", type=_float("--rtol"), default=1e-3, help="relative tolerance, > 0 (default %(default)s)")
+    mp.add_argument("--phase-tol", dest="phase_tol", type=_float("--phase-tol"), default=1e-3, metavar="RAD",
+                    help="phase/instant tolerance, rad, > 0 (default %(default)s)")
+    mp.add_argument("--stick-tol", dest="stick_tol", type=_float("--stick-tol"), default=1e-3,
+                    help="absolute tolerance on the stick fraction, > 0 (default %(default)s)")
+    mp.add_argument("--workers", type=_int("--workers", 1), default=None, help="local worker processes, >= 1 (default: all cores)")
     mp.add_argument("--scheduler", help="address of a Dask distributed scheduler")
-    mp.add_argument("--csv", default="hbfric-out/map.csv", help="output CSV (default %(default)s)")
-    mp.add_argument("--plot", default="hbfric-out/map.png", help="figure (default %(default)s)")
+    mp.add_argument("--csv", type=_path("--csv"), default=None, help="output CSV (default hbfric-out/map.csv)")
+    mp.add_argument("--plot", type=_path("--plot"), default=None, help="figure (default hbfric-out/map.png)")
     mp.set_defaults(func=cmd_map)
 
-    pp = sub.add_parser("paper", help="reproduce the seed paper's figures")
+    pp = _sub(sub, "paper", "reproduce the seed paper's figures",
+              "The seed paper's Figs. 3-8 (free decay, dither, stick-slip at 6 Hz, response curves) for the model "
+              "(default the Y25 preset), into --out.")
     _add_model_options(pp)
-    pp.add_argument("--out", default="hbfric-out", help="output folder (default %(default)s)")
-    pp.add_argument("--format", default="png", choices=("png", "pdf"), help="figure format")
+    pp.add_argument("--out", type=_path("--out"), default="hbfric-out", help="output folder (default %(default)s)")
+    pp.add_argument("--format", default="png", choices=("png", "pdf"), help="figure format (default %(default)s)")
     pp.set_defaults(func=cmd_paper)
     return p
 

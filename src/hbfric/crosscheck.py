@@ -272,6 +272,14 @@ def _is_dask_client(ex) -> bool:
     return type(ex).__module__.startswith("distributed") and hasattr(ex, "gather")
 
 
+def _ignore_sigint():
+    """Worker initializer: Ctrl-C goes to the parent, which cancels the work; a worker
+    that also received it would print its own traceback."""
+    import signal
+
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
+
+
 def parallel_map(fn, items, executor=None, workers: int | None = None, progress=None):
     """``[fn(x) for x in items]`` in parallel.
 
@@ -279,7 +287,15 @@ def parallel_map(fn, items, executor=None, workers: int | None = None, progress=
     1`` runs in this process), a :class:`concurrent.futures.Executor`, or a Dask
     ``distributed.Client`` (``client.map`` + ``gather``). Results keep the order of
     ``items``; ``progress(done, total)`` is called as results arrive.
+
+    An exception in the caller's process (Ctrl-C: ``KeyboardInterrupt``) or in a point
+    cancels the pending points; the own pool's workers are stopped at once, so an
+    interrupted map ends within a second instead of finishing its queue.
     """
+    if workers is not None:
+        from .validation import integer
+
+        workers = integer("workers", workers, lo=1)
     items = list(items)
     n = len(items)
     if executor is None and (workers == 1 or n <= 1):
@@ -291,14 +307,26 @@ def parallel_map(fn, items, executor=None, workers: int | None = None, progress=
         return out
     if executor is not None and _is_dask_client(executor):
         futs = executor.map(fn, items, pure=False)
-        res = executor.gather(futs)
-        if progress:
-            progress(n, n)
-        return list(res)
+        try:
+            import distributed
+
+            out = [None] * n
+            index = {f.key: i for i, f in enumerate(futs)}
+            done = 0
+            for f in distributed.as_completed(futs):
+                out[index[f.key]] = f.result()
+                done += 1
+                if progress:
+                    progress(done, n)
+            return out
+        except BaseException:
+            executor.cancel(futs)
+            raise
     import concurrent.futures as cf
 
     own = executor is None
-    ex = executor or cf.ProcessPoolExecutor(max_workers=workers or None)
+    ex = executor or cf.ProcessPoolExecutor(max_workers=workers or None, initializer=_ignore_sigint)
+    futs = []
     try:
         futs = [ex.submit(fn, x) for x in items]
         index = {f: i for i, f in enumerate(futs)}
@@ -309,10 +337,20 @@ def parallel_map(fn, items, executor=None, workers: int | None = None, progress=
             done += 1
             if progress:
                 progress(done, n)
-        return out
-    finally:
+    except BaseException:
+        for f in futs:
+            f.cancel()
         if own:
-            ex.shutdown()
+            procs = list(getattr(ex, "_processes", {}).values())  # the pool's own workers
+            ex.shutdown(wait=False, cancel_futures=True)
+            for proc in procs:
+                proc.terminate()
+            for proc in procs:
+                proc.join(timeout=1.0)
+        raise
+    if own:
+        ex.shutdown()
+    return out
 
 
 # ----------------------------------------------------------------------------------
@@ -496,9 +534,18 @@ def _map_point(job):
     from .harmonic_balance import HBOptions, solve_hb, guess_from_steady_state
     from .steady import steady_state
 
+    from .errors import HbfricError
+
     a = model.amplitude_for_ratio(A, f)
     track = Track.harmonic(a, f)
-    ss = steady_state(model, track)
+    try:
+        ss = steady_state(model, track)
+    except HbfricError as exc:  # no exact reference here (e.g. zeno): the point's verdict, the map goes on
+        row = {"freq_hz": f, "A": A, "amp_m": a, "td_topology": "not converged", "td_stick_fraction": math.nan}
+        for meth in methods:
+            row[f"flag_{meth}"] = INVALID
+            row[f"error_{meth}"] = f"no exact steady state: {exc}"
+        return row
     row = {"freq_hz": f, "A": A, "amp_m": a, "td_topology": _td_topology(ss) if ss.converged else "not converged",
            "td_stick_fraction": ss.stick_fraction}
     for meth in methods:
@@ -608,14 +655,19 @@ def stick_slip_map(model: Oscillator, freq_hz, A, *, methods=METHODS, harmonics:
             bjobs.append((j, model, f, lo, hi, boundary_rtol))
     res = parallel_map(_boundary_job, bjobs, executor, workers)
     for (j, *_), a_m in zip(bjobs, res):
-        computed[j] = model.amplitude_ratio(a_m, fs[j])
+        computed[j] = model.amplitude_ratio(a_m, fs[j]) if math.isfinite(a_m) else np.nan
     meta = {"model": model.as_dict(), "harmonics": harmonics, "methods": list(methods)}
     return StickSlipMap(fs, As, topo, sf, flags, closed, computed, tol, meta)
 
 
 def _boundary_job(job):
+    from .errors import HbfricError
+
     j, model, f, lo, hi, rtol = job
-    return computed_no_stick_threshold(model, f, lo, hi, rtol)
+    try:
+        return computed_no_stick_threshold(model, f, lo, hi, rtol)
+    except HbfricError:  # the bracket holds no exact steady state: no computed boundary there
+        return math.nan
 
 
 __all__ = [
