@@ -124,3 +124,155 @@ def test_mixed_study_draws_one_figure_per_kind_of_branch(capsys, tmp_path):
     assert code == 0, err
     for name in ("c_amplitude.png", "c_frequency.png", "branch_6Hz.csv", "branch_1000um.csv"):
         assert (tmp_path / "out" / name).exists(), name
+
+
+# --------------------------------------------------------------------------------
+# hardening: extreme magnitudes, sizes, conflicting and ignored flags, files
+# --------------------------------------------------------------------------------
+def _one_line(code, err, want=2):
+    lines = [ln for ln in err.strip().splitlines() if ln]
+    assert code == want, err
+    assert len(lines) == 1 and lines[0].startswith("hbfric: error:") and "Traceback" not in err, err
+    return lines[0]
+
+
+@pytest.mark.parametrize("argv, needle", [
+    (["steady", "--freq", "6", "--amp", "566e-6", "--M", "1e-308"], "--M"),
+    (["hb", "--freq", "6", "--amp", "566e-6", "--M", "1e-308"], "--M"),
+    (["map", "--M", "1e-308"], "--M"),
+    (["continue", "--freq", "6", "--A-from", "0", "--A-to", "2", "--k", "1e-308"], "--k"),
+    (["continue", "--freq", "6", "--A-from", "0", "--A-to", "2", "--k", "1e308"], "--k"),
+    (["crosscheck", "--freq", "6", "--A-from", "0", "--A-to", "2", "--M", "1e-308"], "--M"),
+    (["steady", "--freq", "1e-308", "--amp", "1e-3"], "--freq"),
+    (["hb", "--freq", "1e-308", "--amp", "1e-3"], "--freq"),
+    (["steady", "--freq", "1e-6", "--amp", "1e-3"], "Omega"),
+    (["steady", "--freq", "6", "--amp", "566e-6", "--k", "1e308"], "--k"),
+    (["continue", "--freq", "6", "--A-from", "0", "--A-to", "2", "--N", "1e308"], "--N"),
+    (["paper", "--N", "1e308"], "--N"),
+    (["steady", "--freq", "6", "--amp", "566e-6", "--m", "1e308"], "--m"),
+    (["steady", "--freq", "6", "--amp", "566e-6", "--mu-s", "1e308"], "--mu-s"),
+    (["steady", "--freq", "6", "--amp", "566e-6", "--mu-k", "0.3"], "--mu-k"),
+    (["map", "--n-freq", "1000000000"], "GiB" if False else "points"),
+    (["simulate", "--duration", "1", "--dt", "1e-15", "--csv", "s.csv"], "GiB"),
+    (["simulate", "--duration", "1", "--dt", "0", "--csv", "s.csv"], "--dt"),
+    (["map", "--workers", "-1"], "--workers"),
+    (["crosscheck", "--workers", "-1"], "--workers"),
+    (["map", "--harmonics", "0"], "--harmonics"),
+    (["continue", "--harmonics", "1000", "--freq", "6", "--A-from", "0", "--A-to", "2"], "--harmonics"),
+    (["hb", "--freq", "6", "--amp", "566e-6", "--method", "dlft", "--harmonics", "1000"], "--harmonics"),
+    (["continue", "--freq", "6", "--A-from", "0", "--A-to", "10000"], "--A-to"),
+    (["continue", "--freq", "6", "--csv", "x.csv"], "--freq"),
+    (["continue", "--csv", "x.csv"], "--csv"),
+    (["continue", "--freq", "6", "--A-from", "0", "--A-to", "2", "--amp-from", "0", "--amp-to", "1e-3"], "--amp-from"),
+    (["continue", "--freq", "6", "--amp", "1e-3", "--freq-from", "2", "--freq-to", "4"], "--freq"),
+    (["continue", "--freq", "6", "--amp", "1e-3", "--A-from", "0", "--A-to", "2"], "--amp"),
+    (["continue", "--freq", "6", "--A-from", "0", "--A-to", "2", "--dither-freq", "90", "--dither-amp", "1e-6"],
+     "--dither"),
+    (["paper", "--freq", "3"], "--freq"),
+    (["map", "--amp", "1e-3"], "--amp"),
+    (["simulate", "--duration", "1", "--csv", ""], "--csv"),
+    (["simulate", "--duration", "1", "--csv", "newdir/"], "--csv"),
+    (["simulate", "--duration", "1", "--plot", "-"], "--plot"),
+    (["steady", "--freq", "6", "--amp", "566e-6", "--json", "/proc/x.json"], "/proc"),
+    (["steady", "--freq", "6", "--amp", "566e-6", "--plot", "x.txt"], ".png"),
+    (["crosscheck", "--branch", "nope.csv"], "nope.csv"),
+])
+def test_hardening_mistakes_give_one_line_and_exit_2(capsys, tmp_path, monkeypatch, argv, needle):
+    monkeypatch.chdir(tmp_path)
+    code, out, err = run(capsys, *argv)
+    line = _one_line(code, err)
+    assert needle in line
+    assert "np.float64" not in line
+    assert not list(tmp_path.iterdir()), "a refused command wrote files"
+
+
+def test_wheel_unloading_is_flagged_and_warned(capsys):
+    # 6 Hz, 0.3 m (mm typed as m): A = 533, dQ/Q0 = 2 -- the wheel lifts off
+    code, out, err = run(capsys, "steady", "--freq", "6", "--amp", "0.3", "--json", "-")
+    d = json.loads(out)
+    assert code == 0 and d["dq_over_q0"] >= 1 and d["wheel_unloading"] is True
+    assert "wheel unloads" in err
+    code, out, err = run(capsys, "steady", "--freq", "6", "--amp", "566e-6", "--json", "-")
+    assert json.loads(out)["wheel_unloading"] is False and "warning" not in err
+
+
+def test_map_in_a_fresh_folder_writes_hbfric_out_and_a_summary(capsys, tmp_path, monkeypatch):
+    monkeypatch.chdir(tmp_path)
+    code, out, err = run(capsys, "map", "--n-freq", "2", "--n-A", "2", "--workers", "1",
+                         "--methods", "hb,describing")
+    assert code == 0, err
+    assert (tmp_path / "hbfric-out" / "map.csv").exists() and (tmp_path / "hbfric-out" / "map.png").exists()
+    assert "exact motion:" in out and "hb: " in out and "describing: " in out
+
+
+@pytest.fixture(scope="module")
+def branch_file(tmp_path_factory):
+    d = tmp_path_factory.mktemp("br")
+    p = d / "b.csv"
+    assert main(["continue", "--freq", "6", "--A-from", "0.9", "--A-to", "1.3", "--csv", str(p)]) == 0
+    return p
+
+
+def _damage(tmp_path, branch_file, csv=None, side=None, fix_digest=False):
+    import hashlib
+
+    p = tmp_path / "d.csv"
+    raw = branch_file.read_bytes() if csv is None else csv(branch_file.read_bytes())
+    p.write_bytes(raw)
+    sd = json.loads(Path(str(branch_file) + ".json").read_text())
+    if fix_digest:  # a damaged CSV re-certified: the parser must still refuse it
+        sd["csv_check"] = {"sha256": hashlib.sha256(raw).hexdigest(), "bytes": len(raw),
+                           "rows": max(raw.decode("utf-8", "replace").count("\n") - 1, 0)}
+    text = json.dumps(sd) if side is None else side(sd)
+    Path(str(p) + ".json").write_text(text)
+    return p
+
+
+from pathlib import Path  # noqa: E402
+
+
+@pytest.mark.parametrize("csv, side, fix, needle", [
+    (None, lambda s: "{not json", False, "not JSON"),
+    (None, lambda s: "[1, 2]", False, "JSON object"),
+    (None, lambda s: json.dumps(dict(s, model=dict(s["model"], bogus=1))), False, "model"),
+    (lambda b: b[: len(b) // 2], None, False, "does not match"),
+    (lambda b: b"\x00\xff" * 100, None, False, "does not match"),
+    (lambda b: b.split(b"\n")[0] + b"\n", None, True, "no points"),
+    (lambda b: b"", None, True, "no points"),
+    (lambda b: b.replace(b"rms_acc_m_s2", b"renamed", 1), None, True, "not a branch file"),
+    (lambda b: b[: len(b) // 2], None, True, "not a branch file"),
+])
+def test_damaged_branch_files_are_refused(capsys, tmp_path, branch_file, csv, side, fix, needle):
+    p = _damage(tmp_path, branch_file, csv, side, fix)
+    code, out, err = run(capsys, "crosscheck", "--branch", str(p), "--workers", "1",
+                         "--csv", str(tmp_path / "cc.csv"))
+    line = _one_line(code, err)
+    assert needle in line
+    assert not (tmp_path / "cc.csv").exists()
+
+
+def test_crosscheck_branch_refuses_flags_it_would_ignore(capsys, branch_file):
+    code, out, err = run(capsys, "crosscheck", "--branch", str(branch_file), "--mu-s", "0.3")
+    assert "--mu-s" in _one_line(code, err)
+
+
+def test_ctrl_c_stops_map_within_two_seconds(tmp_path):
+    import os
+    import signal
+    import time
+
+    env = dict(os.environ, PYTHONPATH=os.pathsep.join(p for p in sys.path if p), MPLBACKEND="Agg")
+    proc = subprocess.Popen([sys.executable, "-m", "hbfric.cli", "map", "--n-freq", "40", "--n-A", "40",
+                             "--workers", "2", "--csv", str(tmp_path / "m.csv")],
+                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, env=env)
+    time.sleep(6.0)  # imports and the pool start; then points are running
+    assert proc.poll() is None
+    t0 = time.monotonic()
+    proc.send_signal(signal.SIGINT)
+    try:
+        out, err = proc.communicate(timeout=10)
+    finally:
+        proc.kill()
+    elapsed = time.monotonic() - t0
+    assert proc.returncode == 130 and "interrupted" in err and "Traceback" not in err, err
+    assert elapsed < 2.0, elapsed

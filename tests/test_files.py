@@ -60,3 +60,101 @@ def test_csv_rejects_ragged_columns():
 def test_ensure_dir_creates(tmp_path):
     d = ensure_dir(tmp_path / "x" / "y")
     assert d.is_dir()
+
+
+# --------------------------------------------------------------------------------
+# hardening: modes, symlinks, path rules, verifiable CSV + sidecar pairs
+# --------------------------------------------------------------------------------
+from hbfric.files import check_writable, read_pair, write_pair  # noqa: E402
+
+
+def test_new_files_follow_the_umask_and_existing_files_keep_their_mode(tmp_path):
+    old = os.umask(0o022)
+    try:
+        p = write_atomic(tmp_path / "a.txt", "x")
+        assert (os.stat(p).st_mode & 0o777) == 0o644
+        os.chmod(p, 0o640)
+        write_atomic(p, "y")
+        assert (os.stat(p).st_mode & 0o777) == 0o640 and p.read_text() == "y"
+        os.umask(0o077)
+        q = write_atomic(tmp_path / "b.txt", "x")
+        assert (os.stat(q).st_mode & 0o777) == 0o600
+    finally:
+        os.umask(old)
+
+
+def test_a_symlink_keeps_pointing_at_its_rewritten_target(tmp_path):
+    target = tmp_path / "real.csv"
+    target.write_text("old")
+    link = tmp_path / "link.csv"
+    link.symlink_to(target)
+    write_atomic(link, "new")
+    assert link.is_symlink() and target.read_text() == "new"
+
+
+@pytest.mark.parametrize("path, needle", [("", "empty"), ("-", "stdout"), ("newdir/", "folder"),
+                                          ("/proc/x.csv", "not writable")])
+def test_bad_output_paths_are_refused_before_the_work(path, needle):
+    with pytest.raises(ValidationError) as e:
+        check_writable(path, "--csv")
+    assert e.value.field == "--csv" and needle in str(e.value)
+
+
+def test_pair_round_trip_and_every_kind_of_damage(tmp_path):
+    p = tmp_path / "b.csv"
+    write_pair(p, "a,b\n1,2\n3,4\n", {"x": 1})
+    text, side = read_pair(p)
+    assert text.endswith("3,4\n") and side == {"x": 1}
+    js = tmp_path / "b.csv.json"
+    good_side = js.read_text()
+
+    def damaged(csv=None, side=None):
+        p.write_bytes(csv if csv is not None else b"a,b\n1,2\n3,4\n")
+        js.write_text(side if side is not None else good_side)
+        with pytest.raises(ValidationError) as e:
+            read_pair(p)
+        return str(e.value)
+
+    assert "sidecar is not JSON" in damaged(side="{not json")
+    assert "JSON object" in damaged(side="[1, 2]")
+    assert "csv_check" in damaged(side='{"x": 1}')
+    assert "does not match" in damaged(csv=b"a,b\n1,2\n")          # truncated
+    assert "does not match" in damaged(csv=b"a,b\n1,2\n3,5\n")     # same size, edited
+    assert "does not match" in damaged(csv=b"\x00\xff\xfe binary")  # binary
+    assert "does not match" in damaged(csv=b"")                    # empty
+
+
+def test_a_writer_killed_between_the_renames_leaves_a_pair_no_reader_accepts(tmp_path, monkeypatch):
+    p = tmp_path / "b.csv"
+    write_pair(p, "a\n1\n", {"run": 1})
+    real_replace = os.replace
+    calls = []
+
+    def replace_then_die(src, dst):
+        calls.append(dst)
+        if len(calls) == 2:  # the sidecar's rename: the process is killed here
+            raise KeyboardInterrupt
+        return real_replace(src, dst)
+
+    monkeypatch.setattr(os, "replace", replace_then_die)
+    with pytest.raises(KeyboardInterrupt):
+        write_pair(p, "a\n1\n2\n", {"run": 2})
+    monkeypatch.setattr(os, "replace", real_replace)
+    assert p.read_text() == "a\n1\n2\n"  # the new CSV beside the old sidecar
+    with pytest.raises(ValidationError, match="does not match"):
+        read_pair(p)
+    assert not [f for f in os.listdir(tmp_path) if f.endswith(".tmp")]
+
+
+def test_concurrent_writers_of_one_pair_leave_a_consistent_pair(tmp_path):
+    import threading
+
+    p = tmp_path / "b.csv"
+    texts = [f"a\n{i}\n" + "x\n" * i for i in range(8)]
+    threads = [threading.Thread(target=write_pair, args=(p, t, {"i": i})) for i, t in enumerate(texts)]
+    for t in threads:
+        t.start()
+    for t in threads:
+        t.join()
+    text, side = read_pair(p)
+    assert text == texts[side["i"]]

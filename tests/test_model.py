@@ -183,3 +183,79 @@ def test_free_decay_numbers_of_the_notes():
     u0 = 14 * o.lock_zone
     assert abs(u0 - 16 * o.kinetic_offset) < o.lock_zone
     assert abs(u0 - 14 * o.kinetic_offset) > o.lock_zone
+
+
+# --------------------------------------------------------------------------------
+# hardening: every bad value is a ValidationError naming the field
+# --------------------------------------------------------------------------------
+import math as _math  # noqa: E402
+
+from hbfric.errors import ValidationError as _VE  # noqa: E402
+from hbfric.model import Harmonic as _Harmonic, Track as _Track, preset as _preset  # noqa: E402
+
+_Y25 = dict(M=2325.0, m=650.0, k=830e3, mu_s=0.204, mu_k=0.17, N=9126.0)
+
+
+@pytest.mark.parametrize("field, value", [
+    ("M", 10**400), ("M", True), ("M", "5"), ("M", None), ("M", 1e-308), ("k", 1e308), ("N", 1e308),
+    ("m", 1e308), ("mu_s", 1e308), ("g", _math.inf), ("c", 10**400),
+])
+def test_oscillator_rejects_out_of_range_and_non_numbers(field, value):
+    with pytest.raises(_VE) as e:
+        Oscillator(**dict(_Y25, **{field: value}))
+    assert e.value.field == field
+
+
+def test_oscillator_derived_scales_are_bounded():
+    # omega0 = sqrt(k/M) = 1e10 rad/s: outside the solved range, named by k
+    with pytest.raises(_VE) as e:
+        Oscillator(**dict(_Y25, M=1.0, k=1e20))
+    assert e.value.field == "k" and "omega0" in str(e.value)
+    # z_l = mu_s N / k = 2e-14 m
+    with pytest.raises(_VE) as e:
+        Oscillator(**dict(_Y25, N=1e-7))
+    assert e.value.field == "N" and "z_l" in str(e.value)
+
+
+def test_harmonic_track_preset_reject_wrong_types():
+    with pytest.raises(_VE) as e:
+        _Harmonic(10**400, 6)
+    assert e.value.field == "amp_m" and "digits" not in str(e.value) or len(str(e.value)) < 200
+    with pytest.raises(_VE) as e:
+        _Track(components=5)
+    assert e.value.field == "components"
+    with pytest.raises(_VE) as e:
+        _preset(["y25-empty"])
+    assert e.value.field == "preset"
+
+
+def test_check_excitation_names_the_callers_fields():
+    y = _preset("y25-empty")
+    y.check_excitation(6.0, amp_m=566e-6)  # the paper's point is inside
+    with pytest.raises(_VE) as e:
+        y.check_excitation(1e-6, freq_name="--freq")
+    assert e.value.field == "--freq" and "Omega" in str(e.value)
+    with pytest.raises(_VE) as e:
+        y.check_excitation(6.0, amp_m=0.6, amp_name="--amp")  # A = 1066 > 1000
+    assert e.value.field == "--amp"
+    with pytest.raises(_VE) as e:
+        y.check_excitation(6.0, A=1e4, A_name="branch[0].A_to")
+    assert e.value.field == "branch[0].A_to"
+
+
+@pytest.mark.parametrize("make, field", [
+    (lambda: __import__("hbfric.harmonic_balance", fromlist=["x"]).HBOptions(harmonics=_math.nan), "harmonics"),
+    (lambda: __import__("hbfric.harmonic_balance", fromlist=["x"]).HBOptions(harmonics=_math.inf), "harmonics"),
+    (lambda: __import__("hbfric.harmonic_balance", fromlist=["x"]).HBOptions(harmonics=None), "harmonics"),
+    (lambda: __import__("hbfric.harmonic_balance", fromlist=["x"]).HBOptions(harmonics=1000), "harmonics"),
+    (lambda: __import__("hbfric.harmonic_balance", fromlist=["x"]).HBOptions(tail="yes"), "tail"),
+    (lambda: __import__("hbfric.steady", fromlist=["x"]).SteadyOptions(n_harmonics=_math.nan), "n_harmonics"),
+    (lambda: __import__("hbfric.steady", fromlist=["x"]).SteadyOptions(tol="1"), "tol"),
+    (lambda: __import__("hbfric.continuation", fromlist=["x"]).ContinuationOptions(harmonics=_math.inf), "harmonics"),
+    (lambda: __import__("hbfric.continuation", fromlist=["x"]).ContinuationOptions(max_points=_math.nan), "max_points"),
+    (lambda: __import__("hbfric.dlft", fromlist=["x"]).DLFTOptions(harmonics=1000), "harmonics"),
+])
+def test_options_classes_raise_validation_error_naming_the_field(make, field):
+    with pytest.raises(_VE) as e:
+        make()
+    assert e.value.field == field

@@ -176,3 +176,50 @@ def test_default_study_is_fig8():
         ("amplitude", 6.0, 0.0, 5.0), ("amplitude", 9.0, 0.0, 5.0)]
     # the empty study file is the default study's options
     assert parse_study({"branch": [{"freq_hz": 6.0, "A_from": 0.0, "A_to": 5.0}]}).options == s.options
+
+
+# --------------------------------------------------------------------------------
+# hardening: damaged study files, huge numbers, conflicts, duplicate names
+# --------------------------------------------------------------------------------
+@pytest.mark.parametrize("raw, needle", [
+    (b"\x00\x01\x02\xff\xfe binary", "UTF-8"),
+    ("[model]\npreset = 'y25-empty'\n".encode("utf-16"), "UTF-8"),
+    (b"[model\n", "TOML"),
+])
+def test_unreadable_study_files_are_named(tmp_path, raw, needle):
+    p = tmp_path / "s.toml"
+    p.write_bytes(raw)
+    with pytest.raises(hbfric.ValidationError) as e:
+        load_study(p)
+    assert e.value.field == "study" and needle in str(e.value)
+
+
+def test_huge_numbers_in_a_study_name_the_dotted_key():
+    e = _error(_with(options={"harmonics": 1000000000000000000}))
+    assert e.field == "options.harmonics" and "<= 200" in e.rule
+    e = _error({"branch": [{"freq_hz": 6.0, "A_from": 0.0, "A_to": int("9" * 400)}]})
+    assert e.field == "branch[0].A_to" and len(str(e)) < 200
+    e = _error({"branch": [{"freq_hz": 6.0, "A_from": 0.0, "A_to": 5000.0}]})
+    assert e.field == "branch[0].A_to"
+    e = _error({"branch": [{"freq_hz": 1e-6, "A_from": 0.0, "A_to": 1.0}]})
+    assert e.field == "branch[0].freq_hz" and "Omega" in e.rule
+
+
+def test_model_errors_in_a_study_name_the_dotted_key_not_a_flag():
+    e = _error(_with(model={"mu_k": 0.3}))
+    assert e.field == "model.mu_s" and "--" not in str(e)
+    e = _error(_with(model={"M": 1e-308}))
+    assert e.field == "model.M"
+
+
+def test_branch_with_both_freq_and_amp_is_refused():
+    e = _error({"branch": [{"freq_hz": 6.0, "amp_m": 1e-3, "A_from": 0.0, "A_to": 1.0,
+                            "freq_from_hz": 2.0, "freq_to_hz": 4.0}]})
+    assert e.field == "branch[0].amp_m"
+
+
+def test_duplicate_branch_files_are_refused():
+    e = _error({"branch": [dict(GOOD_BRANCH, name="a"), dict(GOOD_BRANCH, A_to=2.0, name="a")]})
+    assert e.field == "branch[1].name"
+    e = _error({"branch": [dict(GOOD_BRANCH), dict(GOOD_BRANCH, A_to=2.0)]})  # both branch_6Hz.csv
+    assert e.field == "branch[1].name"

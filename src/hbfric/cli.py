@@ -967,6 +967,9 @@ def main(argv=None) -> int:
     except OSError as exc:
         print(f"hbfric: error: {exc.filename or ''}: {exc.strerror or exc}", file=sys.stderr)
         return EXIT_USAGE
+    except MemoryError:
+        print("hbfric: error: out of memory: the problem is larger than this machine holds", file=sys.stderr)
+        return EXIT_SOLVE
     except KeyboardInterrupt:
         print("hbfric: interrupted", file=sys.stderr)
         return 130

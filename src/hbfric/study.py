@@ -37,7 +37,8 @@ from pathlib import Path
 
 from .continuation import Branch, ContinuationOptions, continue_amplitude, continue_frequency
 from .errors import ValidationError
-from .model import Oscillator, preset
+from .model import MAX_A, Oscillator, preset
+from .validation import _short, harmonics, integer
 
 _MODEL_KEYS = {"preset": str, "M": float, "m": float, "k": float, "c": float, "mu_s": float, "mu_k": float,
                "N": float}
@@ -95,13 +96,19 @@ def _typed(section: str, key: str, value, kind):
     if kind is float:
         if isinstance(value, bool) or not isinstance(value, (int, float)):
             raise ValidationError(where, value, "must be a number")
-        if not math.isfinite(value):
+        try:
+            x = float(value)
+        except OverflowError:
+            raise ValidationError(where, _short(value), "must be a number within the float range") from None
+        if not math.isfinite(x):
             raise ValidationError(where, value, "must be finite")
-        return float(value)
+        return x
     if kind is int:
         if isinstance(value, bool) or not isinstance(value, int):
             raise ValidationError(where, value, "must be an integer")
-        return value
+        if key == "harmonics":
+            return harmonics(where, value)
+        return integer(where, value, lo=1, hi=10**9)
     if kind is bool:
         if not isinstance(value, bool):
             raise ValidationError(where, value, "must be true or false")
@@ -127,15 +134,24 @@ def parse_study(data: dict, base_dir: str | Path = ".") -> Study:
     _check_keys("", data, _TOP_KEYS)
     mt = data.get("model", {})
     _check_keys("model", mt, _MODEL_KEYS)
-    m = preset(_typed("model", "preset", mt.get("preset", "y25-empty"), str))
+    try:
+        m = preset(_typed("model", "preset", mt.get("preset", "y25-empty"), str))
+    except ValidationError as exc:
+        raise _dotted("model", exc) from None
     over = {k: _typed("model", k, v, _MODEL_KEYS[k]) for k, v in mt.items() if k != "preset"}
     if over:
-        over["name"] = f"{m.name}+overrides"
-        m = m.with_(**over)
+        over["name"] = f"{m.name}+overrides ({', '.join(f'{k}={v:g}' for k, v in over.items())})"
+        try:
+            m = m.with_(**over)
+        except ValidationError as exc:
+            raise _dotted("model", exc) from None
     ot = data.get("options", {})
     _check_keys("options", ot, _OPTION_KEYS)
-    opts = ContinuationOptions(**{k: _typed("options", k, v, _OPTION_KEYS[k] if _OPTION_KEYS[k] is not float
-                                            else float) for k, v in ot.items()})
+    try:
+        opts = ContinuationOptions(**{k: _typed("options", k, v, _OPTION_KEYS[k] if _OPTION_KEYS[k] is not float
+                                                else float) for k, v in ot.items()})
+    except ValidationError as exc:
+        raise _dotted("options", exc) from None
     bl = data.get("branch", [])
     if isinstance(bl, dict):
         bl = [bl]
@@ -146,6 +162,19 @@ def parse_study(data: dict, base_dir: str | Path = ".") -> Study:
         sec = f"branch[{i}]"
         _check_keys(sec, bt, _BRANCH_KEYS)
         b = {k: _typed(sec, k, v, _BRANCH_KEYS[k]) for k, v in bt.items()}
+        if "freq_hz" in b and "amp_m" in b:
+            raise ValidationError(f"{sec}.amp_m", b["amp_m"], "cannot be combined with freq_hz: a branch runs over "
+                                  "A at freq_hz, or over the frequency at amp_m")
+        for k in ("A_from", "A_to"):
+            if k in b and not 0 <= b[k] <= MAX_A:
+                raise ValidationError(f"{sec}.{k}", b[k], f"must lie in [0, {MAX_A:g}]")
+        if "freq_hz" in b and ({"A_from", "A_to"} & set(b)) and ({"amp_from_m", "amp_to_m"} & set(b)):
+            raise ValidationError(f"{sec}.amp_from_m", b.get("amp_from_m", b.get("amp_to_m")),
+                                  "cannot be combined with A_from/A_to (give the range one way)")
+        try:
+            _check_branch_excitation(m, sec, b)
+        except ValidationError as exc:
+            raise exc from None
         if "freq_hz" in b:
             if "amp_from_m" in b or "amp_to_m" in b:
                 if not ("amp_from_m" in b and "amp_to_m" in b):
@@ -161,6 +190,14 @@ def parse_study(data: dict, base_dir: str | Path = ".") -> Study:
             branches.append(BranchSpec("frequency", **b))
         else:
             raise ValidationError(sec, bt, "needs freq_hz (amplitude branch) or amp_m (frequency branch)")
+    seen = {}
+    for i, spec in enumerate(branches):
+        stem = branch_file_stem(spec)
+        if stem in seen:
+            raise ValidationError(f"branch[{i}].name", spec.name or spec.label,
+                                  f"writes the same file {stem}.csv as branch[{seen[stem]}]: give each branch its "
+                                  "own name")
+        seen[stem] = i
     out = data.get("output", {})
     _check_keys("output", out, _OUTPUT_KEYS)
     out_dir = _typed("output", "dir", out.get("dir", "hbfric-out"), str)
@@ -176,11 +213,47 @@ def load_study(path) -> Study:
     p = Path(path)
     if not p.exists():
         raise ValidationError("study", str(path), "file does not exist")
+    if p.is_dir():
+        raise ValidationError("study", str(path), "is a directory, not a study file")
+    raw = p.read_bytes()
+    if len(raw) > 1_000_000:
+        raise ValidationError("study", str(path), f"is {len(raw)} bytes: a study file is a short TOML text")
     try:
-        data = tomllib.loads(p.read_text())
+        text = raw.decode("utf-8")
+    except UnicodeDecodeError as exc:
+        raise ValidationError("study", str(path), f"is not UTF-8 text (byte {exc.start}): save it as UTF-8 "
+                              "TOML") from None
+    if "\x00" in text:
+        raise ValidationError("study", str(path), "contains NUL characters: not a TOML text file")
+    try:
+        data = tomllib.loads(text)
     except tomllib.TOMLDecodeError as exc:
         raise ValidationError("study", str(path), f"is not valid TOML: {exc}") from None
+    except RecursionError:
+        raise ValidationError("study", str(path), "is nested too deeply to be a study file") from None
     return parse_study(data, base_dir=p.parent)
+
+
+def _dotted(section: str, exc: ValidationError) -> ValidationError:
+    """The error with its field as the study file's dotted key (``model.mu_s``)."""
+    if str(exc.field).startswith(section + "."):
+        return exc
+    return ValidationError(f"{section}.{exc.field}", exc.value, exc.rule)
+
+
+def _check_branch_excitation(model: Oscillator, sec: str, b: dict) -> None:
+    """Every frequency of the branch in the solved range (named by its dotted key)."""
+    if "freq_hz" in b:
+        model.check_excitation(b["freq_hz"], freq_name=f"{sec}.freq_hz")
+        for k in ("amp_from_m", "amp_to_m"):
+            if k in b:
+                model.check_excitation(b["freq_hz"], amp_m=b[k], freq_name=f"{sec}.freq_hz", amp_name=f"{sec}.{k}")
+    elif "amp_m" in b:
+        if not b["amp_m"] > 0:
+            raise ValidationError(f"{sec}.amp_m", b["amp_m"], "must be > 0 m")
+        for k in ("freq_from_hz", "freq_to_hz"):
+            if k in b:
+                model.check_excitation(b[k], amp_m=b["amp_m"], freq_name=f"{sec}.{k}", amp_name=f"{sec}.amp_m")
 
 
 def run_branch(study: Study, spec: BranchSpec, progress=None) -> Branch:
