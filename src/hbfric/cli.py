@@ -942,6 +942,17 @@ def _join_negative_numbers(argv):
 def main(argv=None) -> int:
     parser = build_parser()
     argv = sys.argv[1:] if argv is None else list(argv)
+    seen = set()
+    for tok in argv:
+        if tok == "--":
+            break
+        name = tok.split("=", 1)[0]
+        if name.startswith("--") and name not in ("--help", "--version"):
+            if name in seen:
+                print(f"hbfric: error: {name} is given twice (the last would silently replace the first)",
+                      file=sys.stderr)
+                return EXIT_USAGE
+            seen.add(name)
     try:
         args = parser.parse_args(_join_negative_numbers(argv))
     except SystemExit as exc:  # usage mistakes: argparse already printed one line

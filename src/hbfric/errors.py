@@ -34,20 +34,21 @@ class ValidationError(HbfricError, ValueError):
         self.field = field
         self.value = value
         self.rule = rule
-        super().__init__(f"{field} = {_plain(value)!r}: {rule}")
+        text = repr(_plain(value))
+        if len(text) > 60:  # one line: a 400-digit number or a long list is abbreviated
+            text = f"{text[:40]}... ({len(text)} characters)"
+        super().__init__(f"{field} = {text}: {rule}")
 
 
 def _plain(value):
     """``value`` as the user wrote it: a numpy scalar as its Python number (``0.5``,
-    not ``np.float64(0.5)``), a long text abbreviated to one line."""
+    not ``np.float64(0.5)``)."""
     item = getattr(value, "item", None)
     if callable(item) and getattr(value, "shape", None) == ():
         try:
             value = item()
         except (TypeError, ValueError):  # pragma: no cover - exotic scalar types
             pass
-    if isinstance(value, (str, bytes)) and len(value) > 60:
-        value = value[:57] + "..."
     return value
 
 
