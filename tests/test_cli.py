@@ -276,3 +276,16 @@ def test_ctrl_c_stops_map_within_two_seconds(tmp_path):
     elapsed = time.monotonic() - t0
     assert proc.returncode == 130 and "interrupted" in err and "Traceback" not in err, err
     assert elapsed < 2.0, elapsed
+
+
+@pytest.mark.parametrize("argv, needle", [
+    # found by tests/test_fuzz.py: argparse keeps the last of a repeated flag, so the
+    # refused first value was silently replaced and the default study ran
+    (["continue", "--M", "1e-308", "--M", "775"], "--M is given twice"),
+    # found by tests/test_fuzz.py: 1e6 s of a 12 Hz track is 2e6 events (minutes, GiB)
+    (["simulate", "--duration", "1e6", "--freq", "12", "--amp", "6e-5"], "--duration"),
+    (["simulate", "--duration", "1", "--u0", "9.3e11"], "--u0"),
+])
+def test_fuzz_findings_are_refused(capsys, argv, needle):
+    code, out, err = run(capsys, *argv)
+    assert needle in _one_line(code, err)

@@ -240,6 +240,11 @@ class _Progress:
 # -- simulate -------------------------------------------------------------------
 #: Largest CSV time history ``simulate`` writes (samples; ~200 bytes each as text).
 MAX_SAMPLES = 10_000_000
+#: Longest ``simulate`` run, in cycles of the fastest motion (the natural frequency or
+#: the fastest track component): up to about four events per cycle at ~0.25 ms each.
+MAX_CYCLES = 25_000
+#: Largest initial deflection of ``simulate``, in lock zones (its rate: times omega0).
+MAX_INITIAL = 1e6
 
 
 def cmd_simulate(args) -> int:
@@ -256,6 +261,16 @@ def cmd_simulate(args) -> int:
         raise ValidationError("--dt", args.dt, "must be > 0 s")
     if not args.duration > 0:
         raise ValidationError("--duration", args.duration, "must be > 0 s")
+    f_max = max([model.f0] + [c.freq_hz for c in track.components])
+    if args.duration * f_max > MAX_CYCLES:
+        raise ValidationError("--duration", args.duration,
+                              f"spans {args.duration * f_max:.3g} cycles of the fastest motion ({f_max:.4g} Hz); at "
+                              f"most {MAX_CYCLES:g} (about {4 * MAX_CYCLES:.0e} events, a minute of computing)")
+    zl, w0 = model.lock_zone, model.omega0
+    for flag, v, bound, unit in (("--u0", args.u0, MAX_INITIAL * zl, "m"), ("--v0", args.v0, MAX_INITIAL * zl * w0, "m/s")):
+        if abs(v) > bound:
+            raise ValidationError(flag, v, f"must lie within +-{bound:.4g} {unit} ({MAX_INITIAL:g} lock zones"
+                                           f"{' times omega0' if flag == '--v0' else ''})")
     if args.csv:
         n_samples = args.duration / args.dt + 1 if args.dt else max(2001, args.duration * 2000 + 1)
         if n_samples > MAX_SAMPLES:
