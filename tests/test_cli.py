@@ -289,3 +289,89 @@ def test_ctrl_c_stops_map_within_two_seconds(tmp_path):
 def test_fuzz_findings_are_refused(capsys, argv, needle):
     code, out, err = run(capsys, *argv)
     assert needle in _one_line(code, err)
+
+
+@pytest.mark.parametrize(
+    "overrides, freq, amp, key",
+    [
+        ([], "2", "0.005121407349472891", "peak_dq_N"),
+        (["--c", "1757.156794369814"], "4.5", "0.00300485946430386", "peak_acc_m_s2"),
+    ],
+)
+def test_steady_peak_in_the_end_cell_of_a_piece(capsys, overrides, freq, amp, key):
+    # the peak lies in the last sampling cell of a slip phase (just before an event);
+    # reference: dense evaluation of the same exact trajectory (1e6 points per period
+    # plus a bounded refinement, tests/dense_reference.py), independent of
+    # metrics.peaks_abs. Both are |x| of the same closed-form trajectory, so they agree
+    # to the refinement's accuracy (~1e-11 measured worst); 1e-9 is the requirement.
+    from dense_reference import dense_peak_abs
+
+    from hbfric import Track, preset
+    from hbfric.steady import steady_state
+
+    code, out, err = run(capsys, "steady", *overrides, "--freq", freq, "--amp", amp, "--json", "-")
+    assert code == 0, err
+    got = json.loads(out)[key]
+    model = preset("y25-empty")
+    if overrides:
+        model = model.with_(c=float(overrides[1]))
+    ss = steady_state(model, Track.harmonic(float(amp), float(freq)))
+    traj = ss.trajectory
+    attr = {"peak_dq_N": "dQ", "peak_acc_m_s2": "z_acc"}[key]
+    ref = dense_peak_abs(lambda t: getattr(traj.evaluate(t), attr), traj.seg_t1[:-1], ss.t_section, ss.period)
+    assert got == pytest.approx(ref, rel=1e-9)
+
+
+def test_hb_at_subharmonic_resonance_exits_3_with_a_working_suggestion(capsys):
+    # n = 2 (omega0/2 of y25-empty, c = 0), stick-slip at 20 mm: refused with exit 3 and
+    # one line that names a frequency; that frequency converges (exit 0) and agrees with
+    # 'hbfric steady' there (HB at H = 25 measured within 2e-8: test_harmonic_balance)
+    import re
+
+    from hbfric import preset
+
+    f_res = preset("y25-empty").f0 / 2
+    code, out, err = run(capsys, "hb", "--freq", repr(f_res), "--amp", "0.02")
+    assert code == 3, err
+    assert len(err.strip().splitlines()) == 1 and "resonance" in err
+    f_new = re.search(r"move the frequency to ([0-9.eE+-]+) Hz", err).group(1)
+    code, out, err = run(capsys, "hb", "--freq", f_new, "--amp", "0.02", "--json", "-")
+    assert code == 0, err
+    hb = json.loads(out)
+    code, out, err = run(capsys, "steady", "--freq", f_new, "--amp", "0.02", "--json", "-")
+    assert code == 0, err
+    st = json.loads(out)
+    assert hb["converged"] and hb["consistent"]
+    for k in ("u1_amplitude_m", "rms_acc_m_s2", "peak_acc_m_s2", "peak_dq_N"):
+        assert hb[k] == pytest.approx(st[k], rel=1e-7), k
+
+
+@pytest.mark.parametrize("extra", [[], ["--method", "dlft"]])
+@pytest.mark.parametrize("freq", ["3.007", "3.0071"])
+def test_hb_at_resonance_with_too_little_friction_exits_3_unbounded_like_steady(capsys, freq, extra):
+    # primary resonance of y25-empty (f0 = 3.00710 Hz, c = 0) with mu_k N / (k eta0) =
+    # 0.37 < pi/4: no bounded motion (Den Hartog). 'steady' says "unbounded response"
+    # with exit 3; 'hb' must give the same reason and exit (not an internal topology
+    # error, exit 2), and the DLFT must not report its km-sized orbit as converged
+    code, out, err_steady = run(capsys, "steady", "--freq", freq, "--amp", "5e-3")
+    assert code == 3 and "unbounded response" in err_steady
+    code, out, err = run(capsys, "hb", "--freq", freq, "--amp", "5e-3", *extra)
+    assert code == 3, err
+    assert len(err.strip().splitlines()) == 1 and "unbounded response" in err
+    assert "Traceback" not in err
+
+
+def test_hb_with_equal_static_and_kinetic_friction_solves_like_steady(capsys):
+    # mu_s = mu_k at low Omega: the HB used to fail building its topology (exit 2,
+    # "a reversal must flip the slip direction"); it must agree with 'steady' (HB at
+    # H = 25 measured within 1.1e-7 there: test_harmonic_balance)
+    args = ["--mu-s", "0.17", "--mu-k", "0.17", "--freq", "0.6", "--amp", "0.05", "--json", "-"]
+    code, out, err = run(capsys, "hb", *args)
+    assert code == 0, err
+    hb = json.loads(out)
+    code, out, err = run(capsys, "steady", *args)
+    assert code == 0, err
+    st = json.loads(out)
+    assert hb["converged"] and hb["consistent"] and hb["topology"] == "stick-slip(2)"
+    for k in ("u1_amplitude_m", "rms_acc_m_s2", "peak_acc_m_s2", "peak_dq_N", "stick_fraction"):
+        assert hb[k] == pytest.approx(st[k], rel=3e-7), k

@@ -223,3 +223,12 @@ def test_duplicate_branch_files_are_refused():
     assert e.field == "branch[1].name"
     e = _error({"branch": [dict(GOOD_BRANCH), dict(GOOD_BRANCH, A_to=2.0)]})  # both branch_6Hz.csv
     assert e.field == "branch[1].name"
+
+
+def test_switch_branches_is_a_study_option():
+    from hbfric.study import parse_study
+
+    st = parse_study({"options": {"switch_branches": False}, "branch": [{"freq_hz": 6.0, "A_from": 0.0, "A_to": 1.0}]})
+    assert st.options.switch_branches is False
+    assert _error({"options": {"switch_branches": 1}, "branch": [{"freq_hz": 6.0, "A_from": 0.0, "A_to": 1.0}]}).field \
+        == "options.switch_branches"

@@ -705,53 +705,83 @@ def check_solution(topology: Topology, z, nd: _NonDim, H: int, tail: bool, sampl
 # ----------------------------------------------------------------------------------
 def guess_from_steady_state(ss) -> tuple[Topology, np.ndarray]:
     """Topology and event unknowns from an exact time-domain steady state
-    (:class:`hbfric.steady.SteadyState`)."""
+    (:class:`hbfric.steady.SteadyState`).
+
+    Built from the trajectory's phases over the period ``[t_s, t_s + T]``: pieces
+    shorter than ``1e-9 T`` are dropped and neighbouring pieces of the same phase
+    merged. A zero-length stick (slip ends exactly at the static limit and breaks
+    away at once, as when ``mu_s = mu_k``) or a zero-length slip between events at
+    the same instant thereby disappears: between two slips of opposite direction it is
+    a reversal, between two of the same direction a touch (``u' = 0`` without a
+    change of direction), which the topology needs no event for.
+
+    Raises
+    ------
+    SolverError
+        ``"topology"`` when the phases give no periodic slip sequence (e.g. a single
+        slip direction throughout).
+    """
     if ss.locked:
         return Topology(()), np.array([ss.trajectory.seg_u0[0] / ss.model.lock_zone])
     traj = ss.trajectory
     zl = ss.model.lock_zone
     w = ss.omega
-    times, kinds = list(ss.transition_times), list(ss.transition_kinds)
-    # the phase after each event, from the trajectory
+    T = ss.period
+    t_s = float(ss.t_section)
+    t_end = t_s + T
+    # phases over one period, as (phase, start, end); the run-in is not part of it
+    segs = []
+    for ph, a, b in zip(traj.seg_phase, traj.seg_t0, traj.seg_t1):
+        a, b = max(float(a), t_s), min(float(b), t_end)
+        if b - a <= 1e-9 * T:
+            continue
+        if segs and segs[-1][0] == int(ph):
+            segs[-1][2] = b
+        else:
+            segs.append([int(ph), a, b])
+    if len(segs) > 1 and segs[0][0] == segs[-1][0]:  # the section cut one phase in two
+        ph, a, b = segs.pop()
+        segs[0] = [ph, a - T, segs[0][2]]
+    if len(segs) == 1 and segs[0][0] == 0:
+        return Topology(()), np.array([float(traj.evaluate([0.5 * (segs[0][1] + segs[0][2])]).u[0]) / zl])
+    if len(segs) < 2:
+        raise SolverError("topology", f"the exact steady state has no periodic slip sequence "
+                                      f"(phases over the period: {[g[0] for g in segs]})", reached=ss)
+    if segs[-1][0] == 0:  # the period would open with a breakaway: start at that stick
+        ph, a, b = segs.pop()
+        segs.insert(0, [ph, a - T, b - T])
+    shift = (w * t_s) % TWO_PI
+
+    def tau(t):
+        return w * (t - t_s) + shift
+
     events, z = [], []
-    i = 0
-    t0 = times[0]
-    while i < len(times):
-        k, t = kinds[i], times[i]
-        tau = w * (t - t0) + (w * t0) % TWO_PI
-        if k == "reversal":
-            ph_after = _phase_after(traj, t)
-            events.append((REVERSAL, ph_after))
-            z.append(tau)
-            i += 1
-        elif k == "stick":
-            # the breakaway that ends it: next event (or the first, across the period)
-            if i + 1 < len(times):
-                tb = times[i + 1]
-            else:
-                tb = times[0] + ss.period  # cannot happen with the section at a slip end
-            us = float(traj.evaluate([t]).u[0]) / zl
-            ph_after = _phase_after(traj, min(tb, traj.t_end))
-            events.append((STICK_EVENT, ph_after))
-            z += [tau, tau + w * (tb - t), us]
-            i += 2
-        else:  # a breakaway not preceded by its stick inside the period: wrap
-            i += 1
+    n = len(segs)
+    for k, (ph, a, b) in enumerate(segs):
+        if ph == 0:
+            after = segs[(k + 1) % n][0]
+            mid = t_s + (0.5 * (a + b) - t_s) % T  # the same stuck state, inside the computed period
+            us = float(traj.evaluate([min(max(mid, traj.t0), traj.t_end)]).u[0]) / zl
+            events.append((STICK_EVENT, after))
+            z += [tau(a), tau(b), us]
+        elif segs[k - 1][0] != 0:  # slip after slip (of the other direction): a reversal
+            events.append((REVERSAL, ph))
+            z.append(tau(a))
     return Topology(tuple(events)), np.array(z)
-
-
-def _phase_after(traj, t):
-    tt = min(t + 1e-9 * traj.model.f0 ** -1, traj.t_end)
-    j = int(traj.segment_index([tt])[0])
-    ph = int(traj.seg_phase[j])
-    if ph == 0 and j + 1 < len(traj.seg_phase):
-        ph = int(traj.seg_phase[j + 1])
-    return ph if ph != 0 else 1
 
 
 # ----------------------------------------------------------------------------------
 # Newton
 # ----------------------------------------------------------------------------------
+_EPS = float(np.finfo(float).eps)
+
+#: relative distance to a resonance ``n Omega = 1`` of the linear part below which the
+#: harmonic balance refuses (see :func:`_check_not_resonant`)
+RESONANCE_GUARD = 1e-8
+#: the relative distance from the resonance that the refusal suggests
+RESONANCE_SUGGESTED_SHIFT = 1e-6
+
+
 def rounding_scale(topology: Topology, z, nd: _NonDim, H: int) -> float:
     """Size of the rounding error of the event residuals in units of eps.
 
@@ -777,10 +807,21 @@ def rounding_scale(topology: Topology, z, nd: _NonDim, H: int) -> float:
 
 
 def _newton(funs, z0, Pv, tol, max_iter, floor=None):
-    """Damped Newton on the condensed event system. ``floor(z)`` (optional) gives the
-    rounding scale of the residual (:func:`rounding_scale`): when no step lowers the
-    residual any more and it lies below ``tol * floor(z)``, the solve has reached the
-    precision double arithmetic allows and is reported converged (with that residual)."""
+    """Damped Newton on the condensed event system.
+
+    When no step lowers the residual any more, the solve has reached the precision
+    double arithmetic allows, and is reported converged (with that residual), if the
+    residual ``|R|`` (max-norm) lies below either rounding floor:
+
+    - ``tol * floor(z)``, ``floor`` (optional) the rounding scale of the residual's
+      terms (:func:`rounding_scale`);
+    - ``eps ||J||_inf max(1, ||z||_inf)``: the root is representable only to
+      ``eps |z_i| / 2`` per unknown, so even the floating-point point nearest the root
+      has a residual up to ``||J||_inf eps ||z||_inf / 2`` (``J = dR/dz``). This is
+      what limits the balance near a resonance of the linear part where the harmonic's
+      own forcing vanishes (a symmetric orbit at ``n Omega = 1``, ``n`` even): the
+      terms stay small but ``J`` grows like ``1 / |1 - n^2 Omega^2|``.
+    """
     fun, fres = funs[0], funs[1]
     z = np.array(z0, dtype=float)
     r, J = fun(z, Pv)
@@ -817,6 +858,11 @@ def _newton(funs, z0, Pv, tol, max_iter, floor=None):
                     sc = floor(z)
                     if nr <= tol * sc:
                         return z, nr, it, True, f"converged to the rounding floor (residual {nr:.3g}, scale {sc:.3g})"
+                jz = _EPS * float(np.max(np.sum(np.abs(np.asarray(J, dtype=float)), axis=1))) * max(
+                    1.0, float(np.max(np.abs(z))))
+                if nr <= jz:
+                    return z, nr, it, True, (f"converged to the rounding floor (residual {nr:.3g}, "
+                                             f"eps |J| |z| = {jz:.3g})")
                 return z, nr, it, False, f"no descent (residual stuck at {nr:.3g})"
             rn, Jn = fun(zn, Pv)
             rn = np.asarray(rn, dtype=float).ravel()
@@ -825,22 +871,75 @@ def _newton(funs, z0, Pv, tol, max_iter, floor=None):
     return z, nr, max_iter, False, f"no convergence in {max_iter} iterations (residual {nr:.3g})"
 
 
-def _check_not_resonant(nd: _NonDim):
-    """Refuse an exact resonance of a harmonic of the undamped linear part.
+def _check_not_resonant(nd: _NonDim, freq_hz: float | None = None):
+    """Refuse a point too close to a resonance ``n Omega = 1`` of the linear part.
 
-    With ``c = 0`` and ``n Omega = 1`` for an integer ``n`` the balance of harmonic ``n``
-    reads ``0 * X_n = G_n - F_n``: ``X_n`` is no longer determined by the elimination
-    (and for ``n > H`` the closed-form tail is singular). The exact time-domain steady
-    state handles it; the harmonic balance says so instead of returning NaN."""
-    if nd.zeta > 0 or nd.Omega <= 0:
+    The balance of harmonic ``n`` reads ``D_n X_n = G_n - F_n`` with
+    ``D_n = 1 - n^2 Omega^2 + 2 i zeta n Omega``; at ``D_n = 0`` (``c = 0``, ``n Omega = 1``)
+    ``X_n`` is not determined by the elimination (for ``n > H`` the closed-form tail is
+    singular). Close to it the elimination amplifies rounding by ``1 / |D_n|``: the
+    event residual's floor grows like ``eps ||dR/dz|| ~ 1 / d`` and so does the
+    error of the reconstruction, with the relative distance
+    ``d = |D_n| / 2`` (``~ |n Omega - 1|`` for ``c = 0``).
+
+    Rule (tailed balance, Y25 with ``c = 0``, ``n`` = 1, 2, 3, stick-slip and pure
+    slip; ``benchmarks/hb_resonance.py``):
+
+    - ``d < RESONANCE_GUARD = 1e-8``: refused here (:class:`SolverError`
+      ``"resonance"``), with the frequency a relative ``RESONANCE_SUGGESTED_SHIFT = 1e-6``
+      away from the resonance as the alternative (or the exact time domain, which has
+      no such singularity).
+    - ``d >= 1e-8``: Newton converges (mostly to the rounding floor of :func:`_newton`)
+      and the error against the exact steady state is the balance's error away from
+      resonance (its ``H``-dependent truncation, ~1e-8 in stick-slip at H = 25) plus
+      at most about ``3e-15 / d`` (u1, rms and peaks of z'' and dQ, peak u): at H = 25
+      at most 2.9e-7 at ``d = 1e-8``, 4.3e-8 at ``1e-7``, 1.8e-8 at ``1e-6``.
+    - At small ``H`` (7, 13) Newton from the exact steady state's events may fail for
+      ``d <= 1e-7`` (its basin shrinks with ``d`` while the truncation moves the
+      events); such a failure is reported as not converged, with this advice.
+    """
+    if nd.Omega <= 0:
         return
-    n = round(1.0 / nd.Omega)
-    if n >= 1 and abs(n * nd.Omega - 1.0) < 1e-12:
-        raise ValidationError(
-            "freq_hz", f"omega0/{n}" if n > 1 else "omega0",
-            f"the excitation is in exact resonance with harmonic {n} of the undamped linear part "
-            f"(n Omega = 1): the harmonic balance is singular there; use hbfric.steady.steady_state "
-            f"or move the frequency by a relative 1e-9")
+    n, dist = _resonance_distance(nd)
+    q = n * nd.Omega
+    if dist >= RESONANCE_GUARD:
+        return
+    where = "omega0" if n == 1 else f"omega0/{n}"
+    suggestion = "use hbfric.steady.steady_state (the exact time-domain steady state)"
+    reached = {"n": n, "relative_distance": dist}
+    if freq_hz is not None:
+        f_res = freq_hz / q
+        side = 1.0 if freq_hz >= f_res else -1.0
+        f_new = f_res * (1.0 + side * RESONANCE_SUGGESTED_SHIFT)
+        reached.update(resonance_freq_hz=f_res, suggested_freq_hz=f_new)
+        suggestion = (f"use 'hbfric steady' / hbfric.steady.steady_state (the exact time-domain steady state), "
+                      f"or move the frequency to {f_new:.12g} Hz (a relative {RESONANCE_SUGGESTED_SHIFT:g} from "
+                      f"the resonance, where the harmonic balance is as accurate as away from it)")
+    raise SolverError(
+        "resonance",
+        f"the excitation is at a relative distance {dist:.2g} from the resonance n Omega = 1 of harmonic n = {n} of "
+        f"the undamped linear part ({where}), closer than {RESONANCE_GUARD:g}: the harmonic balance is too "
+        f"ill-conditioned there (it loses about log10(1/distance) digits); {suggestion}",
+        reached=reached,
+    )
+
+
+def _resonance_distance(nd: _NonDim):
+    """``(n, d)``: the harmonic ``n`` nearest to resonance and the relative distance
+    ``d = |1 - n^2 Omega^2 + 2 i zeta n Omega| / 2`` (``~ |n Omega - 1|`` for c = 0)."""
+    n = max(1, int(round(1.0 / nd.Omega)))
+    q = n * nd.Omega
+    return n, 0.5 * math.hypot(1.0 - q * q, 2.0 * nd.zeta * q)
+
+
+def _resonance_hint(nd: _NonDim, freq_hz: float) -> str:
+    """What to try when Newton failed close to a resonance ``n Omega = 1`` (else "")."""
+    n, dist = _resonance_distance(nd)
+    if dist >= 1e-4:
+        return ""
+    f_res = freq_hz / (n * nd.Omega)
+    return (f" (within a relative {dist:.2g} of the resonance n Omega = 1 of harmonic {n}, {f_res:.12g} Hz, where "
+            f"the balance is ill-conditioned: use 'hbfric steady' / hbfric.steady.steady_state, or more harmonics)")
 
 
 def solve_events(topology: Topology, z0, nd: _NonDim, options: HBOptions):
@@ -887,6 +986,12 @@ def solve_hb(
     ------
     ValidationError
         On bad input (flat track, incommensurate components, guess of the wrong size).
+    SolverError
+        ``"unbounded"`` / ``"no_convergence"``: the exact steady state that would give
+        the topology and guess did not converge (its message says why; at resonance
+        with too little friction there is no bounded periodic motion). ``"resonance"``:
+        the point is too close to a resonance of the linear part
+        (:func:`_check_not_resonant`); the message says what works instead.
     """
     opts = options or HBOptions()
     if not isinstance(model, Oscillator):
@@ -894,13 +999,18 @@ def solve_hb(
     if not isinstance(track, Track):
         raise ValidationError("track", track, "must be an hbfric.Track")
     nd = nondimensional(model, track)
-    _check_not_resonant(nd)
     if max(nd.p) > opts.harmonics:
         raise ValidationError("harmonics", opts.harmonics, f"must be >= the highest excitation order {max(nd.p)}")
     if topology is None or guess is None:
         from .steady import steady_state
 
         ss = steady_state(model, track)
+        if not ss.converged:
+            # no periodic motion to balance (or none found): say why, never balance a
+            # topology read off a failed run
+            reason = "unbounded" if ss.message.startswith("unbounded") else "no_convergence"
+            raise SolverError(reason, f"the exact time-domain steady state that gives the harmonic balance its "
+                                      f"topology and guess did not converge: {ss.message}", reached=ss)
         topo_td, z_td = guess_from_steady_state(ss)
         if topology is None:
             topology = topo_td
@@ -909,6 +1019,8 @@ def solve_hb(
                 raise ValidationError("guess", None, f"needed for topology {topology.label} "
                                       f"(the time domain gives {topo_td.label})")
             guess = z_td
+    if not topology.locked:  # the locked state balances no harmonic of the linear part
+        _check_not_resonant(nd, track.primary.freq_hz)
     z0 = np.asarray(guess, dtype=float).ravel()
     need = topology.n_unknowns if not topology.locked else 1
     if z0.size != need:
@@ -916,6 +1028,8 @@ def solve_hb(
     t0 = time.perf_counter()
     z, res, it, ok, why = solve_events(topology, z0, nd, opts)
     elapsed = time.perf_counter() - t0
+    if not ok and not topology.locked:
+        why += _resonance_hint(nd, track.primary.freq_hz)
     return _finish(model, track, opts, topology, z, nd, res, it, ok, why, elapsed)
 
 
