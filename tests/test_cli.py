@@ -187,8 +187,8 @@ def test_hardening_mistakes_give_one_line_and_exit_2(capsys, tmp_path, monkeypat
 
 
 def test_wheel_unloading_is_flagged_and_warned(capsys):
-    # 6 Hz, 0.3 m (mm typed as m): A = 533, dQ/Q0 = 2 -- the wheel lifts off
-    code, out, err = run(capsys, "steady", "--freq", "6", "--amp", "0.3", "--json", "-")
+    # 9 Hz, 0.08 m (mm typed as m): A = 319, dQ/Q0 = 3.2 -- the wheel lifts off
+    code, out, err = run(capsys, "steady", "--freq", "9", "--amp", "0.08", "--json", "-")
     d = json.loads(out)
     assert code == 0 and d["dq_over_q0"] >= 1 and d["wheel_unloading"] is True
     assert "wheel unloads" in err

@@ -183,11 +183,12 @@ def _finite_summary(out, keys, what):
 
 
 def _wheel_unloading(out) -> None:
-    """Add ``wheel_unloading`` (dQ/Q0 >= 1) to a summary and warn on stderr."""
+    """Add ``wheel_unloading`` (dQ/Q0 >= 1) to a summary and warn on stderr (for a
+    converged result only: a failed solve's values are not a motion)."""
     q = out.get("dq_over_q0")
     flag = bool(q is not None and math.isfinite(q) and q >= 1.0)
     out["wheel_unloading"] = flag
-    if flag:
+    if flag and out.get("converged", True):
         print(f"hbfric: warning: dQ/Q0 = {q:.3g} >= 1: the wheel unloads completely, where the model's "
               "permanent wheel-rail contact no longer holds (check --amp is in metres)", file=sys.stderr)
 
