@@ -446,16 +446,25 @@ def _distances(run: Trajectory, orb: _Orbit, T: float, zl: float, n: int) -> np.
 
 
 def _reached(run: Trajectory, orb: _Orbit, T: float, zl: float, reach_tol: float) -> bool:
-    """Whether the run is seen settling on the stable orbit: its end is within
-    ``reach_tol`` of the orbit, and it is on the orbit to 1e-9 or its distance from the
-    orbit has at least halved over the run (a run that passes near an orbit on its way
+    """Whether the run is seen settling on the stable orbit: it is on the orbit to
+    1e-9; or its end is within ``reach_tol`` of the orbit and its distance from the orbit
+    has at least halved over the run (a run that passes near an orbit on its way
     elsewhere does not halve its distance; one in the orbit's basin does, once the run
-    is longer than ``log 2 / -log max|lambda|`` orbit periods)."""
-    J = max(1, min(int((run.t_end - run.t0) / (orb.k * T) + 1e-9), 64))
+    is longer than ``log 2 / -log max|lambda|`` orbit periods); or, for a weakly
+    attracting orbit, the run is within ``10 reach_tol`` and its distance has shrunk
+    over at least 8 orbit periods at no less than 80 % of the rate ``max |lambda|``
+    predicts (the run is in the orbit's linear regime)."""
+    J = max(1, int((run.t_end - run.t0) / (orb.k * T) + 1e-9))
     d = _distances(run, orb, T, zl, J)
-    if not d[0] <= reach_tol:
+    if d[0] <= 1e-9 or (d[0] <= reach_tol and d[0] <= 0.5 * d[-1]):
+        return True
+    # a weakly attracting orbit (|lambda| near 1, e.g. pure slip far above the lock
+    # zone): the run has followed its linear contraction for at least 8 orbit periods
+    lam = float(orb.floquet.max_abs)
+    if J < 8 or not (0.0 < lam < 1.0) or not d[0] <= 10 * reach_tol or not d[-1] > 0:
         return False
-    return bool(d[0] <= 1e-9 or d[0] <= 0.5 * d[-1])
+    rate = (d[0] / d[-1]) ** (1.0 / J)
+    return bool(rate <= lam**0.8 and np.max(d[: J // 2 + 1]) < d[-1])
 
 
 def _settled(run: Trajectory, T: float, opts, model):
