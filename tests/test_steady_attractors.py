@@ -145,3 +145,17 @@ def test_initial_state_is_validated():
         steady_state(Y25, Track.harmonic(1e-3, 6.0), u0=math.nan)
     with pytest.raises(ValidationError, match="initial_states"):
         find_attractors(Y25, Track.harmonic(1e-3, 6.0), initial_states=[(1.0,)])
+
+
+def test_cli_steady_reports_stability_and_coexisting_attractors(capsys):
+    import json
+
+    from hbfric.cli import main
+
+    amp = Y25.amplitude_for_ratio(0.997, 6.0)
+    assert main(["steady", "--freq", "6", "--amp", repr(amp), "--starts", "9", "--json", "-"]) == 0
+    out = json.loads(capsys.readouterr().out)
+    assert out["stable"] is True and out["locked"] is True and out["max_abs_multiplier"] == 1.0
+    kinds = sorted((a["locked"], a["stick_intervals_per_period"]) for a in out["attractors"])
+    assert kinds == [(False, 2), (True, 1)]
+    assert all(len(a["floquet_multipliers"]) == 2 for a in out["attractors"])

@@ -325,13 +325,19 @@ def cmd_steady(args) -> int:
         raise ValidationError("--freq/--amp", None, "a steady state needs both --freq (Hz) and --amp (m)")
     model = model_from_args(args)
     track = _periodic_track_from_args(args, model)
-    ss = steady_state(model, track, SteadyOptions(n_harmonics=args.harmonics))
+    opts = SteadyOptions(n_harmonics=args.harmonics)
+    ss = steady_state(model, track, opts)
     out = ss.summary()
     out["model"] = model.as_dict()
     out["track"] = track.as_list()
     if ss.converged:
         _finite_summary(out, _RESULT_KEYS, "steady state")
     _wheel_unloading(out)
+    if args.starts > 1:
+        from .steady import find_attractors
+
+        found = [a for a in find_attractors(model, track, options=opts, n_starts=args.starts) if a.converged]
+        out["attractors"] = [a.summary() for a in found]
     if args.plot and ss.converged:
         from .plotting import save, time_history_figure
 
@@ -342,8 +348,13 @@ def cmd_steady(args) -> int:
         _emit_json(args.json, out)
     else:
         for k in ("A", "rms_acc_m_s2", "peak_acc_m_s2", "rms_dq_N", "peak_dq_N", "dq_over_q0", "wheel_unloading",
-                  "u1_amplitude_m", "stick_fraction", "stick_intervals_per_period", "converged"):
+                  "u1_amplitude_m", "stick_fraction", "stick_intervals_per_period", "period_multiple",
+                  "max_abs_multiplier", "stable", "converged"):
             print(f"{k:28s} {out[k]}")
+        for i, a in enumerate(out.get("attractors", [])):
+            print(f"attractor {i + 1}: {'locked' if a['locked'] else str(a['stick_intervals_per_period']) + ' stick(s)'}"
+                  f", period {a['period_multiple']} T, u1 = {a['u1_amplitude_m']:.6g} m, "
+                  f"max |multiplier| = {a['max_abs_multiplier']:.4g}")
     if not ss.converged:
         print(f"hbfric: error: steady state not converged: {ss.message}", file=sys.stderr)
         return EXIT_SOLVE
@@ -827,12 +838,16 @@ def build_parser() -> argparse.ArgumentParser:
     s.set_defaults(func=cmd_simulate)
 
     st = _sub(sub, "steady", "exact periodic steady state (shooting)",
-              "The exact periodic steady state under eta0 sin(2 pi f t) (Newton shooting on the slip-end event map): "
-              "rms and peak of z'' and dQ, dQ/Q0, stick fraction, harmonics of u. Exit 3 when it does not converge "
-              "(e.g. an unbounded response at resonance).")
+              "The exact periodic steady state the motion settles on from rest under eta0 sin(2 pi f t) (Newton "
+              "shooting on the slip-end event map, period T or a period-k subharmonic): rms and peak of z'' and dQ, "
+              "dQ/Q0, stick fraction, harmonics of u, Floquet multipliers and stability. Exit 3 when no periodic "
+              "attractor is found (e.g. an unbounded response at resonance).")
     _add_model_options(st)
     st.add_argument("--harmonics", type=_int("--harmonics", 1, MAX_HARMONICS), default=25,
                     help=f"harmonics of u reported, 1..{MAX_HARMONICS} (default %(default)s)")
+    st.add_argument("--starts", type=_int("--starts", 1, 64), default=1,
+                    help="initial states to start from (1..64, default %(default)s: rest); with more, the distinct "
+                         "coexisting attractors are reported (JSON key 'attractors')")
     st.add_argument("--json", type=_path("--json", True), help="write the result as JSON (PATH, or - for stdout)")
     st.add_argument("--plot", type=_path("--plot"), help="write a figure of one period (.png/.pdf/.svg)")
     st.set_defaults(func=cmd_steady)
