@@ -159,3 +159,31 @@ def test_cli_steady_reports_stability_and_coexisting_attractors(capsys):
     kinds = sorted((a["locked"], a["stick_intervals_per_period"]) for a in out["attractors"])
     assert kinds == [(False, 2), (True, 1)]
     assert all(len(a["floquet_multipliers"]) == 2 for a in out["attractors"])
+
+
+def test_a_failing_switching_solver_is_a_failed_solve_not_a_crash(monkeypatch):
+    # the switching loop raises SolverError on a Zeno cascade or its event budget;
+    # steady_state reports it as converged False with the reason
+    from hbfric import steady as steady_mod
+    from hbfric.errors import SolverError
+
+    real = steady_mod.simulate
+    calls = {"n": 0}
+
+    def failing(*a, **kw):
+        calls["n"] += 1
+        if calls["n"] == 1:
+            raise SolverError("zeno", "17 events at the same instant", reached={"t": 0.25, "u": 0.0, "n_events": 17})
+        return real(*a, **kw)
+
+    monkeypatch.setattr(steady_mod, "simulate", failing)
+    ss = steady_state(Y25, Track.harmonic(1e-3, 6.0))
+    assert not ss.converged and not ss.stable
+    assert "time-domain solver failed at t = 0.25 s" in ss.message and "same instant" in ss.message
+
+
+def test_excitation_outside_the_solved_range_is_refused():
+    from hbfric.errors import ValidationError
+
+    with pytest.raises(ValidationError, match="Omega"):
+        steady_state(Y25, Track.harmonic(1e-3, 1e-6))

@@ -527,6 +527,8 @@ def steady_state(model: Oscillator, track: Track, options: SteadyOptions | None 
         if isinstance(val, bool) or not isinstance(val, (int, float)) or not math.isfinite(val):
             raise ValidationError(name, val, "must be a finite number")
     T = _period_of(track)
+    # the range the search is bounded for (its run-in is counted in periods)
+    model.check_excitation(track.primary.freq_hz, amp_m=track.primary.amp_m)
     try:
         return _search(model, track, T, opts, float(u0), float(v0), float(t0))
     except SolverError as exc:
