@@ -210,7 +210,7 @@ def _check_outputs(args, names):
     for n in names:
         v = getattr(args, n, None)
         if v and v != "-":
-            (check_figure_path if n == "plot" else check_writable)(v, f"--{n}")
+            (check_figure_path if n.startswith("plot") else check_writable)(v, f"--{n.replace('_', '-')}")
 
 
 class _Progress:
@@ -530,7 +530,7 @@ def cmd_continue(args) -> int:
     from .study import branch_file_stem, run_branch
 
     study, single = _study_from_args(args)
-    _check_outputs(args, ("csv", "plot"))
+    _check_outputs(args, ("csv", "plot", "plot_multipliers"))
     if single is None and study.plot and not args.plot:
         from .files import check_path_text
 
@@ -585,6 +585,16 @@ def cmd_continue(args) -> int:
                 path = path.with_name(f"{path.stem}_{'amplitude' if param == 'A' else 'frequency'}{path.suffix}")
             save(response_figure([b for b, _ in items], [lab for _, lab in items], x=param, title=title),
                  path, "--plot")
+            print(f"figure: {path}")
+    if args.plot_multipliers:
+        from .plotting import multiplier_figure, save
+
+        for b, lab, csv_path in zip(branches, labels, paths):
+            path = Path(args.plot_multipliers)
+            if len(branches) > 1:
+                path = path.with_name(f"{path.stem}_{csv_path.stem}{path.suffix}")
+            save(multiplier_figure(b, title=f"{_branch_title(study)}: {lab}, Floquet multipliers"), path,
+                 "--plot-multipliers")
             print(f"figure: {path}")
     bad = [b for b in branches if b.stop_reason != "end of range"]
     if bad:
@@ -885,6 +895,9 @@ def build_parser() -> argparse.ArgumentParser:
     co.add_argument("--study", help="a TOML study file (see src/hbfric/study.py); holds the model, branches and outputs")
     co.add_argument("--csv", type=_path("--csv"), help="CSV of a single branch (a JSON sidecar is written beside it)")
     co.add_argument("--plot", type=_path("--plot"), help="figure of the response curves (.png/.pdf/.svg)")
+    co.add_argument("--plot-multipliers", type=_path("--plot-multipliers"), metavar="PATH",
+                    help="figure of the Floquet multipliers along each branch (.png/.pdf/.svg; with several "
+                         "branches one file each, named after the branch)")
     co.add_argument("--out", type=_path("--out"), default=None, help="output folder of a study (default hbfric-out)")
     co.set_defaults(func=cmd_continue)
 

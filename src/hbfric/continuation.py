@@ -1088,6 +1088,8 @@ def _segment(eng: _Engine, topo, z, lam, lam_to, direction, t_init=None, lam_bac
         if flip.size:
             i = int(flip[0])
             lam_c, z_c = _locate_monitor(eng, topo, y, y_new, i)
+            if lam_c is not None and not hbm._ordered(topo, z_c, eng._nd_from_P(eng.param.P(lam_c))):
+                lam_c = None  # the secant overshot into negative piece lengths: retry a shorter step
             if lam_c is None:
                 h *= 0.5
                 if h < opts.step_min:
