@@ -164,9 +164,10 @@ class _NonDim:
     Omega: float
     zeta: float
     r: float
-    p: tuple  # excitation orders
+    p: tuple  # excitation orders (multiples of the base frequency omega / period_multiple)
     alpha: tuple
     beta: tuple
+    period_multiple: int = 1
 
     @property
     def vector(self):
@@ -176,15 +177,20 @@ class _NonDim:
         return np.array(out, dtype=float)
 
 
-def nondimensional(model: Oscillator, track: Track) -> _NonDim:
+def nondimensional(model: Oscillator, track: Track, period_multiple: int = 1) -> _NonDim:
     """The non-dimensional parameters (module docstring) of ``model`` under ``track``.
 
     The track must be a primary harmonic plus components at integer multiples of it.
+    For a period-``k`` orbit (``period_multiple = k``) the time is ``tau = (omega/k) t``:
+    ``Omega = omega / (k omega0)`` and a track component of order ``p`` (frequency
+    ``p omega``) enters ``g`` at order ``k p``, with the same amplitude
+    (``(k p)^2 alpha`` with ``alpha = M (omega/k)^2 eta_p / (mu_s N)``).
     """
     if track.is_flat:
         raise ValidationError("track", "flat", "harmonic balance needs a track irregularity (--freq, --amp)")
+    k = _period_multiple(period_multiple)
     f1 = track.primary.freq_hz
-    w = track.primary.omega
+    w = track.primary.omega / k
     scale = model.M * w * w / model.static_friction
     orders: dict[int, list] = {}
     for c in track.components:
@@ -192,6 +198,7 @@ def nondimensional(model: Oscillator, track: Track) -> _NonDim:
         p = int(round(ratio))
         if abs(ratio - p) > 1e-9 * ratio:
             raise ValidationError("freq_hz", c.freq_hz, f"must be an integer multiple of the primary {f1!r} Hz")
+        p *= k
         # eta_p = a sin(p tau + phi) = a sin(phi) cos(p tau) + a cos(phi) sin(p tau)
         acc = orders.setdefault(p, [0.0, 0.0])
         acc[0] += scale * c.amp_m * math.sin(c.phase_rad)
@@ -204,7 +211,19 @@ def nondimensional(model: Oscillator, track: Track) -> _NonDim:
         p=ps,
         alpha=tuple(orders[p][0] for p in ps),
         beta=tuple(orders[p][1] for p in ps),
+        period_multiple=k,
     )
+
+
+#: the largest period multiple accepted (a period-k balance needs H >= k harmonics)
+MAX_PERIOD_MULTIPLE = 64
+
+
+def _period_multiple(k) -> int:
+    """The validated period multiple (an integer 1..MAX_PERIOD_MULTIPLE)."""
+    if isinstance(k, bool) or not isinstance(k, (int, np.integer)) or not 1 <= int(k) <= MAX_PERIOD_MULTIPLE:
+        raise ValidationError("period_multiple", k, f"must be an integer from 1 to {MAX_PERIOD_MULTIPLE}")
+    return int(k)
 
 
 def _g(tau, nd: _NonDim, deriv: int = 0):
@@ -381,6 +400,13 @@ class HBOptions:
         Compile the Newton functions to machine code (casadi JIT, needs a C compiler):
         a few seconds more per structure, about 3x faster per evaluation -- worth it
         for long continuations and maps.
+    period_multiple : int
+        ``k`` for a period-``k`` (subharmonic) orbit, period ``k T`` with ``T`` the
+        primary track period (1..64, default 1). The balance is written at the base
+        frequency ``omega / k`` (``tau = (omega/k) t``): ``harmonics`` counts multiples
+        of ``omega / k`` (so ``H >= k`` times the highest track order), the topology's
+        events cover ``k T``, and the excitation frequency ``omega`` is harmonic ``k``
+        of the result.
     """
 
     harmonics: int = 25
@@ -390,10 +416,12 @@ class HBOptions:
     check_consistency: bool = True
     check_samples: int = 360
     jit: bool = False
+    period_multiple: int = 1
 
     def __post_init__(self):
         if int(self.harmonics) != self.harmonics or self.harmonics < 1:
             raise ValidationError("harmonics", self.harmonics, "must be an integer >= 1")
+        object.__setattr__(self, "period_multiple", _period_multiple(self.period_multiple))
         if not (self.tol > 0 and math.isfinite(self.tol)):
             raise ValidationError("tol", self.tol, "must be a positive finite number")
         if int(self.max_iter) != self.max_iter or self.max_iter < 1:
@@ -409,18 +437,22 @@ class HBSolution:
     model, track, options : inputs
     topology : Topology
     z : ndarray
-        The event unknowns (non-dimensional: instants in rad of ``tau = omega t``,
-        stuck displacements in units of ``z_l``).
+        The event unknowns (non-dimensional: instants in rad of ``tau = (omega/k) t``,
+        ``k`` = :attr:`period_multiple`, stuck displacements in units of ``z_l``).
     event_tau : ndarray
-        Transition instants (rad), in order: reversals, and stick starts/ends.
+        Transition instants (rad of ``tau``, in ``[0, 2 pi)`` over the orbit period
+        ``k T``), in order: reversals, and stick starts/ends.
     event_kind : tuple of str
         ``"reversal"``, ``"stick"`` (slip end into stick), ``"breakaway"``.
     stick_u : ndarray
         Stuck displacement of each stick interval (m).
     u_harmonics, F_harmonics, acc_harmonics, dq_harmonics : complex arrays ``X_0..X_H``
-        (convention of :mod:`hbfric.metrics`, time ``t = tau / omega``), SI units.
+        (convention of :mod:`hbfric.metrics` with the base frequency ``omega / k``:
+        ``X_n`` is the harmonic at ``n omega / k``, time ``t = k tau / omega``), SI units.
+        For ``k = 1`` these are the harmonics of ``omega``; for ``k > 1`` the indices
+        that are not multiples of ``k`` are the subharmonic content.
     u1_amplitude : float
-        ``|X_1|`` of ``u`` (m).
+        Amplitude of ``u`` at the excitation frequency ``omega``: ``|X_k|`` (m).
     rms_acc, peak_acc, rms_dq, peak_dq, dq_over_q0, peak_u : metrics of the
         reconstruction with the exact piecewise friction force (SI).
     stick_fraction : float
@@ -466,10 +498,27 @@ class HBSolution:
 
     @property
     def omega(self) -> float:
+        """Excitation (primary track) angular frequency (rad/s)."""
         return self.track.primary.omega
 
     @property
+    def period_multiple(self) -> int:
+        """``k``: the orbit repeats after ``k`` track periods."""
+        return self.options.period_multiple
+
+    @property
+    def omega_base(self) -> float:
+        """Base angular frequency of the balance, ``omega / k`` (rad/s)."""
+        return self.track.primary.omega / self.options.period_multiple
+
+    @property
+    def period(self) -> float:
+        """Orbit period ``k T = 2 pi k / omega`` (s)."""
+        return TWO_PI / self.omega_base
+
+    @property
     def stick_intervals_per_period(self) -> int:
+        """Stick intervals per orbit period ``k T``."""
         return 1 if self.topology.locked else self.topology.n_stick
 
     def evaluate(self, t):
@@ -491,6 +540,7 @@ class HBSolution:
             "amp_m": self.track.primary.amp_m,
             "A": self.A,
             "harmonics": self.options.harmonics,
+            "period_multiple": self.period_multiple,
             "method": "events",
             "tail": self.options.tail,
             "topology": self.topology.label,
@@ -501,11 +551,11 @@ class HBSolution:
             "dq_over_q0": self.dq_over_q0,
             "peak_u_m": self.peak_u,
             "u1_amplitude_m": self.u1_amplitude,
-            "u1_phase_rad": float(np.angle(self.u_harmonics[1])),
+            "u1_phase_rad": float(np.angle(self.u_harmonics[self.period_multiple])),
             "stick_fraction": self.stick_fraction,
             "stick_intervals_per_period": self.stick_intervals_per_period,
             "event_phases_rad": [float(x) for x in self.event_tau],
-            "transition_times_s": [float(x) / self.omega for x in self.event_tau],
+            "transition_times_s": [float(x) / self.omega_base for x in self.event_tau],
             "transition_phases_rad": [float(x) for x in self.event_tau],
             "transition_kinds": list(self.event_kind),
             "locked": self.topology.locked,
@@ -609,7 +659,7 @@ def _friction_np(tau, topology, z, nd):
 def _reconstruct(sol: HBSolution, t):
     model, nd = sol.model, sol._nd
     zl = model.lock_zone
-    w = sol.omega
+    w = sol.omega_base
     tau = w * t
     H = sol.options.harmonics
     if sol.topology.locked:
@@ -735,6 +785,71 @@ def guess_from_steady_state(ss) -> tuple[Topology, np.ndarray]:
             i += 2
         else:  # a breakaway not preceded by its stick inside the period: wrap
             i += 1
+    return Topology(tuple(events)), np.array(z)
+
+
+def guess_from_trajectory(traj, t_start: float, period_multiple: int = 1) -> tuple[Topology, np.ndarray]:
+    """Topology and event unknowns of one orbit period read off a time-domain run.
+
+    The orbit period is ``k T`` (``k = period_multiple``, ``T`` the primary track
+    period). The events of :class:`hbfric.timedomain.Trajectory` ``traj`` from the first
+    slip end at or after ``t_start`` over ``k T`` give the topology (each stick with the
+    breakaway that ends it) and the unknowns in ``tau = (omega/k) t``. A stick whose
+    breakaway lies beyond the run is closed by the breakaway one orbit period earlier
+    (a periodic motion). The run should have settled on its attractor by ``t_start``
+    and extend at least ``k T`` beyond it.
+
+    Returns
+    -------
+    (Topology, ndarray)
+        For a motion without event over ``[t_start, t_start + k T]`` (locked): the
+        empty topology and the stuck displacement (units of ``z_l``).
+
+    Raises
+    ------
+    ValidationError
+        When the run is flat, shorter than ``t_start + k T`` or has no slip end there.
+    """
+    k = _period_multiple(period_multiple)
+    track, model = traj.track, traj.model
+    if track.is_flat:
+        raise ValidationError("track", "flat", "a periodic orbit needs a track irregularity")
+    T = k / track.primary.freq_hz
+    wb = track.primary.omega / k
+    if not traj.t0 <= t_start <= traj.t_end - T * (1 - 1e-12):
+        raise ValidationError("t_start", t_start, f"must lie in [{traj.t0}, {traj.t_end - T}] s "
+                              f"(one orbit period {T:.6g} s before the end of the run)")
+    ev = traj.events
+    t_ev = np.asarray(ev.t, dtype=float)
+    kinds = tuple(ev.kind)
+    ends = [i for i in range(len(t_ev)) if kinds[i] in ("stick", "reversal") and t_start <= t_ev[i] < t_start + T]
+    if not ends:
+        if not np.any((t_ev >= t_start) & (t_ev <= t_start + T)):
+            return Topology(()), np.array([float(traj.evaluate([t_start]).u[0]) / model.lock_zone])
+        raise ValidationError("t_start", t_start, "no slip end within one orbit period after it")
+    i0 = ends[0]
+    t_first = t_ev[i0]
+    tau0 = (wb * t_first) % TWO_PI
+    events, z = [], []
+    for i in range(i0, len(t_ev)):
+        t = t_ev[i]
+        if t >= t_first + T * (1 - 1e-12):
+            break
+        tau = tau0 + wb * (t - t_first)
+        if kinds[i] == "reversal":
+            events.append((REVERSAL, int(ev.phase_after[i])))
+            z.append(tau)
+        elif kinds[i] == "stick":
+            if i + 1 < len(t_ev) and kinds[i + 1] == "breakaway":
+                tb, s_after = t_ev[i + 1], int(ev.phase_after[i + 1])
+            else:  # the breakaway one orbit period earlier
+                prev = [j for j in range(len(t_ev)) if kinds[j] == "breakaway" and t_ev[j] < t_first + 1e-12 * T]
+                if not prev:
+                    raise ValidationError("t_start", t_start, "the last stick's breakaway is not in the run")
+                j = prev[-1]
+                tb, s_after = t_ev[j] + T, int(ev.phase_after[j])
+            events.append((STICK_EVENT, s_after))
+            z += [tau, tau0 + wb * (tb - t_first), float(ev.u[i]) / model.lock_zone]
     return Topology(tuple(events)), np.array(z)
 
 
@@ -891,14 +1006,19 @@ def solve_hb(
         raise ValidationError("model", model, "must be an hbfric.Oscillator")
     if not isinstance(track, Track):
         raise ValidationError("track", track, "must be an hbfric.Track")
-    nd = nondimensional(model, track)
+    nd = nondimensional(model, track, opts.period_multiple)
     _check_not_resonant(nd)
     if max(nd.p) > opts.harmonics:
-        raise ValidationError("harmonics", opts.harmonics, f"must be >= the highest excitation order {max(nd.p)}")
+        raise ValidationError("harmonics", opts.harmonics, f"must be >= the highest excitation order {max(nd.p)} "
+                              f"(in multiples of omega / period_multiple)")
     if topology is None or guess is None:
         from .steady import steady_state
 
         ss = steady_state(model, track)
+        k_td = int(getattr(ss, "period_multiple", 1))
+        if k_td != opts.period_multiple:
+            raise ValidationError("guess", None, f"needed for period_multiple {opts.period_multiple} (the time-domain "
+                                  f"steady state from rest has period multiple {k_td}; see guess_from_trajectory)")
         topo_td, z_td = guess_from_steady_state(ss)
         if topology is None:
             topology = topo_td
@@ -968,7 +1088,7 @@ def _with_metrics(sol: HBSolution) -> HBSolution:
 
     model, nd = sol.model, sol._nd
     H = sol.options.harmonics
-    w = sol.omega
+    w = sol.omega_base
     T = TWO_PI / w
     zl = model.lock_zone
     # harmonics of u from the balance (exact coefficients n <= H), complex convention
@@ -1004,7 +1124,7 @@ def _with_metrics(sol: HBSolution) -> HBSolution:
         sf = float(np.sum(np.diff(b)[np.array(stick, dtype=bool)])) / TWO_PI
     return replace(
         sol, u_harmonics=u_h, F_harmonics=Xall[0], acc_harmonics=Xall[1], dq_harmonics=Xall[2],
-        u1_amplitude=float(abs(u_h[1])), rms_acc=rms_acc, peak_acc=float(pa), rms_dq=rms_dq, peak_dq=float(pd),
+        u1_amplitude=float(abs(u_h[sol.period_multiple])), rms_acc=rms_acc, peak_acc=float(pa), rms_dq=rms_dq, peak_dq=float(pd),
         dq_over_q0=float(pd) / model.Q0, peak_u=float(pu), stick_fraction=float(sf),
     )
 
@@ -1016,6 +1136,7 @@ __all__ = [
     "solve_hb",
     "check_solution",
     "guess_from_steady_state",
+    "guess_from_trajectory",
     "nondimensional",
     "build_time",
     "SolverError",
