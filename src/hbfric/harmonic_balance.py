@@ -53,7 +53,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from . import metrics
+from . import metrics, stability
 from ._generated import fourier as _fourier
 from ._generated import tails as _tails
 from ._generated._ns import NUMPY, casadi_namespace
@@ -459,6 +459,11 @@ class HBSolution:
     converged : bool; residual : float (max-norm, non-dimensional); iterations : int
     consistent : bool; violations : tuple of str (empty when consistent)
     message : str
+    floquet : hbfric.stability.Floquet or None
+        Exact monodromy of the orbit the solution describes (its event instants and
+        the reconstructed ``u`` at each event, :func:`hbfric.stability.floquet_of_hb`);
+        ``None`` when the solve did not converge or the events are out of order.
+        :attr:`stable`, :attr:`max_abs_multiplier`, :attr:`floquet_multipliers` read it.
     """
 
     model: Oscillator
@@ -489,6 +494,7 @@ class HBSolution:
     violations: tuple
     message: str
     solve_time_s: float
+    floquet: object = None
     _nd: _NonDim = field(repr=False, default=None)
     _ev: object = field(repr=False, default=None, compare=False)
 
@@ -515,6 +521,22 @@ class HBSolution:
     def period(self) -> float:
         """Orbit period ``k T = 2 pi k / omega`` (s)."""
         return TWO_PI / self.omega_base
+
+    @property
+    def stable(self) -> bool | None:
+        """Asymptotically stable (every ``|lambda| < 1``; the locked state counts as
+        stable, neutrally); ``None`` without a Floquet analysis."""
+        return None if self.floquet is None else bool(self.floquet.stable)
+
+    @property
+    def max_abs_multiplier(self) -> float:
+        """``max |lambda|`` over the Floquet multipliers (NaN without analysis)."""
+        return math.nan if self.floquet is None else float(self.floquet.max_abs)
+
+    @property
+    def floquet_multipliers(self) -> np.ndarray:
+        """The Floquet multipliers over the orbit period ``k T`` (complex; empty without analysis)."""
+        return np.zeros(0, complex) if self.floquet is None else np.asarray(self.floquet.multipliers)
 
     @property
     def stick_intervals_per_period(self) -> int:
@@ -566,6 +588,9 @@ class HBSolution:
             "consistent": self.consistent,
             "violations": list(self.violations),
             "message": self.message,
+            "floquet_multipliers": [[float(z.real), float(z.imag)] for z in self.floquet_multipliers],
+            "max_abs_multiplier": self.max_abs_multiplier,
+            "stable": self.stable,
         }
 
 
@@ -1122,11 +1147,14 @@ def _with_metrics(sol: HBSolution) -> HBSolution:
         sf = 1.0
     else:
         sf = float(np.sum(np.diff(b)[np.array(stick, dtype=bool)])) / TWO_PI
-    return replace(
+    sol = replace(
         sol, u_harmonics=u_h, F_harmonics=Xall[0], acc_harmonics=Xall[1], dq_harmonics=Xall[2],
-        u1_amplitude=float(abs(u_h[sol.period_multiple])), rms_acc=rms_acc, peak_acc=float(pa), rms_dq=rms_dq, peak_dq=float(pd),
-        dq_over_q0=float(pd) / model.Q0, peak_u=float(pu), stick_fraction=float(sf),
+        u1_amplitude=float(abs(u_h[sol.period_multiple])), rms_acc=rms_acc, peak_acc=float(pa), rms_dq=rms_dq,
+        peak_dq=float(pd), dq_over_q0=float(pd) / model.Q0, peak_u=float(pu), stick_fraction=float(sf),
     )
+    # the exact monodromy of the orbit at the balance's events (closed-form flows and
+    # saltations: a few 2 x 2 products, a small share of the metrics' cost)
+    return replace(sol, floquet=stability.floquet_of_hb(sol))
 
 
 __all__ = [
