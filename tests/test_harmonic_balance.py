@@ -814,3 +814,271 @@ def test_jit_gives_the_same_solution():
     # same expressions, compiled: identical to rounding
     np.testing.assert_allclose(b.z, a.z, rtol=0, atol=1e-13)
     assert b.rms_acc == pytest.approx(a.rms_acc, rel=1e-12)
+
+
+# --------------------------------------------------------------------------------
+# (9) beyond the symmetric orbit: asymmetric and period-k attractors, Floquet multipliers
+# --------------------------------------------------------------------------------
+# Reference: the attractor a long exact run from rest settles on, refined by Newton on
+# the exact k T event map (this file's own shooting, simulate() only) to a scaled
+# residual <= 1e-12; its metrics are exact per-piece integrals of the closed-form motion
+# and its multipliers the exact monodromy (hbfric.stability.floquet_of_trajectory).
+MU3 = Y25.with_(mu_s=0.3, mu_k=0.1)
+
+
+def _slip_ends_of(traj):
+    keep = np.array([k in ("stick", "reversal") for k in traj.events.kind], dtype=bool)
+    return traj.events.t[keep], traj.events.u[keep]
+
+
+@functools.lru_cache(maxsize=None)
+def _attractor(model, freq, A, k, n_run=200):
+    """Exact period-``k`` orbit reached from rest: ``(trajectory from the section over
+    1.3 k T, t_section, k T)``."""
+    from hbfric.timedomain import simulate
+
+    track = hbfric.Track.harmonic(model.amplitude_for_ratio(A, freq), freq)
+    P = k / freq
+    zl = model.lock_zone
+    run = simulate(model, track, n_run / freq)
+    ts, us = _slip_ends_of(run)
+    x = np.array([ts[-1], us[-1]])
+
+    def R(x):
+        tr = simulate(model, track, 1.25 * P, u0=x[1], v0=0.0, t0=x[0])
+        t, u = _slip_ends_of(tr)
+        i = int(np.argmin(np.abs(t - x[0] - P)))
+        return np.array([(t[i] - x[0] - P) / P, (u[i] - x[1]) / zl])
+
+    scale = np.array([P, zl])
+    r = R(x)
+    for _ in range(12):
+        if np.max(np.abs(r)) < 1e-13:
+            break
+        J = np.column_stack([(R(x + d) - r) / (d / scale).sum() for d in np.diag(1e-8 * scale)])
+        x = x + np.linalg.solve(J, -r) * scale
+        r = R(x)
+    assert np.max(np.abs(r)) < 1e-12, r
+    return simulate(model, track, 1.3 * P, u0=x[1], v0=0.0, t0=x[0]), float(x[0]), P
+
+
+def _exact_metrics(traj, t_sec, P, k):
+    """u at the excitation frequency (harmonic k of 2 pi / P), rms z'', event phases
+    (rad of (2 pi / P) t, mod 2 pi) and kinds, Floquet multipliers."""
+    from hbfric import metrics, stability
+
+    wb = TWO_PI / P
+    nodes, wts = metrics.quadrature_grid(traj.events.t, t_sec, P, 80 * wb)
+    e = traj.evaluate(nodes)
+    Xu = metrics.harmonics_from_samples(e.u, nodes, wts, wb, k, P)[k]
+    # the section's own slip end starts the run (not an event of it): its repetition
+    # one period later closes the window
+    sel = (traj.events.t > t_sec + 1e-9 * P) & (traj.events.t < t_sec + P * (1 + 1e-9))
+    ph = np.mod(wb * traj.events.t[sel], TWO_PI)
+    kinds = [kk for kk, s in zip(traj.events.kind, sel) if s]
+    fq = stability.floquet_of_trajectory(traj, t_sec, P)
+    return Xu, metrics.rms(e.z_acc, wts, P), ph, kinds, fq
+
+
+def _hb_on_attractor(model, freq, A, k, H, mirror=False):
+    from hbfric.harmonic_balance import guess_from_trajectory
+
+    traj, t_sec, P = _attractor(model, freq, A, k)
+    topo, z = guess_from_trajectory(traj, t_sec, k)
+    if mirror:  # u -> -u half a track period later (a single-harmonic track)
+        topo, z = _mirrored(topo, z, k)
+    track = hbfric.Track.harmonic(model.amplitude_for_ratio(A, freq), freq)
+    return solve_hb(model, track, HBOptions(harmonics=H, period_multiple=k), topology=topo, guess=z)
+
+
+def _mirrored(topo, z, k):
+    ev, out, j = [], [], 0
+    for kind, s in topo.events:
+        ev.append((kind, -s))
+        if kind == "stick":
+            out += [z[j] + math.pi / k, z[j + 1] + math.pi / k, -z[j + 2]]
+            j += 3
+        else:
+            out.append(z[j] + math.pi / k)
+            j += 1
+    return Topology(tuple(ev)), np.array(out)
+
+
+def _attractor_errors(sol, model, freq, A, k, mirror=False):
+    traj, t_sec, P = _attractor(model, freq, A, k)
+    Xu, rms, ph, kinds, fq = _exact_metrics(traj, t_sec, P, k)
+    if mirror:
+        ph = np.mod(ph + math.pi / k, TWO_PI)  # the mirror image half a track period later
+    assert sol.converged and sol.consistent, (sol.message, sol.violations)
+    assert sorted(sol.event_kind) == sorted(kinds)
+    ev = max(min(_circ(t, p) for p, kk in zip(ph, kinds) if kk == kind)
+             for t, kind in zip(sol.event_tau, sol.event_kind))
+    lam = np.sort_complex(sol.floquet_multipliers)
+    return {
+        # the mirror image has the same |X_k|; with k = 1 the same X_1 (-u(t - T/2))
+        "u_k": abs(abs(sol.u_harmonics[k]) - abs(Xu)) / abs(Xu) if mirror else _rel(sol.u_harmonics[k], Xu),
+        "u_k_amp": abs(sol.u1_amplitude - abs(Xu)) / abs(Xu),
+        "rms_acc": _rel(sol.rms_acc, rms),
+        "events": ev,
+        "multipliers": float(np.max(np.abs(lam - np.sort_complex(fq.multipliers)))),
+        "stable_td": fq.stable,
+    }
+
+
+# Measured at H = 25 (tailed) against the exact attractor (relative; events in rad of
+# tau; multipliers absolute):
+#                                     u at omega   rms z''   events    multipliers
+#   Y25, 1.5 Hz, A = 3 (stick+rev.)   2.4e-9       4.7e-10   7.0e-9    2.3e-9
+#   ... its mirror image              2.2e-9       4.7e-10   7.0e-9    2.3e-9
+#   mu 0.3/0.1, 1.2 Hz, A = 1.5       3.0e-9       1.0e-9    1.3e-7    1.1e-8
+#   (two sticks, not symmetric; the worst event is a breakaway)
+# Tolerances: ~4x the measurement.
+ASYM = [(Y25, 1.5, 3.0, False, 3e-8), (Y25, 1.5, 3.0, True, 3e-8), (MU3, 1.2, 1.5, False, 5e-7)]
+
+
+@pytest.mark.parametrize("model,freq,A,mirror,tol_ev", ASYM)
+def test_asymmetric_attractor_matches_the_exact_time_domain(model, freq, A, mirror, tol_ev):
+    sol = _hb_on_attractor(model, freq, A, 1, 25, mirror)
+    e = _attractor_errors(sol, model, freq, A, 1, mirror)
+    print(e)
+    traj, t_sec, P = _attractor(model, freq, A, 1)
+    # the attractor is not symmetric: no u(t + T/2) = -u(t)
+    from hbfric import stability
+    assert not stability.floquet_of_trajectory(traj, t_sec, P).symmetric
+    assert e["u_k"] < 1.2e-8 and e["rms_acc"] < 4e-9 and e["events"] < tol_ev and e["multipliers"] < 5e-8, e
+    assert sol.stable is True and e["stable_td"] is True
+
+
+def test_one_stick_one_reversal_topology_and_its_mirror():
+    # the reproducer: one stick + one reversal per period, and the mirror image, both
+    # orbits of the exact dynamics (one reached from rest, one by symmetry)
+    a = _hb_on_attractor(Y25, 1.5, 3.0, 1, 25)
+    b = _hb_on_attractor(Y25, 1.5, 3.0, 1, 25, mirror=True)
+    assert a.topology == Topology((("stick", -1), ("reversal", 1)))
+    assert b.topology == Topology((("stick", 1), ("reversal", -1)))
+    # mirror: u_b(t) = -u_a(t - T/2) -> X_n(b) = (-1)^(n+1) X_n(a)
+    n = np.arange(a.options.harmonics + 1)
+    np.testing.assert_allclose(b.u_harmonics, (-1.0) ** (n + 1) * a.u_harmonics, rtol=0,
+                               atol=1e-12 * np.max(np.abs(a.u_harmonics)))
+    np.testing.assert_allclose(b.floquet_multipliers, a.floquet_multipliers, atol=1e-10)
+
+
+# Period-k attractors (mu 0.3/0.1). Measured error against the exact attractor (u at the
+# excitation frequency omega = harmonic k; rms z''; multipliers absolute), tailed:
+#   k = 2 (1.2 Hz, A = 4):  H = 16: 7.4e-7, 8.6e-8, 3.7e-5;  H = 50: 1.6e-9, 6.5e-11, 8.0e-8;
+#                           H = 100: 4.3e-11, 6.3e-12, 3.5e-9
+#   k = 3 (0.5 Hz, A = 5):  H = 24: 9.6e-6, 5.2e-8, 1.3e-4;  H = 75: 2.1e-8, 8.9e-10, 1.9e-7;
+#                           H = 150: 6.4e-10, 2.5e-11, 9.1e-9
+# (H counts harmonics of omega / k: H / k per excitation harmonic.) Tolerances: ~3x.
+def test_period_two_attractor_and_its_convergence_in_H():
+    errs = {}
+    for H in (16, 50):
+        sol = _hb_on_attractor(MU3, 1.2, 4.0, 2, H)
+        assert sol.period_multiple == 2 and sol.summary()["period_multiple"] == 2
+        errs[H] = _attractor_errors(sol, MU3, 1.2, 4.0, 2)
+    print(errs)
+    assert errs[16]["u_k"] < 2.5e-6 and errs[16]["rms_acc"] < 3e-7 and errs[16]["multipliers"] < 1.2e-4
+    assert errs[50]["u_k"] < 5e-9 and errs[50]["rms_acc"] < 2e-10 and errs[50]["multipliers"] < 2.5e-7
+    assert errs[50]["events"] < 1e-7
+    # fast convergence: two orders and more from H = 16 to 50 (a 1/H balance gains 0.5)
+    assert errs[50]["u_k"] < 1e-2 * errs[16]["u_k"]
+    # the orbit is stable with a negative multiplier (the period-2 attractor)
+    assert sol.stable and errs[50]["stable_td"]
+    # the subharmonic content is real: the harmonic at omega / 2 carries motion
+    assert abs(sol.u_harmonics[1]) > 1e-3 * sol.u1_amplitude
+
+
+def test_period_three_attractor():
+    sol = _hb_on_attractor(MU3, 0.5, 5.0, 3, 24)
+    e = _attractor_errors(sol, MU3, 0.5, 5.0, 3)
+    print(e)
+    assert sol.topology.n_stick == 10 and len(sol.event_tau) == 20
+    assert e["u_k"] < 3e-5 and e["rms_acc"] < 1.5e-7 and e["multipliers"] < 4e-4, e
+    assert sol.stable and e["stable_td"]
+    assert math.isclose(sol.period, 3 / 0.5, rel_tol=1e-15)
+    S = sol.summary()
+    assert S["period_multiple"] == 3
+    np.testing.assert_allclose(S["transition_times_s"], np.asarray(sol.event_tau) / (TWO_PI * 0.5 / 3), rtol=1e-15)
+
+
+# Floquet multipliers of the classical points against the exact steady state's orbit.
+# Measured |lambda_HB - lambda_exact| at H = 25: pure slip 6 Hz/2 mm 1.5e-14 (the
+# tailed balance is exact there), two-stick 6 Hz/566 um 8.1e-10, 9 Hz/300 um see the
+# assertion. Tolerances: 5x.
+@pytest.mark.parametrize("freq,amp,tol", [(6.0, 2e-3, 1e-12), (6.0, 1e-3, 1e-12), (6.0, 566e-6, 4e-9),
+                                          (9.0, 300e-6, 4e-9)])
+def test_floquet_multipliers_match_the_exact_orbit(freq, amp, tol):
+    from hbfric import stability
+
+    ss = _steady(freq, amp)
+    ref = stability.floquet_of_trajectory(ss.trajectory, ss.t_section, ss.period)
+    sol = _hb(freq, amp, 25)
+    d = float(np.max(np.abs(np.sort_complex(sol.floquet_multipliers) - np.sort_complex(ref.multipliers))))
+    print(freq, amp, d, sol.floquet_multipliers)
+    assert d < tol
+    assert sol.stable is True and sol.max_abs_multiplier == pytest.approx(ref.max_abs, abs=tol)
+    S = sol.summary()
+    json.dumps(S)
+    assert S["stable"] is True and S["max_abs_multiplier"] == sol.max_abs_multiplier
+    assert len(S["floquet_multipliers"]) == 2 and all(len(p) == 2 for p in S["floquet_multipliers"])
+
+
+def test_locked_state_is_neutrally_stable():
+    tr = _track(6.0, Y25.amplitude_for_ratio(0.7, 6.0))
+    sol = solve_hb(Y25, tr, HBOptions(harmonics=7))
+    assert sol.topology.locked and sol.floquet.neutral and sol.stable is True
+    assert sol.max_abs_multiplier == 1.0
+
+
+def test_not_converged_has_no_floquet():
+    freq, amp = 6.0, 566e-6
+    topo, z = guess_from_steady_state(_steady(freq, amp))
+    sol = solve_hb(Y25, _track(freq, amp), HBOptions(harmonics=25, max_iter=1), topology=topo,
+                   guess=np.asarray(z) + 0.05)
+    assert not sol.converged
+    assert sol.floquet is None and sol.stable is None and math.isnan(sol.max_abs_multiplier)
+    S = sol.summary()
+    assert S["stable"] is None and S["floquet_multipliers"] == []
+
+
+@pytest.mark.parametrize("k", [0, -1, 1.5, True, 65, "2"])
+def test_bad_period_multiple_is_rejected(k):
+    with pytest.raises(ValidationError) as ei:
+        HBOptions(period_multiple=k)
+    assert _field(ei) == "period_multiple"
+
+
+def test_period_multiple_needs_enough_harmonics_and_a_guess():
+    tr = _track(6.0, 2e-3)
+    with pytest.raises(ValidationError) as ei:
+        solve_hb(Y25, tr, HBOptions(harmonics=2, period_multiple=3))
+    assert _field(ei) == "harmonics"
+    # the time domain from rest settles on a period-1 orbit here: a period-2 balance
+    # needs its own guess
+    with pytest.raises(ValidationError) as ei:
+        solve_hb(Y25, tr, HBOptions(harmonics=14, period_multiple=2))
+    assert _field(ei) == "guess"
+
+
+def test_period_one_orbit_solved_as_period_two_is_the_same_orbit():
+    # a period-T orbit is also 2T-periodic: the period-2 balance at H = 26 finds it with
+    # the odd harmonics (of omega / 2) zero and the even ones those of the period-1
+    # balance at H = 13 (the same equations: harmonic 2m of omega / 2 is harmonic m of
+    # omega, and the tails cover the same orders), to rounding
+    from hbfric.harmonic_balance import guess_from_trajectory
+
+    ss = _steady(6.0, 566e-6)
+    from hbfric.timedomain import simulate
+
+    run = simulate(Y25, ss.track, 2.5 * ss.period, u0=ss.trajectory.seg_u0[0], t0=ss.t_section)
+    topo, z = guess_from_trajectory(run, ss.t_section, 2)
+    assert topo.n_stick == 4
+    s2 = solve_hb(Y25, ss.track, HBOptions(harmonics=26, period_multiple=2), topology=topo, guess=z)
+    s1 = _hb(6.0, 566e-6, 13)
+    assert s2.converged and s2.consistent
+    assert np.max(np.abs(s2.u_harmonics[1::2])) < 1e-9 * s2.u1_amplitude
+    np.testing.assert_allclose(s2.u_harmonics[0::2], s1.u_harmonics, rtol=0, atol=1e-9 * s1.u1_amplitude)
+    assert s2.rms_acc == pytest.approx(s1.rms_acc, rel=1e-9)
+    # its monodromy over 2T is the square of the one over T
+    np.testing.assert_allclose(np.sort_complex(s2.floquet_multipliers), np.sort_complex(s1.floquet_multipliers**2),
+                               atol=1e-8)
