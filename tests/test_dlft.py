@@ -377,3 +377,51 @@ def test_default_start_converges_over_a_grid_of_points():
         if ref.stick_fraction == 0 or ref.stick_fraction > 0.15:
             assert sol.topology == expect, (f, a, sol.topology, expect)
         assert abs(sol.stick_fraction - ref.stick_fraction) < 0.1, (f, a)
+
+
+# ----------------------------------------------------------------------------------
+# stability: the DLFT's stick/slip pattern through the exact monodromy
+# ----------------------------------------------------------------------------------
+# Measured |lambda_DLFT - lambda_exact| at H = 25 (default options), against the exact
+# monodromy of the exact steady state (hbfric.stability.floquet_of_trajectory):
+#   6 Hz 2 mm 4.0e-4, 6 Hz 1 mm 5.9e-3 (pure slip), 9 Hz 300 um 3.3e-3,
+#   6 Hz 566 um 6.6e-2 (stick-slip; A - 1 = 0.0046, the stick fraction off by 0.03).
+# Bounds ~2x.
+@pytest.mark.parametrize("amp,freq,tol", [(2e-3, 6.0, 1e-3), (1e-3, 6.0, 1.2e-2), (300e-6, 9.0, 7e-3),
+                                          (566e-6, 6.0, 0.13)])
+def test_floquet_multipliers_against_the_exact_orbit(amp, freq, tol):
+    from hbfric import stability
+
+    ss = _exact(amp, freq)
+    ref = stability.floquet_of_trajectory(ss.trajectory, ss.t_section, ss.period)
+    sol = _dlft(amp, freq, 25)
+    assert sol.converged and sol.floquet is not None
+    d = float(np.max(np.abs(np.sort_complex(sol.floquet_multipliers) - np.sort_complex(ref.multipliers))))
+    assert d < tol, d
+    assert sol.stable is ref.stable is True
+    s = sol.summary()
+    assert s["stable"] is True and s["max_abs_multiplier"] == pytest.approx(sol.max_abs_multiplier)
+    assert len(s["floquet_multipliers"]) == 2
+
+
+def test_segments_follow_the_stick_slip_pattern():
+    from hbfric.dlft import segments_of_dlft
+
+    sol = _dlft(300e-6, 9.0, 25)
+    segs = segments_of_dlft(sol)
+    assert [s.phase for s in segs].count(0) == 2 and len(segs) == 4
+    T = 1 / 9.0
+    assert math.isclose(segs[-1].t1 - segs[0].t0, T, rel_tol=1e-12)
+    assert all(a.t1 == b.t0 for a, b in zip(segs, segs[1:]))
+    stuck = sum(s.t1 - s.t0 for s in segs if s.phase == 0) / T
+    assert abs(stuck - sol.stick_fraction) < 0.02  # the reversals' short stuck runs are not sticks
+    slip = [s.phase for s in _dlft(2e-3, 6.0, 25).floquet and segments_of_dlft(_dlft(2e-3, 6.0, 25))]
+    assert sorted(slip) == [-1, 1]
+
+
+def test_locked_and_not_converged_stability():
+    locked = solve_dlft(Y25, hbfric.Track.harmonic(Y25.amplitude_for_ratio(0.5, 6.0), 6.0), DLFTOptions(harmonics=7))
+    assert locked.stable is True and locked.floquet.neutral
+    bad = solve_dlft(Y25, hbfric.Track.harmonic(566e-6, 6.0), DLFTOptions(harmonics=7, max_iter=1))
+    if not bad.converged:
+        assert bad.floquet is None and bad.stable is None and bad.summary()["floquet_multipliers"] == []

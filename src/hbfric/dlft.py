@@ -99,6 +99,17 @@ H = 25 in stick-slip (u1 at 566 um: +63 % against +26 %). Metrics (rms, peak,
 stick fraction) come from the time samples, with the sampled, cell-averaged force:
 ``z''`` and ``dQ`` keep their jumps (no Gibbs ringing), the peaks are sample maxima.
 
+Stability. The DLFT has no event unknowns; its stick/slip pattern is read off its
+samples (:func:`segments_of_dlft`: the labelled stick runs with their sub-sample
+start and end, a reversal at each short stuck run or sign change of the slip force
+between them) and goes through the same exact monodromy as the event HB
+(:func:`floquet_of_dlft`, :func:`hbfric.stability.floquet_from_segments`). Its
+multipliers therefore carry the error of its event instants. Rule of thumb at H = 25
+on the Y25 wagon (``tests/test_dlft.py``): within about 1e-2 of the exact multipliers
+in pure sliding and in stick-slip away from breakaway, but only to about 0.1 just
+above breakaway (6 Hz/566 um, where its stick fraction is off by 0.03); the stability
+verdict is safe when ``max |lambda|`` is further than that from 1.
+
 The locked state. When ``max |g| <= 1`` (single harmonic: ``A <= 1``) the suspension
 never breaks away; the DLFT would have a singular zeroth harmonic there (any stuck
 position is a solution), so the locked state is returned directly with ``u = 0``
@@ -114,6 +125,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from . import stability
 from .errors import ValidationError
 from .harmonic_balance import nondimensional
 from .model import Oscillator, Track
@@ -413,6 +425,21 @@ class DLFTSolution:
     solve_time_s: float
     build_time_s: float = 0.0
     samples: dict = field(default_factory=dict, repr=False)
+    floquet: object = None
+
+    @property
+    def stable(self) -> bool | None:
+        """Stability of the orbit the DLFT describes (:func:`floquet_of_dlft`); ``None``
+        without a Floquet analysis (not converged)."""
+        return None if self.floquet is None else bool(self.floquet.stable)
+
+    @property
+    def max_abs_multiplier(self) -> float:
+        return math.nan if self.floquet is None else float(self.floquet.max_abs)
+
+    @property
+    def floquet_multipliers(self) -> np.ndarray:
+        return np.zeros(0, complex) if self.floquet is None else np.asarray(self.floquet.multipliers)
 
     @property
     def freq_hz(self) -> float:
@@ -439,6 +466,7 @@ class DLFTSolution:
             "amp_m": self.track.primary.amp_m,
             "A": self.A,
             "harmonics": self.options.harmonics,
+            "period_multiple": 1,
             "method": "dlft",
             "tail": False,
             "topology": self.topology,
@@ -464,6 +492,9 @@ class DLFTSolution:
             "consistent": bool(self.converged and self.periodic),
             "violations": violations,
             "message": self.message,
+            "floquet_multipliers": [[float(z.real), float(z.imag)] for z in self.floquet_multipliers],
+            "max_abs_multiplier": self.max_abs_multiplier,
+            "stable": self.stable,
         }
 
 
@@ -703,7 +734,7 @@ def _finish(model, track, opts, nd, G, z, lam, alt, frac, stw, res, its, ok, per
     else:
         runs, label = _stick_runs(stw, H, N)
         sf = float(np.clip(np.mean(stw), 0.0, 1.0))
-    return DLFTSolution(
+    sol = DLFTSolution(
         model=model, track=track, options=opts, z=np.asarray(z, dtype=float),
         u_harmonics=Xc * zl, F_harmonics=Fc * fs, acc_harmonics=acc_h, dq_harmonics=dq_h,
         u1_amplitude=float(abs(Xc[1])) * zl if H >= 1 else 0.0,
@@ -715,6 +746,106 @@ def _finish(model, track, opts, nd, G, z, lam, alt, frac, stw, res, its, ok, per
         samples={"tau": TWO_PI * np.arange(N) / N, "x": x, "v": v, "f": lam, "f_alt": alt, "frac": frac,
                  "stick": stw, "g": g},
     )
+    if not ok:
+        return sol
+    from dataclasses import replace
+
+    return replace(sol, floquet=floquet_of_dlft(sol))
+
+
+def segments_of_dlft(sol: DLFTSolution):
+    """The stick/slip pattern of a DLFT solution as :class:`hbfric.stability.Segment`
+    pieces over one period (absolute time ``t = tau / omega``).
+
+    Sticks are the labelled stick runs (:attr:`DLFTSolution.stick_intervals`, their
+    sub-sample interpolated start and end); a shorter stuck run is the DLFT's rendering
+    of a reversal, placed at its middle; elsewhere the slip direction is the sign of the
+    corrected force (``f = s r`` while slipping in direction ``s``), and a direct sign
+    change between two samples is a reversal at the zero of the series velocity
+    (linear interpolation). ``u`` at each piece's start is the series ``x z_l`` there;
+    a stick's ``u`` is the series at the middle of the stick (a truncated series is
+    not exactly constant while stuck).
+    """
+    smp = sol.samples
+    N = len(smp["tau"])
+    h = TWO_PI / N
+    w = sol.omega
+    zl = sol.model.lock_zone
+    T = TWO_PI / w
+    z = sol.z
+    H = sol.options.harmonics
+    nh = np.arange(1, H + 1)
+
+    def x_at(tau):
+        tau = np.atleast_1d(tau)
+        return z[0] + np.cos(np.outer(tau, nh)) @ z[1::2] + np.sin(np.outer(tau, nh)) @ z[2::2]
+
+    if sol.topology == "locked":
+        return [stability.Segment(stability.STICK, 0.0, T, float(x_at(0.0)[0]) * zl)]
+    runs = np.asarray(sol.stick_intervals, dtype=float).reshape(-1, 2)
+    tau = smp["tau"]
+    # per sample: 0 inside a labelled stick, None in a short stuck run, else the slip sign
+    lab = np.where(np.asarray(smp["f"]) >= 0, 1, -1).astype(object)
+    lab[np.asarray(smp["stick"]) > 0.5] = None
+    for a, b in runs:
+        inside = ((tau - a) % TWO_PI) <= ((b - a) % TWO_PI)
+        lab[inside] = 0
+    # events: (tau, phase after)
+    events = []
+    for a, b in runs:
+        events.append((a, 0))
+    # walk the samples cyclically, from a labelled (non-None) sample
+    start = next((i for i in range(N) if lab[i] is not None), None)
+    if start is None:
+        return [stability.Segment(stability.STICK, 0.0, T, float(x_at(0.0)[0]) * zl)]
+    prev, prev_i, gap = lab[start], start, 0
+    for step in range(1, N + 1):
+        i = (start + step) % N
+        cur = lab[i]
+        if cur is None:
+            gap += 1
+            continue
+        if cur != prev:
+            if cur != 0 and prev == 0:  # breakaway: the end of the labelled stick
+                b = next(bb for aa, bb in runs if abs(((tau[i] - bb + np.pi) % TWO_PI) - np.pi) <= (gap + 2) * h)
+                events.append((b, cur))
+            elif cur != 0 and prev != 0:  # reversal
+                if gap:
+                    t_rev = tau[prev_i] + 0.5 * (gap + 1) * h
+                else:
+                    v0, v1 = smp["v"][prev_i], smp["v"][i]
+                    t_rev = tau[prev_i] + h * (v0 / (v0 - v1) if v0 != v1 else 0.5)
+                events.append((t_rev % TWO_PI, cur))
+        prev, prev_i, gap = cur, i, 0
+    events.sort(key=lambda e: e[0])
+    segs = []
+    for j, (te, ph) in enumerate(events):
+        t_next = events[j + 1][0] if j + 1 < len(events) else events[0][0] + TWO_PI
+        if ph == 0:
+            u0 = float(x_at(0.5 * (te + t_next))[0]) * zl
+        elif j > 0 and events[j - 1][1] == 0 or (j == 0 and events[-1][1] == 0):
+            u0 = segs[-1].u0 if segs and segs[-1].phase == 0 else float(x_at(te)[0]) * zl
+        else:
+            u0 = float(x_at(te)[0]) * zl
+        segs.append(stability.Segment(int(ph), te / w, t_next / w, u0))
+    # a slip that follows the last stick wraps to the front: its u is that stick's
+    if segs[0].phase != 0 and segs[-1].phase == 0:
+        segs[0] = stability.Segment(segs[0].phase, segs[0].t0, segs[0].t1, segs[-1].u0)
+    return segs
+
+
+def floquet_of_dlft(sol: DLFTSolution):
+    """Floquet multipliers of the orbit a DLFT solution describes: its stick/slip
+    pattern and event instants (:func:`segments_of_dlft`) through the exact monodromy
+    of :func:`hbfric.stability.floquet_from_segments` (closed-form slip flows, saltation
+    at every event). ``None`` when the solve did not converge.
+
+    The DLFT's events are only as good as its truncated, sampled balance: the multipliers
+    carry the error of its event instants (see the module docstring's accuracy note).
+    """
+    if not sol.converged:
+        return None
+    return stability.floquet_from_segments(sol.model, sol.track, segments_of_dlft(sol), period=TWO_PI / sol.omega)
 
 
 # ----------------------------------------------------------------------------------
