@@ -23,7 +23,10 @@ it reports
   (what ``solve_hb`` does by default) and, ``it_nb``/``nb/ms``, from the guess of the
   steady state at a neighbouring amplitude (+2 %: a continuation-like predictor);
 * ``metr/ms``: the rest of a ``solve_hb`` call (consistency check, reconstruction,
-  rms/peaks, harmonics), median wall time of the call minus its Newton time;
+  rms/peaks, harmonics, Floquet multipliers), median wall time of the call minus its
+  Newton time;
+* ``stab%``: the share of the whole ``solve_hb`` call spent on the Floquet multipliers
+  (``hbfric.stability.floquet_of_hb``, median of its own repeats);
 * errors relative to the time-domain steady state: ``|X_1(u)|``, rms z'', rms dQ, and
   the stick fraction (absolute);
 * the ratio of one time-domain steady state (median over repeats) to one HB point:
@@ -104,8 +107,17 @@ def run_events(model, name, f, amp, H, tail, ss, ss_nb, repeats, jit=False):
         s = solve(z0)
         wall.append(time.perf_counter() - t)
         newton.append(s.solve_time_s)
+    from hbfric import stability
+
+    stab = []
+    for _ in range(repeats):
+        t = time.perf_counter()
+        stability.floquet_of_hb(sol)
+        stab.append(time.perf_counter() - t)
     row = {
         "point": name, "variant": ("tailed" if tail else "plain") + ("+jit" if jit else ""), "H": H,
+        "stability_ms": 1e3 * statistics.median(stab),
+        "stability_share": statistics.median(stab) / statistics.median(wall),
         "topology": topo.label,
         "build_s": build, "newton_ms": 1e3 * statistics.median(newton),
         "call_ms": 1e3 * statistics.median(wall),
@@ -199,7 +211,7 @@ def report(rows, td, why, repeats, td_repeats):
     print()
     hdr = (f"{'point':<10} {'variant':<7} {'H':>3} {'build/s':>7} {'newton/ms':>9} {'it':>3} {'it_nb':>5} "
            f"{'nb/ms':>6} {'metr/ms':>7} {'e_u1':>8} {'e_rmsacc':>8} {'e_rmsdq':>8} {'e_stick':>8} "
-           f"{'td/newton':>9} {'td/call':>7}")
+           f"{'td/newton':>9} {'td/call':>7} {'stab%':>5}")
     print(hdr)
     print("-" * len(hdr))
     for r in rows:
@@ -212,7 +224,8 @@ def report(rows, td, why, repeats, td_repeats):
               f"{_fmt(r['newton_ms'], '.3f', 9)} {_fmt(r['iterations'], 'd', 3)} {_fmt(r['it_nb'], 'd', 5)} "
               f"{_fmt(r['nb_ms'], '.3f', 6)} {_fmt(r['metrics_ms'], '.2f', 7)} {_fmt(r['e_u1'], '.1e', 8)} "
               f"{_fmt(r['e_rms_acc'], '.1e', 8)} {_fmt(r['e_rms_dq'], '.1e', 8)} {_fmt(r['e_stick'], '.1e', 8)} "
-              f"{_fmt(tdms / r['newton_ms'], '.3g', 9)} {_fmt(tdms / r['call_ms'], '.2g', 7)}{flag}")
+              f"{_fmt(tdms / r['newton_ms'], '.3g', 9)} {_fmt(tdms / r['call_ms'], '.2g', 7)} "
+              f"{_fmt(None if r.get('stability_share') is None else 100 * r['stability_share'], '.0f', 5)}{flag}")
     print("-" * len(hdr))
     print("newton/ms: Newton solve only (HBSolution.solve_time_s) from the exact steady state's guess;")
     print("it_nb, nb/ms: iterations and Newton time from the guess of the steady state at 1.02 eta0;")

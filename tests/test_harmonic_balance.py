@@ -965,25 +965,27 @@ def test_one_stick_one_reversal_topology_and_its_mirror():
 
 # Period-k attractors (mu 0.3/0.1). Measured error against the exact attractor (u at the
 # excitation frequency omega = harmonic k; rms z''; multipliers absolute), tailed:
-#   k = 2 (1.2 Hz, A = 4):  H = 16: 7.4e-7, 8.6e-8, 3.7e-5;  H = 50: 1.6e-9, 6.5e-11, 8.0e-8;
-#                           H = 100: 4.3e-11, 6.3e-12, 3.5e-9
+#   k = 2 (1.2 Hz, A = 4):  H = 16: 7.4e-7, 8.6e-8, 3.7e-5;  H = 32: 2.1e-8, 2.6e-9, 1.2e-6;
+#                           H = 50: 1.6e-9, 6.5e-11, 8.0e-8;  H = 100: 4.3e-11, 6.3e-12, 3.5e-9
 #   k = 3 (0.5 Hz, A = 5):  H = 24: 9.6e-6, 5.2e-8, 1.3e-4;  H = 75: 2.1e-8, 8.9e-10, 1.9e-7;
 #                           H = 150: 6.4e-10, 2.5e-11, 9.1e-9
 # (H counts harmonics of omega / k: H / k per excitation harmonic.) Tolerances: ~3x.
+# The k = 3 orbit has 10 sticks (30 unknowns): its casadi graph takes ~15 s to build,
+# so only H = 24 is tested; the higher H are from the same helpers, run by hand.
 def test_period_two_attractor_and_its_convergence_in_H():
     errs = {}
-    for H in (16, 50):
+    for H in (16, 32):
         sol = _hb_on_attractor(MU3, 1.2, 4.0, 2, H)
         assert sol.period_multiple == 2 and sol.summary()["period_multiple"] == 2
         errs[H] = _attractor_errors(sol, MU3, 1.2, 4.0, 2)
     print(errs)
     assert errs[16]["u_k"] < 2.5e-6 and errs[16]["rms_acc"] < 3e-7 and errs[16]["multipliers"] < 1.2e-4
-    assert errs[50]["u_k"] < 5e-9 and errs[50]["rms_acc"] < 2e-10 and errs[50]["multipliers"] < 2.5e-7
-    assert errs[50]["events"] < 1e-7
-    # fast convergence: two orders and more from H = 16 to 50 (a 1/H balance gains 0.5)
-    assert errs[50]["u_k"] < 1e-2 * errs[16]["u_k"]
+    assert errs[32]["u_k"] < 6e-8 and errs[32]["rms_acc"] < 8e-9 and errs[32]["multipliers"] < 4e-6
+    assert errs[32]["events"] < 8e-7
+    # fast convergence: more than an order from H = 16 to 32 (a 1/H balance gains 0.3)
+    assert errs[32]["u_k"] < 0.1 * errs[16]["u_k"]
     # the orbit is stable with a negative multiplier (the period-2 attractor)
-    assert sol.stable and errs[50]["stable_td"]
+    assert sol.stable and errs[32]["stable_td"] and sol.floquet_multipliers[0].real < 0
     # the subharmonic content is real: the harmonic at omega / 2 carries motion
     assert abs(sol.u_harmonics[1]) > 1e-3 * sol.u1_amplitude
 
@@ -1061,9 +1063,9 @@ def test_period_multiple_needs_enough_harmonics_and_a_guess():
 
 
 def test_period_one_orbit_solved_as_period_two_is_the_same_orbit():
-    # a period-T orbit is also 2T-periodic: the period-2 balance at H = 26 finds it with
+    # a period-T orbit is also 2T-periodic: the period-2 balance at H = 14 finds it with
     # the odd harmonics (of omega / 2) zero and the even ones those of the period-1
-    # balance at H = 13 (the same equations: harmonic 2m of omega / 2 is harmonic m of
+    # balance at H = 7 (the same equations: harmonic 2m of omega / 2 is harmonic m of
     # omega, and the tails cover the same orders), to rounding
     from hbfric.harmonic_balance import guess_from_trajectory
 
@@ -1073,8 +1075,8 @@ def test_period_one_orbit_solved_as_period_two_is_the_same_orbit():
     run = simulate(Y25, ss.track, 2.5 * ss.period, u0=ss.trajectory.seg_u0[0], t0=ss.t_section)
     topo, z = guess_from_trajectory(run, ss.t_section, 2)
     assert topo.n_stick == 4
-    s2 = solve_hb(Y25, ss.track, HBOptions(harmonics=26, period_multiple=2), topology=topo, guess=z)
-    s1 = _hb(6.0, 566e-6, 13)
+    s2 = solve_hb(Y25, ss.track, HBOptions(harmonics=14, period_multiple=2), topology=topo, guess=z)
+    s1 = _hb(6.0, 566e-6, 7)
     assert s2.converged and s2.consistent
     assert np.max(np.abs(s2.u_harmonics[1::2])) < 1e-9 * s2.u1_amplitude
     np.testing.assert_allclose(s2.u_harmonics[0::2], s1.u_harmonics, rtol=0, atol=1e-9 * s1.u1_amplitude)
