@@ -229,7 +229,8 @@ def report(rows, td, why, repeats, td_repeats):
     print("-" * len(hdr))
     print("newton/ms: Newton solve only (HBSolution.solve_time_s) from the exact steady state's guess;")
     print("it_nb, nb/ms: iterations and Newton time from the guess of the steady state at 1.02 eta0;")
-    print("metr/ms: rest of the solve_hb call (consistency check, reconstruction, rms/peaks, harmonics);")
+    print("metr/ms: rest of the solve_hb call (consistency check, reconstruction, rms/peaks, harmonics, Floquet);")
+    print("stab%: share of the solve_hb call spent on the Floquet multipliers (stability.floquet_of_hb);")
     print("e_*: relative error vs the time-domain steady state (stick fraction absolute);")
     print("td/newton, td/call: one time-domain steady state over one HB point (Newton only / whole call).")
     if why:

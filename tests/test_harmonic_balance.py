@@ -1066,6 +1066,21 @@ def test_period_multiple_needs_enough_harmonics_and_a_guess():
     assert _field(ei) == "guess"
 
 
+def test_default_guess_of_a_period_two_attractor_comes_from_the_steady_state():
+    # hbfric.steady.steady_state returns the period-2 attractor: solve_hb with
+    # period_multiple=2 and no guess starts from it and finds the same orbit as the
+    # guess from this file's own run (to the H = 16 accuracy measured above)
+    track = hbfric.Track.harmonic(MU3.amplitude_for_ratio(4.0, 1.2), 1.2)
+    sol = solve_hb(MU3, track, HBOptions(harmonics=16, period_multiple=2))
+    ref = _hb_on_attractor(MU3, 1.2, 4.0, 2, 16)
+    assert sol.converged and sol.consistent and sol.period_multiple == 2
+    assert sol.u1_amplitude == pytest.approx(ref.u1_amplitude, rel=1e-12)
+    assert sol.rms_acc == pytest.approx(ref.rms_acc, rel=1e-12)
+    with pytest.raises(ValidationError) as ei:  # the period-1 balance needs its own guess here
+        solve_hb(MU3, track, HBOptions(harmonics=16))
+    assert _field(ei) == "guess" and "period_multiple=2" in str(ei.value)
+
+
 def test_period_one_orbit_solved_as_period_two_is_the_same_orbit():
     # a period-T orbit is also 2T-periodic: the period-2 balance at H = 14 finds it with
     # the odd harmonics (of omega / 2) zero and the even ones those of the period-1

@@ -778,12 +778,14 @@ def check_solution(topology: Topology, z, nd: _NonDim, H: int, tail: bool, sampl
 # ----------------------------------------------------------------------------------
 def guess_from_steady_state(ss) -> tuple[Topology, np.ndarray]:
     """Topology and event unknowns from an exact time-domain steady state
-    (:class:`hbfric.steady.SteadyState`)."""
+    (:class:`hbfric.steady.SteadyState`), over its orbit period ``k T``
+    (``k = ss.period_multiple``; solve with ``HBOptions(period_multiple=k)``)."""
     if ss.locked:
         return Topology(()), np.array([ss.trajectory.seg_u0[0] / ss.model.lock_zone])
     traj = ss.trajectory
     zl = ss.model.lock_zone
-    w = ss.omega
+    k_orbit = int(getattr(ss, "period_multiple", 1))
+    w = ss.omega / k_orbit  # tau = (omega / k) t
     times, kinds = list(ss.transition_times), list(ss.transition_kinds)
     # the phase after each event, from the trajectory
     events, z = [], []
@@ -802,7 +804,7 @@ def guess_from_steady_state(ss) -> tuple[Topology, np.ndarray]:
             if i + 1 < len(times):
                 tb = times[i + 1]
             else:
-                tb = times[0] + ss.period  # cannot happen with the section at a slip end
+                tb = times[0] + k_orbit * ss.period  # cannot happen with the section at a slip end
             us = float(traj.evaluate([t]).u[0]) / zl
             ph_after = _phase_after(traj, min(tb, traj.t_end))
             events.append((STICK_EVENT, ph_after))
@@ -1042,8 +1044,9 @@ def solve_hb(
         ss = steady_state(model, track)
         k_td = int(getattr(ss, "period_multiple", 1))
         if k_td != opts.period_multiple:
-            raise ValidationError("guess", None, f"needed for period_multiple {opts.period_multiple} (the time-domain "
-                                  f"steady state from rest has period multiple {k_td}; see guess_from_trajectory)")
+            raise ValidationError("guess", None, f"needed for period_multiple {opts.period_multiple}: the time-domain "
+                                  f"attractor from rest has period multiple {k_td} (set period_multiple={k_td}, "
+                                  f"or build a guess with guess_from_trajectory)")
         topo_td, z_td = guess_from_steady_state(ss)
         if topology is None:
             topology = topo_td
