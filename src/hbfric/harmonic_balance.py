@@ -38,6 +38,21 @@ With the analytic tail on (the default), ``x`` and ``x'`` at the events include
 ``sum_{n>H}`` in closed form; with ``tail=False`` the classical truncated balance is
 solved (it converges as ``1/H`` because ``x'`` has a kink at every event).
 
+Period-``k`` (subharmonic) orbits (``HBOptions(period_multiple=k)``). The balance is
+written at the base frequency ``omega / k``: ``tau = (omega/k) t`` runs over ``2 pi`` in
+one orbit period ``k T``, a track component of order ``p`` enters ``g`` at order
+``k p``, ``Omega = omega / (k omega0)``, and the topology lists the events of the whole
+orbit period. Nothing else changes (the tail, the elimination and the checks are
+written in ``tau``). The harmonics of the result are multiples of ``omega / k``; the
+excitation frequency is harmonic ``k`` (``HBSolution.u1_amplitude`` is ``|X_k|``).
+Asymmetric orbits need nothing special: every harmonic ``n = 1..H`` is balanced and
+the events are independent unknowns.
+
+Stability. The slip phases are linear, so the exact monodromy of the orbit follows
+from its event instants and states alone (:mod:`hbfric.stability`): every converged
+solution carries the Floquet multipliers of the orbit it describes
+(``HBSolution.floquet``), exact to the accuracy of its events.
+
 The locked state (no event: ``x = x_s``, ``f = g - x_s`` with ``|g - x_s| <= 1``) is a
 solution like any other. After a solve the solution's consistency is checked (ordered
 events, no sticking at a reversal, stick force within ``mu_s N``, slip velocity of the
@@ -73,7 +88,8 @@ TAIL_ORDERS = 4
 # ----------------------------------------------------------------------------------
 @dataclass(frozen=True)
 class Topology:
-    """The cyclic sequence of slip ends over one period.
+    """The cyclic sequence of slip ends over one orbit period (``k T`` for a period-``k``
+    orbit, ``HBOptions.period_multiple``).
 
     Parameters
     ----------
@@ -332,6 +348,13 @@ def _residual_exprs(topology, z, P, H, p, tail, xp):
     return res
 
 
+#: common-subexpression elimination only up to this many event unknowns: its cost grows
+#: much faster than the graph (on the many-event topologies of subharmonic orbits it
+#: took most of a build of tens of seconds) while it speeds an evaluation up by a few
+#: tens of per cent only
+CSE_MAX_UNKNOWNS = 8
+
+
 @functools.lru_cache(maxsize=64)
 def _compiled(topology: Topology, H: int, p: tuple, tail: bool, jit: bool = False):
     """casadi Functions for one structure (cached): ``(z, P) -> (R, dR/dz)``,
@@ -351,7 +374,7 @@ def _compiled(topology: Topology, H: int, p: tuple, tail: bool, jit: bool = Fals
     J = ca.jacobian(res, z)
     JP = ca.jacobian(res, P)
     out = [res, J, JP]
-    if hasattr(ca, "cse"):  # common subexpressions (casadi >= 3.6)
+    if hasattr(ca, "cse") and nz <= CSE_MAX_UNKNOWNS:  # common subexpressions (casadi >= 3.6)
         out = [ca.cse(e) for e in out]
     opts = {}
     if jit:
