@@ -108,7 +108,12 @@ multipliers therefore carry the error of its event instants. Rule of thumb at H 
 on the Y25 wagon (``tests/test_dlft.py``): within about 1e-2 of the exact multipliers
 in pure sliding and in stick-slip away from breakaway, but only to about 0.1 just
 above breakaway (6 Hz/566 um, where its stick fraction is off by 0.03); the stability
-verdict is safe when ``max |lambda|`` is further than that from 1.
+verdict is safe when ``max |lambda|`` is further than that from 1 *and* the DLFT has
+the right stick/slip pattern. Where it has not, its multipliers describe another
+orbit: on the Y25 wagon at 1.5 Hz, A = 3 it converges on the symmetric pure-slip orbit
+(max |lambda| 0.9997), although at its reversals the holding force is 0.994 mu_s N
+(the exact motion sticks there) and the attractor is an asymmetric stick-slip orbit
+with lambda = 0.798; the event HB flags that slip orbit as inconsistent.
 
 The locked state. When ``max |g| <= 1`` (single harmonic: ``A <= 1``) the suspension
 never breaks away; the DLFT would have a singular zeroth harmonic there (any stuck
@@ -796,7 +801,10 @@ def segments_of_dlft(sol: DLFTSolution):
     change between two samples is a reversal at the zero of the series velocity
     (linear interpolation). ``u`` at each piece's start is the series ``x z_l`` there;
     a stick's ``u`` is the series at the middle of the stick (a truncated series is
-    not exactly constant while stuck).
+    not exactly constant while stuck), and the slip after it starts there.
+
+    Returns an empty list when the samples show no periodic stick/slip pattern (fewer
+    than two events).
     """
     smp = sol.samples
     N = len(smp["tau"])
@@ -822,10 +830,8 @@ def segments_of_dlft(sol: DLFTSolution):
     for a, b in runs:
         inside = ((tau - a) % TWO_PI) <= ((b - a) % TWO_PI)
         lab[inside] = 0
-    # events: (tau, phase after)
-    events = []
-    for a, b in runs:
-        events.append((a, 0))
+    # events: (tau, phase after); every labelled stick starts one
+    events = [(a, 0) for a, _ in runs]
     # walk the samples cyclically, from a labelled (non-None) sample
     start = next((i for i in range(N) if lab[i] is not None), None)
     if start is None:
@@ -839,8 +845,9 @@ def segments_of_dlft(sol: DLFTSolution):
             continue
         if cur != prev:
             if cur != 0 and prev == 0:  # breakaway: the end of the labelled stick
-                b = next(bb for aa, bb in runs if abs(((tau[i] - bb + np.pi) % TWO_PI) - np.pi) <= (gap + 2) * h)
-                events.append((b, cur))
+                b = next((bb for _, bb in runs if abs(((tau[i] - bb + np.pi) % TWO_PI) - np.pi) <= (gap + 2) * h),
+                         tau[prev_i] + 0.5 * (gap + 1) * h)
+                events.append((b % TWO_PI, cur))
             elif cur != 0 and prev != 0:  # reversal
                 if gap:
                     t_rev = tau[prev_i] + 0.5 * (gap + 1) * h
@@ -849,35 +856,35 @@ def segments_of_dlft(sol: DLFTSolution):
                     t_rev = tau[prev_i] + h * (v0 / (v0 - v1) if v0 != v1 else 0.5)
                 events.append((t_rev % TWO_PI, cur))
         prev, prev_i, gap = cur, i, 0
+    if len(events) < 2:
+        return []
     events.sort(key=lambda e: e[0])
-    segs = []
-    for j, (te, ph) in enumerate(events):
-        t_next = events[j + 1][0] if j + 1 < len(events) else events[0][0] + TWO_PI
-        if ph == 0:
-            u0 = float(x_at(0.5 * (te + t_next))[0]) * zl
-        elif j > 0 and events[j - 1][1] == 0 or (j == 0 and events[-1][1] == 0):
-            u0 = segs[-1].u0 if segs and segs[-1].phase == 0 else float(x_at(te)[0]) * zl
-        else:
-            u0 = float(x_at(te)[0]) * zl
-        segs.append(stability.Segment(int(ph), te / w, t_next / w, u0))
-    # a slip that follows the last stick wraps to the front: its u is that stick's
-    if segs[0].phase != 0 and segs[-1].phase == 0:
-        segs[0] = stability.Segment(segs[0].phase, segs[0].t0, segs[0].t1, segs[-1].u0)
-    return segs
+    n_ev = len(events)
+    ends = [events[j + 1][0] if j + 1 < n_ev else events[0][0] + TWO_PI for j in range(n_ev)]
+    # u of each piece at its start; a stick's u is the series at its middle
+    u0 = [float(x_at(0.5 * (te + t1) if ph == 0 else te)[0]) * zl for (te, ph), t1 in zip(events, ends)]
+    for j, (_, ph) in enumerate(events):
+        if ph != 0 and events[j - 1][1] == 0:  # a slip after a breakaway starts at the stuck u
+            u0[j] = u0[j - 1]
+    return [stability.Segment(int(ph), te / w, t1 / w, u) for (te, ph), t1, u in zip(events, ends, u0)]
 
 
 def floquet_of_dlft(sol: DLFTSolution):
     """Floquet multipliers of the orbit a DLFT solution describes: its stick/slip
     pattern and event instants (:func:`segments_of_dlft`) through the exact monodromy
     of :func:`hbfric.stability.floquet_from_segments` (closed-form slip flows, saltation
-    at every event). ``None`` when the solve did not converge.
+    at every event). ``None`` when the solve did not converge or its samples show no
+    periodic stick/slip pattern.
 
     The DLFT's events are only as good as its truncated, sampled balance: the multipliers
     carry the error of its event instants (see the module docstring's accuracy note).
     """
     if not sol.converged:
         return None
-    return stability.floquet_from_segments(sol.model, sol.track, segments_of_dlft(sol), period=TWO_PI / sol.omega)
+    segs = segments_of_dlft(sol)
+    if not segs:
+        return None
+    return stability.floquet_from_segments(sol.model, sol.track, segs, period=TWO_PI / sol.omega)
 
 
 # ----------------------------------------------------------------------------------
