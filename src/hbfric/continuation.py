@@ -64,14 +64,14 @@ from __future__ import annotations
 
 import math
 import time
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 
 import numpy as np
 
 from . import harmonic_balance as hbm
 from . import stability
 from .errors import SolverError, ValidationError
-from .validation import check_fields
+from .validation import MAX_HARMONICS, check_fields
 from .harmonic_balance import REVERSAL, STICK_EVENT, HBOptions, Topology
 from .model import Harmonic, Oscillator, Track
 
@@ -154,8 +154,9 @@ class ContinuationOptions:
             if int(v) != v or v < 1:
                 raise ValidationError(k, v, "must be an integer >= 1")
 
-    def hb_options(self) -> HBOptions:
-        return HBOptions(harmonics=self.harmonics, tail=self.tail, tol=self.tol, jit=self.jit)
+    def hb_options(self, period_multiple: int = 1) -> HBOptions:
+        return HBOptions(harmonics=self.harmonics, tail=self.tail, tol=self.tol, jit=self.jit,
+                         period_multiple=period_multiple)
 
 
 # ----------------------------------------------------------------------------------
@@ -167,16 +168,22 @@ class _Parameter:
 
     name = ""
 
-    def __init__(self, model: Oscillator, base: Track):
+    def __init__(self, model: Oscillator, base: Track, period_multiple: int = 1):
         self.model = model
         self.base = base
-        self.nd0 = hbm.nondimensional(model, base)
+        #: ``k`` of the period-``k T`` orbits followed (the balance at ``omega / k``)
+        self.period_multiple = int(period_multiple)
+        self.nd0 = hbm.nondimensional(model, base, self.period_multiple)
+
+    def with_period_multiple(self, k: int) -> "_Parameter":
+        """The same parameter for period-``k T`` orbits."""
+        return type(self)(self.model, self.base, k)
 
     def track(self, lam) -> Track:
         raise NotImplementedError
 
     def P(self, lam):
-        return hbm.nondimensional(self.model, self.track(lam)).vector
+        return hbm.nondimensional(self.model, self.track(lam), self.period_multiple).vector
 
     def dP(self, lam):
         raise NotImplementedError
@@ -187,8 +194,8 @@ class _AmplitudeParameter(_Parameter):
 
     name = "A"
 
-    def __init__(self, model, base):
-        super().__init__(model, base)
+    def __init__(self, model, base, period_multiple=1):
+        super().__init__(model, base, period_multiple)
         p = base.primary
         self.A0 = model.amplitude_ratio(p.amp_m, p.freq_hz)
         if self.A0 <= 0:
@@ -217,8 +224,8 @@ class _FrequencyParameter(_Parameter):
 
     name = "freq_hz"
 
-    def __init__(self, model, base):
-        super().__init__(model, base)
+    def __init__(self, model, base, period_multiple=1):
+        super().__init__(model, base, period_multiple)
         self.f0 = base.primary.freq_hz
 
     def track(self, lam) -> Track:
@@ -487,7 +494,7 @@ class Branch:
 class _Engine:
     def __init__(self, model, param: _Parameter, opts: ContinuationOptions, lam_span: float, progress=None):
         self.model, self.param, self.opts = model, param, opts
-        self.hbo = opts.hb_options()
+        self.hbo = opts.hb_options(param.period_multiple)
         self.lam_scale = max(abs(lam_span), 1e-12)
         self.rows, self.special = [], []
         self.progress = progress
@@ -618,7 +625,7 @@ class _Engine:
         zeta = P[1] / (2 * Omega) if Omega > 0 else 0.0
         al = tuple(P[3 + 2 * i] for i in range(len(nd0.p)))
         be = tuple(P[4 + 2 * i] for i in range(len(nd0.p)))
-        return hbm._NonDim(Omega, zeta, P[2], nd0.p, al, be)
+        return hbm._NonDim(Omega, zeta, P[2], nd0.p, al, be, nd0.period_multiple)
 
     # -- stability ----------------------------------------------------------------
     def floquet(self, topo, z, lam, ev=None, symmetric=None):
@@ -632,7 +639,8 @@ class _Engine:
         """
         t0 = time.perf_counter()
         track = self.param.track(lam)
-        T = 1.0 / track.primary.freq_hz if not track.is_flat else 1.0
+        # the orbit period k T (the balance's tau = (omega / k) t runs over 2 pi in it)
+        T = self.param.period_multiple / track.primary.freq_hz if not track.is_flat else 1.0
         zl = self.model.lock_zone
         if topo.locked or track.is_flat:
             u = float(z[0]) * zl if len(z) else 0.0
@@ -682,7 +690,7 @@ class _Engine:
             })
             self._stability(self.rows[-1], self.floquet(Topology(()), [0.0], lam))
             return None
-        nd = hbm.nondimensional(self.model, track)
+        nd = hbm.nondimensional(self.model, track, self.param.period_multiple)
         sol = hbm._finish(self.model, track, self.hbo, topo, np.array(z, float), nd, residual, it, True,
                           "continuation", 0.0)
         self.metrics_s += time.perf_counter() - t0
@@ -691,7 +699,7 @@ class _Engine:
             "freq_hz": p.freq_hz, "amp_m": p.amp_m, "A": sol.A, "rms_acc_m_s2": sol.rms_acc,
             "peak_acc_m_s2": sol.peak_acc, "rms_dq_N": sol.rms_dq, "peak_dq_N": sol.peak_dq,
             "dq_over_q0": sol.dq_over_q0, "stick_fraction": sol.stick_fraction,
-            "u1_amplitude_m": sol.u1_amplitude, "u1_phase_rad": float(np.angle(sol.u_harmonics[1])),
+            "u1_amplitude_m": sol.u1_amplitude, "u1_phase_rad": float(np.angle(sol.u_harmonics[sol.period_multiple])),
             "peak_u_m": sol.peak_u, "topology": topo.label, "n_stick": topo.n_stick if not topo.locked else 0,
             "residual": float(residual), "iterations": int(it), "step": float(step),
             "consistent": bool(sol.consistent), "_events": sol.event_tau, "_kinds": sol.event_kind,
@@ -863,6 +871,94 @@ def _switch_onto(parent: _Engine, request, lam_lo, lam_hi, direction, index):
     return eng, stop, message
 
 
+def doubled(topo: Topology, z):
+    """The period-1 orbit ``(topo, z)`` written as a period-2 one: its events repeated a
+    period ``T`` later, in the base-frequency variable ``tau' = (omega/2) t = tau / 2``
+    (so the copies are ``tau/2`` and ``tau/2 + pi``); stuck displacements unchanged.
+
+    Returns ``(topology, z2, alternate)`` with ``alternate`` the ``(2n, n)`` matrix whose
+    columns (orthonormal) span the perturbations that alternate between the two copies,
+    ``(d, -d)``.
+    """
+    z = np.asarray(z, float)
+    n = len(z)
+    is_tau = np.ones(n, bool)
+    j = 0
+    for kind, _ in topo.events:
+        if kind == STICK_EVENT:
+            is_tau[j + 2] = False
+            j += 3
+        else:
+            j += 1
+    half = np.where(is_tau, 0.5 * z, z)
+    z2 = np.concatenate([half, half + np.where(is_tau, math.pi, 0.0)])
+    alt = np.zeros((2 * n, n))
+    w = np.where(is_tau, 0.5, 1.0)  # d tau' / d tau of each unknown
+    for i in range(n):
+        alt[i, i] = w[i]
+        alt[n + i, i] = -w[i]
+    alt /= np.linalg.norm(alt, axis=0)[None, :]
+    return Topology(tuple(topo.events) * 2), z2, alt
+
+
+def _switch_onto_period_doubling(parent: _Engine, request, lam_lo, lam_hi):
+    """Follow the period-``2k`` branch born at a located period doubling (multiplier
+    ``-1``) of a period-``k`` orbit.
+
+    The orbit ``(topo, z_c)`` is written as a period-``2k`` one (:func:`doubled`, the
+    balance at the base frequency ``omega / 2k``). Its condensed event system
+    ``R_2(z_2, lambda) = 0`` is singular there: the ``-1`` multiplier of the ``k T`` map
+    is a ``+1`` of the ``2 k T`` map, with a null vector ``v`` that alternates between the
+    two copies of the orbit (``v = A w``, ``A`` the alternating basis; ``w`` the null vector
+    of ``dR_2/dz_2 A``). The doubled period-``k`` family keeps ``v . (z_2 - z_c) = 0``; the
+    first point of the period-``2k`` branch solves ``R_2 = 0`` on ``v . S^2 (z_2 - z_c) = h``
+    (the bordered corrector with the tangent ``(v, 0)``), and from there the branch is
+    continued like any other, with the Floquet multipliers of its ``2 k T`` map."""
+    key, lam_c, z_c, topo, sp = request
+    k2 = 2 * parent.param.period_multiple
+    # twice the harmonics: the same content per track period, so that the doubled
+    # orbit solves the period-2k balance as exactly as the period-k one (with H kept,
+    # the balance at omega / 2k truncates the orbit at half the order, and its own
+    # doubling point moves by the truncation error)
+    H2 = 2 * parent.opts.harmonics
+    if k2 > hbm.MAX_PERIOD_MULTIPLE or H2 > MAX_HARMONICS:
+        eng = _Engine(parent.model, parent.param, parent.opts, parent.lam_scale, parent.progress)
+        eng.record(topo, z_c, lam_c)
+        eng.special.append(sp)
+        return eng, STOP_CORRECTOR, (f"the period-{k2} branch at {lam_c:.10g} is not followed: it needs "
+                                     f"{H2} harmonics (at most {MAX_HARMONICS}) and a period multiple <= "
+                                     f"{hbm.MAX_PERIOD_MULTIPLE}")
+    param2 = parent.param.with_period_multiple(k2)
+    opts2 = replace(parent.opts, harmonics=H2)
+    eng = _Engine(parent.model, param2, opts2, parent.lam_scale, parent.progress)
+    eng.branch_switched = True
+    topo2, z2, alt = doubled(topo, z_c)
+    n = len(z2)
+    _, Jz, _ = eng.RJ(topo2, z2, lam_c)
+    w = np.linalg.svd(Jz @ alt)[2][-1]
+    v = alt @ w
+    S = eng.scale(topo2)
+    t0 = np.concatenate([v, [0.0]])
+    t0 = t0 / np.linalg.norm(t0 * S)
+    y_c = np.concatenate([z2, [lam_c]])
+    y1 = None
+    for h0 in (1e-2, 3e-3, 1e-3, 3e-4, 1e-4):
+        y1, _ = eng.corrector(topo2, y_c + h0 * t0, t0)
+        if y1 is not None and np.all(np.isfinite(y1)) and hbm._ordered(topo2, y1[:n], eng._nd_from_P(param2.P(y1[n]))):
+            break
+        y1 = None
+    eng.symmetric = False
+    eng.record(topo2, z2, lam_c)
+    eng.special.append(sp)
+    if y1 is None:
+        return eng, STOP_CORRECTOR, f"no period-{k2} orbit found next to the period doubling at {lam_c:.10g}"
+    t1 = eng.tangent(topo2, y1[:n], y1[n], t0)
+    d = 1.0 if t1[n] >= 0 else -1.0
+    lam_to, lam_back = (lam_hi, lam_lo) if d > 0 else (lam_lo, lam_hi)
+    stop, message = _trace(eng, y1[n], lam_to, d, start=(topo2, y1[:n], y1[n], t1), lam_back=lam_back)
+    return eng, stop, message
+
+
 def _branch_of(eng: _Engine, stop, message, lam_range, t_start, switched=(), extra_meta=None) -> Branch:
     param, opts, model = eng.param, eng.opts, eng.model
     _mark_stability_jumps(eng)
@@ -877,6 +973,9 @@ def _branch_of(eng: _Engine, stop, message, lam_range, t_start, switched=(), ext
         "timing_s": {"total": time.perf_counter() - t_start, "graph_build": eng.build_s,
                      "metrics": eng.metrics_s, "stability": eng.stability_s, "stability_located": eng.locate_s},
         "stability_evaluations": eng.stability_evals,
+        # the orbits' period in track periods: event instants and harmonics are in
+        # multiples of omega / period_multiple
+        "period_multiple": int(param.period_multiple),
     }
     meta.update(extra_meta or {})
     from .files import versions
@@ -936,10 +1035,21 @@ def _run(model, param, lam_from, lam_to, opts, progress=None) -> Branch:
     lo, hi = min(lam_from, lam_to), max(lam_from, lam_to)
     switched = []
     if opts.switch_branches:
+        n_pd = 0
         for k, req in enumerate(eng.switch_requests[:MAX_SWITCHED]):
             t_child = time.perf_counter()
+            if req[0] is stability.Bifurcation.PERIOD_DOUBLING:
+                n_pd += 1
+                child, c_stop, c_msg = _switch_onto_period_doubling(eng, req, lo, hi)
+                k2 = child.param.period_multiple
+                switched.append(_branch_of(child, c_stop, c_msg, [req[1], lam_to], t_child, extra_meta={
+                    "name": f"period{k2}" if n_pd == 1 else f"period{k2}_{n_pd}",
+                    "switched_from": {"kind": req[0].value, "parameter": float(req[1]), "A": float(param.A(req[1]))},
+                }))
+                continue
+            n_sb = k + 1 - n_pd
             child, c_stop, c_msg = _switch_onto(eng, req, lo, hi, direction, k)
-            name = "asym" if k == 0 else f"asym{k + 1}"
+            name = "asym" if n_sb == 1 else f"asym{n_sb}"
             switched.append(_branch_of(child, c_stop, c_msg, [req[1], lam_to], t_child, extra_meta={
                 "name": name,
                 "switched_from": {"kind": req[0].value, "parameter": float(req[1]), "A": float(param.A(req[1]))},
@@ -958,7 +1068,7 @@ def _run(model, param, lam_from, lam_to, opts, progress=None) -> Branch:
             att = _Engine(model, param, opts, lam_to - lam_from, progress)
             a_stop, a_msg = _trace(att, lam_s, lam_to, direction)
             switched.append(_branch_of(att, a_stop, a_msg, [lam_s, lam_to], t_child, extra_meta={
-                "name": "attractor" if k == 0 else f"attractor{k + 1}",
+                "name": "attractor" if n_sb == 1 else f"attractor{n_sb}",
                 "switched_from": {"kind": req[0].value, "parameter": float(req[1]), "A": float(param.A(req[1])),
                                   "seed": "time-domain steady state from rest just beyond the point"},
             }))
@@ -1215,12 +1325,14 @@ def _check_crossings(eng, topo, za, lam_a, fa, zb, lam_b, fb, turning=False):
         if key is stability.Bifurcation.FOLD:
             detail = f"{_WHAT[key]} without a turning point (a branch point) on the {topo.label} branch"
             if eng.branch_switched:
-                out = f"branch point at {eng.param.name} = {lam_c:.10g}: the branch rejoins the symmetric orbit"
+                other = ("the period-1 orbit" if eng.param.period_multiple > 1 else "the symmetric orbit")
+                out = f"branch point at {eng.param.name} = {lam_c:.10g}: the branch rejoins {other}"
         else:
             detail = f"{_WHAT[key]}: the {topo.label} branch {change}"
         eng.note(kind, lam_c, detail + how, fl_c)
         eng.bif_rows.add(len(eng.rows) - 1)
-        if key is stability.Bifurcation.SYMMETRY_BREAKING and z_c is not None:
+        if key in (stability.Bifurcation.SYMMETRY_BREAKING, stability.Bifurcation.PERIOD_DOUBLING) \
+                and z_c is not None:
             eng.switch_requests.append((key, lam_c, np.array(z_c, float), topo, eng.special[-1]))
     return out
 
