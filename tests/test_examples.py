@@ -38,3 +38,12 @@ def test_crosscheck_example(tmp_path, name):
     assert "hb          {'valid'" in out
     for f in ("crosscheck.png", "map.png", "map.csv", "crosscheck_hb.csv"):
         assert (tmp_path / "cx" / f).stat().st_size > 0, f
+
+
+def test_stability_example_locates_the_symmetry_breaking_and_the_attractor(tmp_path):
+    out = _run("stability.py", "st", cwd=tmp_path)
+    assert "symmetry-breaking  A = 2.51111" in out  # regression value (tests/test_continuation.py confirms it)
+    lines = [ln for ln in out.splitlines() if ln.startswith("from rest")]
+    assert "2 stick interval(s)" in lines[0] and "1 stick interval(s)" in lines[1]
+    for f in ("branch_1.5Hz.csv", "branch_1.5Hz_asym.csv", "response_1.5Hz.png", "multipliers_1.5Hz.png"):
+        assert (tmp_path / "st" / f).stat().st_size > 0, f
