@@ -452,16 +452,17 @@ def _reached(run: Trajectory, orb: _Orbit, T: float, zl: float, reach_tol: float
     elsewhere does not halve its distance; one in the orbit's basin does, once the run
     is longer than ``log 2 / -log max|lambda|`` orbit periods); or, for a weakly
     attracting orbit, the run is within ``10 reach_tol`` and its distance has shrunk
-    over at least 8 orbit periods at no less than 80 % of the rate ``max |lambda|``
+    over at least 4 orbit periods at no less than 80 % of the rate ``max |lambda|``
     predicts (the run is in the orbit's linear regime)."""
     J = max(1, int((run.t_end - run.t0) / (orb.k * T) + 1e-9))
     d = _distances(run, orb, T, zl, J)
     if d[0] <= 1e-9 or (d[0] <= reach_tol and d[0] <= 0.5 * d[-1]):
         return True
-    # a weakly attracting orbit (|lambda| near 1, e.g. pure slip far above the lock
-    # zone): the run has followed its linear contraction for at least 8 orbit periods
+    # the run has followed the orbit's linear contraction for at least 4 orbit periods
+    # (a weakly attracting orbit, |lambda| near 1, is seen this way long before the run
+    # comes within reach_tol)
     lam = float(orb.floquet.max_abs)
-    if J < 8 or not (0.0 < lam < 1.0) or not d[0] <= 10 * reach_tol or not d[-1] > 0:
+    if J < 4 or not (0.0 < lam < 1.0) or not d[0] <= 10 * reach_tol or not d[-1] > 0:
         return False
     rate = (d[0] / d[-1]) ** (1.0 / J)
     return bool(rate <= lam**0.8 and np.max(d[: J // 2 + 1]) < d[-1])
