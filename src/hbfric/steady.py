@@ -576,11 +576,16 @@ def _search(model, track, T, opts, u0, v0, t0) -> SteadyState:
         growth = _growth(peaks, T)
         if growth is not None:
             return _failure(model, track, T, opts, run, growth, total)
+        approaching = False
         for orb in candidates:
             if _reached(run, orb, T, zl, opts.reach_tol):
                 return _result(model, track, T, opts, orb, _converged_message(orb, total), total)
+            d = _distances(run, orb, T, zl, max(1, int((run.t_end - run.t0) / (orb.k * T) + 1e-9)))
+            approaching = approaching or bool(d[0] < 0.75 * d[-1])
         ts, us = _slip_ends(run)
-        if len(ts):
+        if len(ts) and not approaching:
+            # (while the run closes in on a stable orbit already found, Newton would
+            # only find it again)
             x0 = (float(ts[-1]), float(us[-1]))
             # the first run-in always tries the period-T maps (most orbits are reached
             # fast); later ones only the periods the run is seen to repeat with
