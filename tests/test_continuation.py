@@ -664,3 +664,117 @@ def test_switch_branches_off_and_option_validation():
         with pytest.raises(hbfric.ValidationError) as e:
             ContinuationOptions(**kw)
         assert e.value.field == fieldname
+
+
+# ----------------------------------------------------------------------------------
+# period doubling and the period-2 branch
+# ----------------------------------------------------------------------------------
+#: mu_s = 0.3, mu_k = 0.1, eta0 = 0.25 m, continued over 0.6..0.7 Hz: the asymmetric
+#: three-stick orbit (reached past a non-smooth fold at 0.6136 Hz) loses stability at a
+#: period doubling, where a stable period-2 branch with six sticks per 2 T starts
+#: (supercritical). H = 50: at H = 25 the balance's truncation moves the located point
+#: by 1.5e-8 Hz from the exact one, at H = 50 by 1.2e-10 Hz.
+PD_ARGS = ["--mu-s", "0.3", "--mu-k", "0.1", "--amp", "0.25", "--freq-from", "0.6", "--freq-to", "0.7",
+           "--harmonics", "50"]
+#: regression value (this continuation, H = 50): where the multiplier reaches -1
+PD_FREQ_HZ = 0.6825935508070088
+
+
+@pytest.fixture(scope="module")
+def pd_run(tmp_path_factory):
+    from hbfric.cli import main
+
+    out = tmp_path_factory.mktemp("pd")
+    path = out / "pd.csv"
+    rc = main(["continue", *PD_ARGS, "--csv", str(path), "--plot", str(out / "pd.png")])
+    assert rc == 0
+    return path, Branch.load(path)
+
+
+def _u_of(branch, i, t):
+    """``u(t)`` (m) of point ``i`` of a branch from its saved harmonics."""
+    k = int(branch.meta.get("period_multiple", 1))
+    w = 2 * math.pi * branch["freq_hz"][i] / k
+    uh = branch.u_harmonics[i]
+    return float(np.real(np.sum(uh * np.exp(1j * np.arange(len(uh)) * w * t))))
+
+
+def _on_period1_orbit(b, f):
+    """A state on the period-1 orbit of ``b`` at the point nearest ``f``: the start of
+    its first stick, ``(t, u)`` (s, m)."""
+    i = int(np.argmin(np.abs(b["freq_hz"] - f)))
+    t = b.event_tau[i][list(b.event_kind[i]).index("stick")] / (2 * math.pi * b["freq_hz"][i])
+    return t, _u_of(b, i, t + 1e-4)  # u of the stick (the reconstruction is smooth there)
+
+
+def test_period_doubling_located_and_confirmed_by_the_time_domain(pd_run):
+    """The located period doubling (regression value PD_FREQ_HZ): the multiplier is -1
+    there. Independent: the exact time domain's period-1 orbit (Newton shooting, not
+    the attractor) has its multiplier cross -1 within 1e-8 Hz of it (measured 1.2e-10),
+    and long runs (3000 T) started on the period-1 orbit settle on period 1 below it
+    and on period 2 above it."""
+    from hbfric.steady import SteadyOptions
+
+    _, b = pd_run
+    model = Y25.with_(mu_s=0.3, mu_k=0.1)
+    (pd,) = [s for s in b.special if s.kind == "period-doubling" and "jumps" not in s.detail]
+    assert pd.parameter == pytest.approx(PD_FREQ_HZ, rel=1e-9)  # regression value
+    lam = np.array([complex(*m) for m in pd.multipliers])
+    assert np.min(np.abs(lam + 1)) < 1e-9
+    t_s, u_s = _on_period1_orbit(b, pd.parameter)
+    opts = SteadyOptions(attractor=False, max_period_multiple=1, symmetric=False)
+    side = []
+    for f in (pd.parameter - 1e-8, pd.parameter + 1e-8):
+        ss = steady_state(model, hbfric.Track.harmonic(0.25, f), opts, u0=u_s, v0=0.0, t0=t_s)
+        assert ss.converged and ss.period_multiple == 1 and not ss.floquet.symmetric
+        lam1 = ss.floquet_multipliers[np.argmin(np.abs(ss.floquet_multipliers + 1))]
+        side.append(float(lam1.real) + 1.0)
+    assert side[0] > 0 > side[1]  # lambda > -1 below (stable), < -1 above
+    for df, period in ((-3e-4, 1), (5e-4, 2)):
+        T = 1.0 / (pd.parameter + df)
+        run = simulate(model, hbfric.Track.harmonic(0.25, pd.parameter + df), 3000 * T, u0=u_s, v0=0.0, t0=t_s)
+        u = run.evaluate(t_s + T * np.arange(2980, 3000)).u  # stroboscopic samples
+        # settled: every second sample repeats to 1e-10 m (measured 1e-13)
+        assert np.ptp(u[::2]) < 1e-10 and np.ptp(u[1::2]) < 1e-10
+        if period == 1:
+            assert abs(u[1] - u[0]) < 1e-10
+        else:
+            assert abs(u[1] - u[0]) > 1e-4  # measured 3.3e-4 m: the two periods differ
+
+
+def test_period2_branch_switched_saved_and_matching_the_exact_period2_attractor(pd_run):
+    """The period-2 branch starts at the period doubling, forwards (supercritical),
+    stable, saved as ``pd_period2.csv`` and listed in the sidecar; at three of its points
+    the exact time domain started on the (now unstable) period-1 orbit returns a
+    period-2 attractor with the same rms and peak z'', |X_1(u)| and multiplier
+    (measured <= 6e-11, 2e-8, 1.4e-9 relative and 3e-7 absolute)."""
+    import json
+
+    from hbfric.steady import SteadyOptions
+
+    path, b = pd_run
+    model = Y25.with_(mu_s=0.3, mu_k=0.1)
+    assert path.with_name("pd_period2.csv").exists() and path.with_name("pd_period2.csv.json").exists()
+    side = json.loads(path.with_name("pd.csv.json").read_text())
+    assert [c["csv"] for c in side["switched_branches"]] == ["pd_period2.csv"]
+    (p2,) = b.switched
+    assert p2.meta["name"] == "period2" and p2.meta["period_multiple"] == 2
+    assert p2.meta["switched_from"]["kind"] == "period-doubling"
+    assert p2["freq_hz"][0] == pytest.approx(PD_FREQ_HZ, rel=1e-9)
+    assert p2["freq_hz"][1] > p2["freq_hz"][0]  # supercritical: the period-2 orbits lie above
+    assert np.all(p2["stable"][1:])
+    assert np.all(p2["topology"] == "stick-slip(6)")  # three sticks per track period, twice
+    # up to the turning point of the period-2 branch (a non-smooth fold)
+    (fold,) = [s for s in p2.special if s.kind == "fold"]
+    f = p2["freq_hz"]
+    rows = [i for i in range(1, len(p2)) if f[i - 1] < f[i] and 0.6827 < f[i] < fold.parameter]
+    assert len(rows) >= 5
+    t_s, u_s = _on_period1_orbit(b, PD_FREQ_HZ)
+    for i in rows[::2][:3]:
+        ss = steady_state(model, hbfric.Track.harmonic(0.25, f[i]), SteadyOptions(symmetric=False),
+                          u0=u_s, v0=0.0, t0=t_s)
+        assert ss.converged and ss.period_multiple == 2, ss.message
+        assert p2["rms_acc_m_s2"][i] == pytest.approx(ss.rms_acc, rel=1e-8)
+        assert p2["peak_acc_m_s2"][i] == pytest.approx(ss.peak_acc, rel=1e-6)
+        assert p2["u1_amplitude_m"][i] == pytest.approx(ss.u1_amplitude, rel=1e-7)
+        assert p2.floquet_multipliers[i][0].real == pytest.approx(ss.floquet_multipliers[0].real, abs=1e-5)

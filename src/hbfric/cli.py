@@ -566,7 +566,12 @@ def cmd_continue(args) -> int:
                 print(f"    {sp.kind} at {where}: {sp.detail}")
         for child in br.switched:  # written beside the branch by Branch.save
             name = child.meta.get("name", "switched")
-            print(f"    switched onto {csv_path.stem}_{name}.csv: {len(child)} points, stop: {child.stop_reason}")
+            src = child.meta.get("switched_from", {})
+            k = int(child.meta.get("period_multiple", 1))
+            what = f"period-{k} orbits (period {k} T)" if k > 1 else "period-1 orbits"
+            at = f" at the {src['kind']} point" if "kind" in src else ""
+            print(f"    switched{at} onto {csv_path.stem}_{name}.csv ({what}): {len(child)} points, "
+                  f"stop: {child.stop_reason}")
         _warn_branch_unloading(br, spec.label)
     if plot:
         from .plotting import response_figure, save
