@@ -293,3 +293,32 @@ def test_model_label_names_the_overrides():
     m = preset("y25-empty").with_(mu_s=0.22, N=9000.0, name="y25-empty+overrides")
     assert model_label(m) == "y25-empty (mu_s = 0.22, N = 9000 N)"
     assert model_label(preset("y25-empty")) == "y25-empty"
+
+
+def test_hb_period_figure_draws_one_orbit_period_of_a_period2_solution(wagon, tmp_path):
+    """A period-2 orbit (mu_s = 0.3, mu_k = 0.1, 1.2 Hz, A = 4: the stable period-2
+    attractor from rest): the figure spans the orbit period 2 T, the HB curve is drawn
+    over all of it, and it lies on the exact period-2 orbit (the difference in u is
+    that of the balance, measured 1.5e-10 m, only where the base-frequency instants are
+    used)."""
+    from hbfric.harmonic_balance import HBOptions, solve_hb
+    from hbfric.steady import steady_state
+
+    model = wagon.with_(mu_s=0.3, mu_k=0.1)
+    f = 1.2
+    track = Track.harmonic(model.amplitude_for_ratio(4.0, f), f)
+    exact = steady_state(model, track)
+    assert exact.converged and exact.period_multiple == 2
+    sol = solve_hb(model, track, HBOptions(harmonics=50, period_multiple=2))
+    assert sol.converged and sol.period == pytest.approx(2 / f)
+    fig = hb_period_figure(sol, exact=exact)
+    ax_u = fig.axes[0]
+    assert ax_u.get_xlim() == pytest.approx((0.0, 2 / f))
+    assert "2 T" in fig.axes[-1].get_xlabel()
+    t_hb = ax_u.get_lines()[0].get_xdata()
+    assert t_hb.min() == 0.0 and t_hb.max() == pytest.approx(2 / f)
+    du = fig.axes[1].get_lines()[0].get_ydata()  # HB - exact in u, in the panel's unit
+    unit = fig.axes[1].get_ylabel().split("(")[-1].rstrip(")")
+    scale = {"m": 1.0, "mm": 1e-3, "µm": 1e-6, "nm": 1e-9, "pm": 1e-12}[unit]
+    assert np.nanmax(np.abs(du)) * scale < 1e-9
+    _png(fig, tmp_path, "hb_period2.png")

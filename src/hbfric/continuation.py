@@ -50,8 +50,17 @@ branch as ``<stem>_asym.csv``). When the pitchfork is subcritical (the asymmetri
 born there are unstable or turn back), the attractor from rest just beyond it is
 continued as a further switched branch (``<stem>_attractor.csv``). A switched branch
 stops at a re-seed (the time domain would return the attractor, not its continuation)
-and where it rejoins the symmetric orbit (``"branch point"``). Period doubling is
-located and classified but not switched onto.
+and where it rejoins the symmetric orbit (``"branch point"``).
+
+At a period doubling (multiplier ``-1`` of an asymmetric period-``k`` orbit) the orbit
+is written as a period-``2k`` one (its events repeated a period later, the balance at
+the base frequency ``omega / 2k``, ``HBOptions(period_multiple=2k)``, with twice the
+harmonics so that the doubled orbit solves it as exactly as the original). Its
+condensed event system is singular there with a null vector ``v`` that alternates
+between the two copies; the period-``2k`` branch is entered on ``v . (z_2 - z_c) = h``
+and continued like any other, with the multipliers of its ``2k T`` map
+(``<stem>_period2.csv``; it stops where it rejoins the period-``k`` orbit,
+``"branch point"``).
 
 Stop reasons: ``"end of range"``, ``"minimum step"``, ``"corrector failure"``,
 ``"unbounded"`` (the response grows without bound: at resonance with
@@ -113,9 +122,10 @@ class ContinuationOptions:
         Compile the HB functions with casadi's JIT (see ``HBOptions.jit``).
     switch_branches : bool
         At a located symmetry-breaking point of a symmetric orbit, also follow the
-        asymmetric branch that bifurcates there (a sub-branch of the result, see
+        asymmetric branch that bifurcates there, and at a located period doubling the
+        period-2 branch born there (sub-branches of the result, see
         :attr:`Branch.switched`); default on, so the response curve includes the orbit
-        the system settles on past the loss of symmetry.
+        the system settles on past the loss of stability.
     locate_tol : float
         Relative tolerance on the parameter of a located loss or gain of stability.
     """
@@ -312,7 +322,7 @@ class Branch:
         multiplier ``|lambda| < 1 - 1e-9`` or the neutral locked state;
         ``max_abs_multiplier``: ``max |lambda|`` (1 on a locked stretch).
     event_tau : tuple of ndarray
-        Transition instants (rad of ``omega t``) per point.
+        Transition instants (rad of ``omega t / k``, ``k`` = ``meta["period_multiple"]``) per point.
     event_kind : tuple of tuple of str
     u_harmonics : ndarray, shape (n_points, H + 1)
     special : tuple of SpecialPoint
@@ -324,9 +334,16 @@ class Branch:
         The multipliers of each point over its orbit period, by decreasing modulus.
     switched : tuple of Branch
         Branches switched onto at bifurcations of this one (the asymmetric branch at a
-        symmetry-breaking point). Each has ``meta["switched_from"]``: the kind and the
-        parameter of the point it starts from (its first row), and ``meta["name"]``, the
-        suffix of its file (``"asym"``, ``"asym2"``, ...).
+        symmetry-breaking point, the period-2 branch at a period doubling). Each has
+        ``meta["switched_from"]``: the kind and the parameter of the point it starts from
+        (its first row), and ``meta["name"]``, the suffix of its file (``"asym"``,
+        ``"asym2"``, ``"attractor"``, ``"period2"``, ``"period2_2"``, ...).
+
+    ``meta["period_multiple"]`` is ``k`` of the period-``k T`` orbits of the branch (1, or
+    2 on a period-2 branch): ``event_tau`` are then in rad of ``(omega / k) t`` over the
+    orbit period ``k T``, ``u_harmonics`` are multiples of ``omega / k`` (the excitation
+    frequency is harmonic ``k``; ``u1_amplitude_m`` is ``|X_k|``), and the multipliers
+    are those of the ``k T`` map.
     """
 
     parameter: str
@@ -1325,7 +1342,8 @@ def _check_crossings(eng, topo, za, lam_a, fa, zb, lam_b, fb, turning=False):
         if key is stability.Bifurcation.FOLD:
             detail = f"{_WHAT[key]} without a turning point (a branch point) on the {topo.label} branch"
             if eng.branch_switched:
-                other = ("the period-1 orbit" if eng.param.period_multiple > 1 else "the symmetric orbit")
+                k = eng.param.period_multiple
+                other = f"the period-{k // 2} orbit" if k > 1 else "the symmetric orbit"
                 out = f"branch point at {eng.param.name} = {lam_c:.10g}: the branch rejoins {other}"
         else:
             detail = f"{_WHAT[key]}: the {topo.label} branch {change}"

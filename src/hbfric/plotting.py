@@ -327,18 +327,25 @@ def _diff_scale(values, unit_si: str):
 
 
 def hb_period_figure(sol, exact=None, title: str | None = None, n_samples: int = 1500):
-    """One period of a harmonic-balance solution (u, z'', dQ), stick phases shaded.
+    """One orbit period of a harmonic-balance solution (u, z'', dQ), stick phases shaded.
+
+    The orbit period is ``k T`` for a period-``k`` solution (``sol.period``, with the
+    event instants in rad of the base frequency ``sol.omega_base = omega / k``), ``T``
+    for the usual period-1 one.
 
     With ``exact`` (a :class:`hbfric.steady.SteadyState`) the exact trajectory is drawn
     dashed over the HB curve, at the same phase of the track (``t = 0`` at
-    ``omega t = 0``), and under each quantity a panel shows the difference
-    ``HB - exact`` in a unit chosen for its size (the two curves agree far below the
-    line width, so only the difference shows how far apart they are).
+    ``omega t = 0``), repeated with its own orbit period when that is shorter, and under
+    each quantity a panel shows the difference ``HB - exact`` in a unit chosen for its
+    size (the two curves agree far below the line width, so only the difference shows
+    how far apart they are).
     """
     plt = _plt()
-    T = 2 * math.pi / sol.omega
+    k_orbit = int(getattr(sol, "period_multiple", 1))
+    w_base = getattr(sol, "omega_base", sol.omega / k_orbit)
+    T = 2 * math.pi / w_base  # the orbit period k T (s)
     t = np.linspace(0.0, T, n_samples)
-    ev_t = np.sort(np.asarray(sol.event_tau) / sol.omega)
+    ev_t = np.sort(np.asarray(sol.event_tau) / w_base)
     d = 1e-9 * T
     t = np.unique(np.concatenate([t, ev_t - d, ev_t + d]))
     t = t[(t >= 0) & (t <= T)]
@@ -351,14 +358,16 @@ def hb_period_figure(sol, exact=None, title: str | None = None, n_samples: int =
     guard = 0.0
     if exact is not None:
         tr = exact.trajectory
-        te = exact.t_section + np.mod(t - exact.t_section, T)  # same phase of the track
+        P = float(getattr(exact, "orbit_period", exact.period))  # the exact orbit's period (s)
+        te = exact.t_section + np.mod(t - exact.t_section, P)  # same phase of the track
         e = tr.evaluate(np.clip(te, tr.t0, tr.t_end))
         ex = {"u": e.u, "z_acc": e.z_acc, "dQ": e.dQ}
         # z'' and dQ jump at every event: where the two event instants differ by dt, the
         # difference is a jump-sized spike of width dt; those samples are left out of the
         # difference and the event mismatch is reported instead
-        in_period = tr.seg_t1[(tr.seg_t1 >= exact.t_section) & (tr.seg_t1 < exact.t_section + T)]
-        ev_x = np.mod(in_period, T)
+        in_period = tr.seg_t1[(tr.seg_t1 >= exact.t_section) & (tr.seg_t1 < exact.t_section + P)]
+        reps = max(1, int(round(T / P)))
+        ev_x = np.mod(np.concatenate([in_period + j * P for j in range(reps)]), T)
         if ev_t.size and ev_x.size:
             gap = np.abs(ev_t[:, None] - ev_x[None, :])
             gap = np.minimum(gap, T - gap)
@@ -413,10 +422,12 @@ def hb_period_figure(sol, exact=None, title: str | None = None, n_samples: int =
         ax.grid(True, lw=0.3, alpha=0.6)
     axes[0].legend(loc="lower right", bbox_to_anchor=(1.0, 1.0), ncol=4, fontsize=7, frameon=False,
                    borderaxespad=0.2)
-    axes[-1].set_xlabel(LABEL_TIME + ", one period")
+    axes[-1].set_xlabel(LABEL_TIME + (f", one orbit period ({k_orbit} T = {T:.4g} s)" if k_orbit > 1
+                                       else ", one period"))
     axes[-1].set_xlim(0, T)
     fig.suptitle(title or f"{sol.freq_hz:g} Hz, $\\eta_0$ = {sol.track.primary.amp_m * 1e6:.1f} µm, "
-                 f"A = {sol.A:.3f}, topology {sol.topology.label}", fontsize=10)
+                 f"A = {sol.A:.3f}, topology {sol.topology.label}"
+                 + (f", period-{k_orbit} orbit" if k_orbit > 1 else ""), fontsize=10)
     return fig
 
 
