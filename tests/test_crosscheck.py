@@ -582,3 +582,26 @@ def test_breakaway_point_of_branch_started_at_one_is_valid():
     assert br["A"][0] == 1.0 and br["topology"][0] == "locked"
     c = cc.crosscheck_branch(br, MODEL, indices=[0], workers=1)
     assert c.points[0].flag == cc.VALID, c.points[0].reasons
+
+
+def test_period2_orbit_compared_at_its_base_frequency():
+    """A period-2 orbit (mu_s = 0.3, mu_k = 0.1, 1.2 Hz, A = 4; the attractor from
+    rest): its balance (period_multiple 2) is ``valid`` against the exact steady state,
+    the u1 phase compared at the excitation frequency (harmonic 2 of omega / 2) and the
+    events in rad of (omega / 2) t (measured: 6e-10 rad, 1.8e-8 rad); the point checker
+    balances the period-2 orbit itself; a period-1 claim is ``invalid`` with the reason."""
+    from hbfric.harmonic_balance import HBOptions, solve_hb
+
+    model = preset("y25-empty").with_(mu_s=0.3, mu_k=0.1)
+    track = Track.harmonic(model.amplitude_for_ratio(4.0, 1.2), 1.2)
+    ss = steady_state(model, track)
+    assert ss.converged and ss.period_multiple == 2
+    sol = solve_hb(model, track, HBOptions(harmonics=50, period_multiple=2))
+    pc = cc.compare(cc.hb_values(sol), ss, cc.Tolerances(), "hb")
+    assert pc.flag == cc.VALID, pc.reasons
+    assert pc.diffs["u1_phase_rad"] < 1e-7 and pc.diffs["events_rad"] < 1e-7
+    pc = cc._check_point((model, track, "hb", 25, True, cc.Tolerances(), None))
+    assert pc.flag == cc.VALID, pc.reasons
+    claim = dict(cc.hb_values(sol), period_multiple=1)
+    pc = cc.compare(claim, ss, cc.Tolerances(), "hb")
+    assert pc.flag == cc.INVALID and "period 2 T" in pc.reasons[0]

@@ -136,12 +136,16 @@ def compare(approx: dict, ss, tol: Tolerances, method: str) -> PointCheck:
     ``stick_fraction`` and ``event_phases_rad`` (any may be ``nan``/missing when the
     approximation does not provide it).
     """
+    k_td = int(getattr(ss, "period_multiple", 1))
+    # a period-k orbit: harmonics of omega / k (the excitation frequency is harmonic k),
+    # events in rad of (omega / k) t over the orbit period k T
     td = {
-        "u1_amplitude_m": ss.u1_amplitude, "u1_phase_rad": float(np.angle(ss.u_harmonics[1])),
+        "u1_amplitude_m": ss.u1_amplitude, "u1_phase_rad": float(np.angle(ss.u_harmonics[k_td])),
         "rms_acc_m_s2": ss.rms_acc, "peak_acc_m_s2": ss.peak_acc, "rms_dq_N": ss.rms_dq, "peak_dq_N": ss.peak_dq,
         "stick_fraction": ss.stick_fraction,
     }
-    td_events = np.sort(np.mod(ss.omega * np.asarray(ss.transition_times), 2 * math.pi)) if not ss.locked else np.zeros(0)
+    td_events = (np.sort(np.mod(ss.omega / k_td * np.asarray(ss.transition_times), 2 * math.pi))
+                 if not ss.locked else np.zeros(0))
     td_topo = _td_topology(ss)
     vals = {k: float(approx.get(k, math.nan)) for k in td}
     diffs, reasons = {}, []
@@ -175,7 +179,11 @@ def compare(approx: dict, ss, tol: Tolerances, method: str) -> PointCheck:
     else:
         topo_cmp = topo
     td_cmp = "slip" if td_topo.startswith("stick-slip") and td["stick_fraction"] <= 1e-9 else td_topo
-    if topo_cmp != td_cmp:
+    k_ap = int(approx.get("period_multiple", 1) or 1)
+    if k_ap != k_td:
+        flag = INVALID
+        reasons.append(f"a period-{k_ap} orbit but the exact motion has period {k_td} T")
+    elif topo_cmp != td_cmp:
         flag = INVALID
         reasons.append(f"topology {topo} but the exact motion is {td_topo}")
     else:
@@ -407,8 +415,13 @@ def _check_point(job):
             values = slip_only_values(model, track, harmonics, tail)
         else:
             from .harmonic_balance import HBOptions, solve_hb
+            from .validation import MAX_HARMONICS
 
-            values = hb_values(solve_hb(model, track, HBOptions(harmonics=harmonics, tail=tail)))
+            # the balance of the orbit the motion settles on, at its base frequency
+            # omega / k, with k times the harmonics (the same content per track period)
+            k = int(getattr(ss, "period_multiple", 1)) if ss.converged else 1
+            values = hb_values(solve_hb(model, track, HBOptions(harmonics=min(k * harmonics, MAX_HARMONICS),
+                                                                tail=tail, period_multiple=k)))
     return compare(values, ss, tol, method)
 
 
@@ -452,7 +465,8 @@ def crosscheck_branch(branch, model: Oscillator, *, method: str = "hb", toleranc
             vals = {k: float(branch[k][i]) for k in ("u1_amplitude_m", "u1_phase_rad", "rms_acc_m_s2",
                                                      "peak_acc_m_s2", "rms_dq_N", "peak_dq_N", "stick_fraction")}
             vals["topology"] = str(branch["topology"][i])
-            vals["event_phases_rad"] = list(branch.event_tau[i])
+            vals["event_phases_rad"] = list(branch.event_tau[i])  # rad of (omega / k) t
+            vals["period_multiple"] = int(branch.meta.get("period_multiple", 1))
         jobs.append((model, track, method, H, tl, tol, vals))
     pts = parallel_map(_check_point, jobs, executor, workers, progress)
     meta = {"model": model.as_dict(), "harmonics": H, "tail": tl, "branch_parameter": branch.parameter}
