@@ -70,6 +70,7 @@ from hbfric.harmonic_balance import (
 )
 from hbfric.errors import SolverError, ValidationError
 from hbfric.steady import steady_state
+from hbfric import harmonic_balance as hbm
 
 from den_hartog import for_model, max_friction_ratio, no_stick_threshold_amplitude
 
@@ -1210,3 +1211,40 @@ def test_hb_with_equal_static_and_kinetic_friction_at_low_frequency():
     starts = sorted(float(t) for t, k in zip(sol.event_tau, sol.event_kind) if k == "stick")
     exact = sorted((ss.omega * a) % TWO_PI for a, _ in ss.stick_intervals)
     assert max(_circ(a, b) for a, b in zip(starts, exact)) < 1e-6
+
+
+# --------------------------------------------------------------------------------
+# a bad guess and the resonance message of a period-k balance
+# --------------------------------------------------------------------------------
+def test_guess_whose_events_span_more_than_a_period_is_a_failed_solve():
+    """A guess far from any solution (the two-stick topology with events spread over
+    more than 2 pi) whose Newton iterates stop descending: a failed solve that says
+    why (converged False), not a ValidationError from the friction pieces."""
+    sol = solve_hb(Y25, _track(6.0, 1e-3), HBOptions(), topology=Topology.two_stick(),
+                   guess=[0.0, 8.0, 0.5, 3.0, 9.5, -0.5])
+    assert not sol.converged and not sol.consistent
+    assert "span more than one period" in sol.message
+    from hbfric.harmonic_balance import rounding_scale
+
+    nd = hbm.nondimensional(Y25, _track(6.0, 1e-3))
+    assert math.isnan(rounding_scale(Topology.two_stick(), [0.0, 8.0, 0.5, 3.0, 9.5, -0.5], nd, 25))
+    assert rounding_scale(Topology.two_stick(), [0.0, 1.0, 0.5, 3.0, 4.0, -0.5], nd, 25) >= 1.0
+
+
+@pytest.mark.parametrize("k, n_res, words", [(2, 2, "the excitation frequency (the excitation at omega0)"),
+                                             (2, 1, "the subharmonic 1/2 of the excitation frequency "
+                                                    "(period-2 orbit) (the excitation at 2 omega0)"),
+                                             (2, 4, "harmonic 2 of the excitation frequency (the excitation "
+                                                    "at omega0/2)")])
+def test_resonance_refusal_of_a_period_k_balance_names_the_excitation_frequency(k, n_res, words):
+    """Harmonic n of the base frequency omega / k at omega0 is the excitation at
+    omega = (k / n) omega0: the refusal says so in terms of the excitation frequency
+    (and its resonance frequency in Hz is the excitation's)."""
+    f = Y25.f0 * k / n_res
+    with pytest.raises(SolverError) as exc:
+        solve_hb(Y25, _track(f, 1e-3), HBOptions(harmonics=13, period_multiple=k),
+                 topology=Topology(((hbm.REVERSAL, -1), (hbm.REVERSAL, 1)) * k),
+                 guess=np.arange(2 * k) * math.pi / k + 0.5)
+    assert exc.value.reason == "resonance"
+    assert words in str(exc.value)
+    assert exc.value.reached["resonance_freq_hz"] == pytest.approx(f, rel=1e-12)

@@ -585,7 +585,8 @@ class _Engine:
         n = len(y) - 1
         # near a resonance of the linear part the residual's rounding error grows (see
         # harmonic_balance.rounding_scale): the tolerance follows it
-        tol = self.opts.tol * self.floor(topo, y[:n], y[n]) if np.all(np.isfinite(y)) else self.opts.tol
+        sc = self.floor(topo, y[:n], y[n]) if np.all(np.isfinite(y)) else 1.0
+        tol = self.opts.tol * (sc if math.isfinite(sc) else 1.0)  # nan: events beyond one period
         for it in range(1, self.opts.max_corrector + 1):
             r, Jz, Jl = self.RJ(topo, y[:n], y[n])
             g = float(np.dot(t * S * S, y - y_pred))

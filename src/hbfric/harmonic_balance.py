@@ -955,12 +955,18 @@ def rounding_scale(topology: Topology, z, nd: _NonDim, H: int) -> float:
     ``eps sum_n n (|G_n| + |F_n|) / |D_n|`` even where ``X_n`` itself stays finite
     (stick-slip through resonance). A residual below ``tol`` times this scale is at the
     floor that double precision allows.
+
+    Returns ``nan`` when the events of ``z`` span more than one period ``2 pi`` even after
+    clamping them into order: such an iterate (a guess far from any solution of the
+    topology) has no friction pieces, so no scale, and no residual counts as at the floor.
     """
     if topology.locked:
         return 1.0
     bounds, levels, stick, _ = _np_pieces(topology, z, nd)
     # only a scale: a predictor may have pushed the events out of order, clamp them
     bounds = list(np.maximum.accumulate(np.array(bounds, dtype=float)))
+    if not (np.all(np.isfinite(bounds)) and bounds[-1] - bounds[0] <= TWO_PI * (1 + 1e-12)):
+        return math.nan
     n = np.arange(1, H + 1, dtype=float)
     F0, Fc, Fs = _fourier.piecewise_coeffs(n, bounds, levels, stick, nd.p, nd.alpha, nd.beta, xp=NUMPY)
     G = np.zeros(H)
@@ -1021,6 +1027,10 @@ def _newton(funs, z0, Pv, tol, max_iter, floor=None):
             else:
                 if floor is not None:
                     sc = floor(z)
+                    if not math.isfinite(sc):
+                        return z, nr, it, False, (f"no descent (residual stuck at {nr:.3g}) at events that span "
+                                                  "more than one period 2 pi: the guess is too far from a "
+                                                  "solution of this topology")
                     if nr <= tol * sc:
                         return z, nr, it, True, f"converged to the rounding floor (residual {nr:.3g}, scale {sc:.3g})"
                 jz = _EPS * float(np.max(np.sum(np.abs(np.asarray(J, dtype=float)), axis=1))) * max(
@@ -1069,9 +1079,9 @@ def _check_not_resonant(nd: _NonDim, freq_hz: float | None = None):
     q = n * nd.Omega
     if dist >= RESONANCE_GUARD:
         return
-    where = "omega0" if n == 1 else f"omega0/{n}"
+    component, where = _resonance_words(n, nd.period_multiple)
     suggestion = "use hbfric.steady.steady_state (the exact time-domain steady state)"
-    reached = {"n": n, "relative_distance": dist}
+    reached = {"n": n, "relative_distance": dist, "period_multiple": nd.period_multiple}
     if freq_hz is not None:
         f_res = freq_hz / q
         side = 1.0 if freq_hz >= f_res else -1.0
@@ -1082,11 +1092,29 @@ def _check_not_resonant(nd: _NonDim, freq_hz: float | None = None):
                       f"the resonance, where the harmonic balance is as accurate as away from it)")
     raise SolverError(
         "resonance",
-        f"the excitation is at a relative distance {dist:.2g} from the resonance n Omega = 1 of harmonic n = {n} of "
-        f"the undamped linear part ({where}), closer than {RESONANCE_GUARD:g}: the harmonic balance is too "
+        f"the excitation is at a relative distance {dist:.2g} from " + (
+            f"the resonance n Omega = 1 of harmonic n = {n} of the undamped linear part ({where})"
+            if nd.period_multiple == 1 else
+            f"a resonance of the undamped linear part with {component} (the excitation at {where})")
+        + f", closer than {RESONANCE_GUARD:g}: the harmonic balance is too "
         f"ill-conditioned there (it loses about log10(1/distance) digits); {suggestion}",
         reached=reached,
     )
+
+
+def _resonance_words(n: int, k: int) -> tuple[str, str]:
+    """The response component that resonates at ``n Omega = 1`` (harmonic ``n`` of the base
+    frequency ``omega / k``, i.e. ``n / k`` times the excitation frequency ``omega``) and
+    the excitation frequency where that happens, ``omega = (k / n) omega0``, in words."""
+    g = math.gcd(n, k)
+    a, b = n // g, k // g  # the component is (a / b) omega, the resonance omega = (b / a) omega0
+    if b == 1:
+        component = "the excitation frequency" if a == 1 else f"harmonic {a} of the excitation frequency"
+    else:
+        component = f"the subharmonic {a}/{b} of the excitation frequency (period-{k} orbit)"
+    where = ("omega0" if a == b else f"omega0/{a}" if b == 1 else f"{b} omega0" if a == 1
+             else f"{b}/{a} omega0")
+    return component, where
 
 
 def _resonance_distance(nd: _NonDim):
@@ -1103,7 +1131,8 @@ def _resonance_hint(nd: _NonDim, freq_hz: float) -> str:
     if dist >= 1e-4:
         return ""
     f_res = freq_hz / (n * nd.Omega)
-    return (f" (within a relative {dist:.2g} of the resonance n Omega = 1 of harmonic {n}, {f_res:.12g} Hz, where "
+    component, _ = _resonance_words(n, nd.period_multiple)
+    return (f" (within a relative {dist:.2g} of the resonance with {component}, at {f_res:.12g} Hz, where "
             f"the balance is ill-conditioned: use 'hbfric steady' / hbfric.steady.steady_state, or more harmonics)")
 
 
