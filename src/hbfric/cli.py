@@ -564,13 +564,13 @@ def cmd_continue(args) -> int:
             if sp.kind != "end":
                 where = f"A = {sp.A:.10g}" if br.parameter == "A" else f"{sp.parameter:.10g} Hz (A = {sp.A:.6g})"
                 print(f"    {sp.kind} at {where}: {sp.detail}")
-        for child in br.switched:  # written beside the branch by Branch.save
-            name = child.meta.get("name", "switched")
+        for stem, child, depth in _switched_files(br, csv_path.stem):  # written beside it by Branch.save
             src = child.meta.get("switched_from", {})
             k = int(child.meta.get("period_multiple", 1))
             what = f"period-{k} orbits (period {k} T)" if k > 1 else "period-1 orbits"
             at = f" at the {src['kind']} point" if "kind" in src else ""
-            print(f"    switched{at} onto {csv_path.stem}_{name}.csv ({what}): {len(child)} points, "
+            where = f" ({src['parameter']:.10g})" if "parameter" in src else ""
+            print(f"    {'  ' * depth}switched{at}{where} onto {stem}.csv ({what}): {len(child)} points, "
                   f"stop: {child.stop_reason}")
         _warn_branch_unloading(br, spec.label)
     if plot:
@@ -580,8 +580,8 @@ def cmd_continue(args) -> int:
         groups = {}
         for b, lab in zip(branches, labels):
             groups.setdefault(b.parameter, []).append((b, lab))
-            for child in b.switched:  # the branches switched onto at bifurcations
-                groups[b.parameter].append((child, f"{lab} ({child.meta.get('name', 'switched')})"))
+            for stem, child, _ in _switched_files(b, ""):  # the branches switched onto at bifurcations
+                groups[b.parameter].append((child, f"{lab} ({stem.lstrip('_')})"))
         for param, items in groups.items():
             # one figure per kind of branch (over A, over frequency): a shared x axis
             # would draw an amplitude branch as a vertical line
@@ -607,6 +607,17 @@ def cmd_continue(args) -> int:
             print(f"hbfric: error: branch stopped early ({b.stop_reason}): {b.message}", file=sys.stderr)
         return EXIT_SOLVE
     return 0
+
+
+def _switched_files(branch, stem: str, depth: int = 0):
+    """``(file stem, branch, depth)`` of every branch switched onto from ``branch``, depth
+    first, with the stems :meth:`Branch.save` writes them under (``<stem>_<name>``)."""
+    out = []
+    for child in branch.switched:
+        s = f"{stem}_{child.meta.get('name', 'switched')}"
+        out.append((s, child, depth))
+        out += _switched_files(child, s, depth + 1)
+    return out
 
 
 def _check_branch_finite(br, label):

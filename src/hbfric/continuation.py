@@ -848,7 +848,7 @@ def _trace(eng: _Engine, lam, lam_to, direction, start=None, lam_back=None):
         return stop, message
 
 
-#: the most branches switched onto from one continuation (each is followed to its end)
+#: the most branches switched onto in one continuation, all levels (each is followed to its end)
 MAX_SWITCHED = 8
 
 
@@ -1045,6 +1045,39 @@ def _mark_stability_jumps(eng: _Engine):
                  bad)
 
 
+#: branches switched onto from branches that were themselves switched onto (a period
+#: doubling on an asymmetric branch, a period-4 branch on a period-2 one), at most
+MAX_SWITCH_DEPTH = 3
+
+
+def _period_doubling_branch(eng: _Engine, req, lo, hi, lam_to, n_pd, budget, depth) -> Branch:
+    """The period-``2k`` branch at the located period doubling ``req`` of the branch that
+    ``eng`` followed, with the branches switched onto from it in turn."""
+    t_child = time.perf_counter()
+    child, c_stop, c_msg = _switch_onto_period_doubling(eng, req, lo, hi)
+    k2 = child.param.period_multiple
+    grand = _switched_from(child, lo, hi, lam_to, budget, depth + 1)
+    return _branch_of(child, c_stop, c_msg, [req[1], lam_to], t_child, grand, extra_meta={
+        "name": f"period{k2}" if n_pd == 1 else f"period{k2}_{n_pd}",
+        "switched_from": {"kind": req[0].value, "parameter": float(req[1]), "A": float(eng.param.A(req[1]))},
+    })
+
+
+def _switched_from(eng: _Engine, lo, hi, lam_to, budget, depth) -> list:
+    """The period-doubling branches of a switched branch (``budget``: a one-element list,
+    the number of switched branches still allowed in the whole result)."""
+    out, n_pd = [], 0
+    if depth > MAX_SWITCH_DEPTH:
+        return out
+    for req in eng.switch_requests:
+        if req[0] is not stability.Bifurcation.PERIOD_DOUBLING or budget[0] <= 0:
+            continue
+        budget[0] -= 1
+        n_pd += 1
+        out.append(_period_doubling_branch(eng, req, lo, hi, lam_to, n_pd, budget, depth))
+    return out
+
+
 def _run(model, param, lam_from, lam_to, opts, progress=None) -> Branch:
     t_start = time.perf_counter()
     direction = 1.0 if lam_to >= lam_from else -1.0
@@ -1052,23 +1085,23 @@ def _run(model, param, lam_from, lam_to, opts, progress=None) -> Branch:
     stop, message = _trace(eng, lam_from, lam_to, direction)
     lo, hi = min(lam_from, lam_to), max(lam_from, lam_to)
     switched = []
+    budget = [MAX_SWITCHED]
     if opts.switch_branches:
-        n_pd = 0
-        for k, req in enumerate(eng.switch_requests[:MAX_SWITCHED]):
-            t_child = time.perf_counter()
+        n_pd = n_sb = 0
+        for req in eng.switch_requests:
+            if budget[0] <= 0:
+                break
+            budget[0] -= 1
             if req[0] is stability.Bifurcation.PERIOD_DOUBLING:
                 n_pd += 1
-                child, c_stop, c_msg = _switch_onto_period_doubling(eng, req, lo, hi)
-                k2 = child.param.period_multiple
-                switched.append(_branch_of(child, c_stop, c_msg, [req[1], lam_to], t_child, extra_meta={
-                    "name": f"period{k2}" if n_pd == 1 else f"period{k2}_{n_pd}",
-                    "switched_from": {"kind": req[0].value, "parameter": float(req[1]), "A": float(param.A(req[1]))},
-                }))
+                switched.append(_period_doubling_branch(eng, req, lo, hi, lam_to, n_pd, budget, 1))
                 continue
-            n_sb = k + 1 - n_pd
-            child, c_stop, c_msg = _switch_onto(eng, req, lo, hi, direction, k)
+            n_sb += 1
+            t_child = time.perf_counter()
+            child, c_stop, c_msg = _switch_onto(eng, req, lo, hi, direction, n_sb - 1)
             name = "asym" if n_sb == 1 else f"asym{n_sb}"
-            switched.append(_branch_of(child, c_stop, c_msg, [req[1], lam_to], t_child, extra_meta={
+            switched.append(_branch_of(child, c_stop, c_msg, [req[1], lam_to], t_child,
+                                       _switched_from(child, lo, hi, lam_to, budget, 2), extra_meta={
                 "name": name,
                 "switched_from": {"kind": req[0].value, "parameter": float(req[1]), "A": float(param.A(req[1]))},
             }))
@@ -1085,7 +1118,8 @@ def _run(model, param, lam_from, lam_to, opts, progress=None) -> Branch:
                 continue
             att = _Engine(model, param, opts, lam_to - lam_from, progress)
             a_stop, a_msg = _trace(att, lam_s, lam_to, direction)
-            switched.append(_branch_of(att, a_stop, a_msg, [lam_s, lam_to], t_child, extra_meta={
+            switched.append(_branch_of(att, a_stop, a_msg, [lam_s, lam_to], t_child,
+                                       _switched_from(att, lo, hi, lam_to, budget, 2), extra_meta={
                 "name": "attractor" if n_sb == 1 else f"attractor{n_sb}",
                 "switched_from": {"kind": req[0].value, "parameter": float(req[1]), "A": float(param.A(req[1])),
                                   "seed": "time-domain steady state from rest just beyond the point"},
