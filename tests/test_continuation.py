@@ -37,6 +37,13 @@ tailed), which the tolerances below are built on:
 * eta0 = 2.3 mm (0.81 > pi/4, A(f0) = 1.03), 2.99..3.05 Hz: stick-slip(2) through
   resonance, within 1.8e-9 of the time domain (needs the resonance handling of commit
   a01c160: before it the branch stopped with "minimum step" at 3.0019 Hz).
+* period doubling, mu_s = 0.3, mu_k = 0.1, eta0 = 0.25 m, 0.6..0.7 Hz, H = 50: located at
+  0.6825935508 Hz on the three-stick orbit; the exact period-1 orbit's multiplier
+  crosses -1 at 0.68259355069 Hz (1.2e-10 Hz away; 1.5e-8 Hz at H = 25); 3000-period
+  runs settle on period 1 at -3e-4 Hz and on period 2 at +5e-4 Hz (the two periods
+  3.3e-4 m apart). The period-2 branch (H = 100) vs the exact period-2 attractor up to
+  its turning point at 0.68371 Hz: rms z'' <= 6e-11, peak z'' <= 1.8e-8, |X_1(u)| <=
+  1.4e-9 relative, multiplier <= 2.7e-7 absolute.
 """
 
 from __future__ import annotations
@@ -778,3 +785,24 @@ def test_period2_branch_switched_saved_and_matching_the_exact_period2_attractor(
         assert p2["peak_acc_m_s2"][i] == pytest.approx(ss.peak_acc, rel=1e-6)
         assert p2["u1_amplitude_m"][i] == pytest.approx(ss.u1_amplitude, rel=1e-7)
         assert p2.floquet_multipliers[i][0].real == pytest.approx(ss.floquet_multipliers[0].real, abs=1e-5)
+
+
+@pytest.mark.parametrize("which", ["A", "freq_hz"])
+def test_parameter_of_period2_orbits_is_the_balance_at_half_the_frequency(which):
+    """The continuation parameter of a switched period-2 branch maps lambda to the
+    balance at omega / 2 (hbfric.harmonic_balance.nondimensional(..., 2), written
+    independently of it), with dP/dlambda its derivative (central difference, 1e-7)."""
+    from hbfric import continuation as cont
+    from hbfric import harmonic_balance as hbm
+
+    model = Y25.with_(mu_s=0.3, mu_k=0.1)
+    base = hbfric.Track.harmonic(0.25, 0.68)
+    p1 = (cont._AmplitudeParameter if which == "A" else cont._FrequencyParameter)(model, base)
+    p2 = p1.with_period_multiple(2)
+    assert p2.period_multiple == 2 and p2.nd0.p == (2,)
+    lam = 3.9 if which == "A" else 0.6826
+    P = p2.P(lam)
+    assert P == pytest.approx(hbm.nondimensional(model, p2.track(lam), 2).vector, rel=1e-14)
+    h = 1e-7 * lam
+    assert p2.dP(lam) == pytest.approx((p2.P(lam + h) - p2.P(lam - h)) / (2 * h), rel=1e-6, abs=1e-9)
+    assert p2.A(lam) == pytest.approx(p1.A(lam), rel=1e-15)
