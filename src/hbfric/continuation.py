@@ -66,7 +66,7 @@ Stop reasons: ``"end of range"``, ``"minimum step"``, ``"corrector failure"``,
 ``"unbounded"`` (the response grows without bound: at resonance with
 ``mu_k N < pi/4`` of the forcing), ``"topology change"`` (one that cannot be
 continued), ``"max points"``, ``"branch point"`` (a switched branch rejoins the
-symmetric one).
+symmetric one, or a period-2k branch the period-k one).
 """
 
 from __future__ import annotations
