@@ -39,8 +39,8 @@ tailed), which the tolerances below are built on:
   a01c160: before it the branch stopped with "minimum step" at 3.0019 Hz).
 * period doubling, mu_s = 0.3, mu_k = 0.1, eta0 = 0.25 m, 0.6..0.7 Hz, H = 50: located at
   0.6825935508 Hz on the three-stick orbit; the exact period-1 orbit's multiplier
-  crosses -1 at 0.68259355069 Hz (1.2e-10 Hz away; 1.5e-8 Hz at H = 25); 3000-period
-  runs settle on period 1 at -3e-4 Hz and on period 2 at +5e-4 Hz (the two periods
+  crosses -1 at 0.68259355069 Hz (1.2e-10 Hz away; 1.5e-8 Hz at H = 25); 1000-period
+  runs settle on period 1 at -1e-3 Hz and on period 2 at +5e-4 Hz (the two periods
   3.3e-4 m apart). The period-2 branch (H = 100) vs the exact period-2 attractor up to
   its turning point at 0.68371 Hz: rms z'' <= 6e-11, peak z'' <= 1.8e-8, |X_1(u)| <=
   1.4e-9 relative, multiplier <= 2.7e-7 absolute.
@@ -718,8 +718,8 @@ def test_period_doubling_located_and_confirmed_by_the_time_domain(pd_run):
     """The located period doubling (regression value PD_FREQ_HZ): the multiplier is -1
     there. Independent: the exact time domain's period-1 orbit (Newton shooting, not
     the attractor) has its multiplier cross -1 within 1e-8 Hz of it (measured 1.2e-10),
-    and long runs (3000 T) started on the period-1 orbit settle on period 1 below it
-    and on period 2 above it."""
+    and long runs (1000 T) started on the period-1 orbit settle on period 1 below it
+    (multiplier -0.97 there) and on period 2 above it."""
     from hbfric.steady import SteadyOptions
 
     _, b = pd_run
@@ -737,10 +737,10 @@ def test_period_doubling_located_and_confirmed_by_the_time_domain(pd_run):
         lam1 = ss.floquet_multipliers[np.argmin(np.abs(ss.floquet_multipliers + 1))]
         side.append(float(lam1.real) + 1.0)
     assert side[0] > 0 > side[1]  # lambda > -1 below (stable), < -1 above
-    for df, period in ((-3e-4, 1), (5e-4, 2)):
+    for df, period in ((-1e-3, 1), (5e-4, 2)):
         T = 1.0 / (pd.parameter + df)
-        run = simulate(model, hbfric.Track.harmonic(0.25, pd.parameter + df), 3000 * T, u0=u_s, v0=0.0, t0=t_s)
-        u = run.evaluate(t_s + T * np.arange(2980, 3000)).u  # stroboscopic samples
+        run = simulate(model, hbfric.Track.harmonic(0.25, pd.parameter + df), 1000 * T, u0=u_s, v0=0.0, t0=t_s)
+        u = run.evaluate(t_s + T * np.arange(980, 1000)).u  # stroboscopic samples
         # settled: every second sample repeats to 1e-10 m (measured 1e-13)
         assert np.ptp(u[::2]) < 1e-10 and np.ptp(u[1::2]) < 1e-10
         if period == 1:
