@@ -409,8 +409,8 @@ def _stroboscopic(run: Trajectory, T: float):
 
 def _recurrences(run: Trajectory, T: float, kmax: int, zl: float, tol: float = 0.1):
     """The ``k = 1..kmax`` with which the run's last stroboscopic samples repeat to
-    ``tol`` (relative to their size), smallest first; multiples of one found are left
-    out. A run that repeats with none (a transient far from any orbit, or a motion
+    ``tol`` (relative to their size), smallest first; a multiple of one found only
+    where it repeats at least twice as well. A run that repeats with none (a transient far from any orbit, or a motion
     with no periodic attractor) gives none, and Newton is not tried on it."""
     x = _stroboscopic(run, T)
     if len(x) < 3:
@@ -418,14 +418,15 @@ def _recurrences(run: Trajectory, T: float, kmax: int, zl: float, tol: float = 0
     U = max(float(np.max(np.abs(x[:, 0]))), zl)
     sc = np.array([U, U * 2 * math.pi / T])
     xs = x / sc
-    found = []
+    found, dk = [], {}
     for k in range(1, kmax + 1):
         if len(xs) < 2 * k + 1:
             break
-        if any(k % j == 0 for j in found):
-            continue
-        d = np.max(np.abs(xs[-k:] - xs[-2 * k:-k]))
-        if d < tol:
+        d = float(np.max(np.abs(xs[-k:] - xs[-2 * k:-k])))
+        dk[k] = d
+        # a multiple of a period found counts only where it repeats much better (near a
+        # period doubling the period-2T orbit lies close to the period-T one)
+        if d < tol and all(d < 0.5 * dk[j] for j in found if k % j == 0):
             found.append(k)
     return found
 
