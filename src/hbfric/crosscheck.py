@@ -10,7 +10,19 @@ point gets a flag:
 * ``valid`` -- same topology and every difference within its tolerance;
 * ``inaccurate`` -- same topology, some value beyond its tolerance;
 * ``invalid`` -- the topology differs (e.g. the approximation assumes pure sliding
-  where the exact motion sticks, or a different number of stick intervals).
+  where the exact motion sticks, or a different number of stick intervals), the exact
+  motion is a period-``k`` subharmonic or an asymmetric orbit where the approximation
+  is a period-1 or symmetric one, or the approximation's orbit is unstable (reason
+  ``unstable``: the wagon does not settle on it);
+* ``no periodic attractor`` / ``unbounded`` -- the exact motion from rest settles on no
+  periodic orbit within the run-in budget, or grows without bound (resonance with too
+  little friction): there is no steady state to compare with (``exact solve failed``
+  when the time-domain solver itself fails).
+
+The exact side is the orbit the motion reaches *from rest* (:func:`hbfric.steady.steady_state`);
+with ``attractors=True`` also the coexisting attractors from other initial states
+(:func:`hbfric.steady.find_attractors`), and the approximation is then judged against
+the one it matches best (``matched_attractor``; 0 is the one reached from rest).
 
 The approximations that can be checked: the event-based HB (tailed or truncated,
 :mod:`hbfric.harmonic_balance`), a *slip-only* HB that ignores stick (the usual
@@ -18,7 +30,8 @@ assumption of friction-damper HB), and the single-harmonic describing function
 (:mod:`hbfric.describing`).
 
 The stick-slip map classifies a grid of (frequency, ``A``) points by the exact motion
-(locked / stick-slip / pure sliding) and by the flag of each approximation, and draws
+(locked / stick-slip / pure sliding), by what the wagon does from rest (the field
+``attractor``: :data:`ATTRACTOR_VALUES`) and by the flag of each approximation, and draws
 the breakaway boundary ``A = 1`` and the no-stick boundary -- computed (bisection on the
 exact steady state) and in closed form (:func:`no_stick_threshold`, from Den Hartog's
 non-stop solution). Points run in parallel through an executor: a local process pool
@@ -28,7 +41,7 @@ by default, any :class:`concurrent.futures.Executor`, or a Dask ``distributed.Cl
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 
 import numpy as np
 
@@ -36,6 +49,12 @@ from .errors import ValidationError
 from .model import Oscillator, Track
 
 VALID, INACCURATE, INVALID = "valid", "inaccurate", "invalid"
+#: verdicts where the exact side has no steady state to compare with
+NO_ATTRACTOR, UNBOUNDED, EXACT_FAILED = "no periodic attractor", "unbounded", "exact solve failed"
+FLAGS = (VALID, INACCURATE, INVALID, NO_ATTRACTOR, UNBOUNDED, EXACT_FAILED)
+#: what the wagon does from rest, per map cell (``"subharmonic k"`` with the integer ``k``)
+ATTRACTOR_VALUES = ("locked", "stick-slip", "slip", "subharmonic k", "several attractors",
+                    "no periodic attractor", "unbounded", "exact solve failed")
 QUANTITIES = ("u1_amplitude_m", "rms_acc_m_s2", "peak_acc_m_s2", "rms_dq_N", "peak_dq_N")
 
 
@@ -65,11 +84,109 @@ class Tolerances:
                 raise ValidationError(k, v, "must be a positive finite tolerance")
 
 
+def _failure_flag(ss) -> str:
+    """The verdict where the exact search found no steady state (from its message)."""
+    msg = str(ss.message)
+    if msg.startswith("unbounded"):
+        return UNBOUNDED
+    if msg.startswith("no periodic attractor"):
+        return NO_ATTRACTOR
+    return EXACT_FAILED
+
+
 def _td_topology(ss) -> str:
+    """``locked``, ``slip``, ``stick-slip(n)`` (``n`` stick intervals per orbit period),
+    with ``", period k"`` for a period-``k`` subharmonic; the failure verdict when the
+    exact search found no steady state."""
+    if not ss.converged:
+        return _failure_flag(ss)
     if ss.locked:
         return "locked"
     n = ss.stick_intervals_per_period
-    return "slip" if n == 0 else f"stick-slip({n})"
+    base = "slip" if n == 0 else f"stick-slip({n})"
+    k = int(getattr(ss, "period_multiple", 1))
+    return base if k == 1 else f"{base}, period {k}"
+
+
+def attractor_label(ss) -> str:
+    """What the motion settles on, as one of :data:`ATTRACTOR_VALUES` (one initial state):
+    ``locked``, ``stick-slip`` or ``slip`` (period ``T``), ``subharmonic k`` (period ``k T``,
+    any topology), or the failure verdict."""
+    if not ss.converged:
+        return _failure_flag(ss)
+    k = int(getattr(ss, "period_multiple", 1))
+    if k > 1:
+        return f"subharmonic {k}"
+    if ss.locked:
+        return "locked"
+    return "slip" if ss.stick_intervals_per_period == 0 else "stick-slip"
+
+
+def _mirror_of(a, b, rtol: float = 1e-6) -> bool:
+    """Whether orbit ``b`` is the half-period mirror image of ``a``: under a single-harmonic
+    track ``u(t) -> -u(t + T/2)`` maps motions onto motions, and an orbit of base
+    frequency ``omega / k`` goes to ``X_n -> -X_n exp(i n pi / k)`` (the same rms, peaks
+    and stick fraction)."""
+    if len(a.track.components) != 1 or a.period_multiple != b.period_multiple or a.locked or b.locked:
+        return False
+    k = a.period_multiple
+    n = np.arange(min(len(a.u_harmonics), 2 * k + 1))
+    Xm = -a.u_harmonics[n] * np.exp(1j * n * math.pi / k)
+    scale = max(a.peak_u, a.model.lock_zone)
+    return bool(np.max(np.abs(Xm - b.u_harmonics[n])) <= 10 * rtol * scale
+                and abs(a.rms_acc - b.rms_acc) <= 10 * rtol * max(a.rms_acc, 1e-300)
+                and abs(a.stick_fraction - b.stick_fraction) <= 1e-6)
+
+
+def distinct_attractors(states) -> int:
+    """Number of distinct periodic attractors among converged exact results, an orbit
+    and its half-period mirror image (:func:`_mirror_of`) counted once, and every locked
+    state once (the stuck states form one neutrally stable continuum: where the mass
+    stops depends on the initial state)."""
+    reps, locked = [], False
+    for s in states:
+        if not s.converged:
+            continue
+        if s.locked:
+            locked = True
+        elif not any(_mirror_of(r, s) for r in reps):
+            reps.append(s)
+    return len(reps) + int(locked)
+
+
+def classify_attractors(states) -> str:
+    """The map cell's ``attractor`` value from the exact results at one point, the one
+    reached from rest first: ``several attractors`` when more than one distinct
+    attractor was found (each distinct periodic orbit counts, an orbit and its
+    half-period mirror image ``-u(t + T/2)`` once, and a search that found no periodic
+    attractor counts as one non-periodic attractor), else :func:`attractor_label` of
+    the one from rest."""
+    states = list(states)
+    periodic = distinct_attractors(states)
+    nonperiodic = any((not s.converged) and _failure_flag(s) == NO_ATTRACTOR for s in states)
+    if periodic + int(nonperiodic) >= 2:
+        return "several attractors"
+    return attractor_label(states[0])
+
+
+def _exact_symmetric(ss):
+    """Whether the exact orbit has the half-period symmetry ``u(t + P/2) = -u(t)``
+    (from its monodromy's symmetry detection); ``None`` for the locked state or without
+    multipliers."""
+    if ss.locked or getattr(ss, "floquet", None) is None:
+        return None
+    return bool(ss.floquet.symmetric)
+
+
+def _events_symmetric(phases, tol: float = 1e-6):
+    """Whether a set of event phases (rad) is invariant under a shift by ``pi`` (the
+    event pattern of a half-period symmetric orbit); ``None`` without events."""
+    ev = _merge_coincident(np.sort(np.mod(np.asarray(phases, float), 2 * math.pi)))
+    if ev.size == 0 or ev.size % 2:
+        return None if ev.size == 0 else False
+    shifted = np.sort(np.mod(ev + math.pi, 2 * math.pi))
+    d = np.abs(_wrap(ev[:, None] - shifted[None, :]))
+    return bool(np.max(np.min(d, axis=1)) <= tol)
 
 
 def _merge_coincident(ev, tol=1e-9):
@@ -101,7 +218,14 @@ def _rel(a, b):
 @dataclass(frozen=True)
 class PointCheck:
     """The comparison at one point: approximation values, exact (``td_``) values, their
-    differences and the flag (with the reasons)."""
+    differences and the flag (with the reasons).
+
+    ``values`` and ``td_values`` also hold ``period_multiple``, ``symmetric``, ``stable``
+    and ``max_abs_multiplier`` (``None``/``nan`` where unknown). ``attractor`` is what
+    the wagon does from rest (:func:`classify_attractors`), ``n_attractors`` the number
+    of exact results the approximation was compared with and ``matched_attractor`` the
+    index of the one it is judged against (0: the one reached from rest).
+    """
 
     freq_hz: float
     amp_m: float
@@ -114,6 +238,9 @@ class PointCheck:
     diffs: dict
     flag: str
     reasons: tuple
+    attractor: str = ""
+    n_attractors: int = 1
+    matched_attractor: int = 0
 
     def row(self) -> dict:
         out = {"freq_hz": self.freq_hz, "amp_m": self.amp_m, "A": self.A, "method": self.method,
@@ -126,29 +253,87 @@ class PointCheck:
             out["diff_" + k] = v
         out["flag"] = self.flag
         out["reasons"] = "; ".join(self.reasons)
+        out["attractor"] = self.attractor
+        out["n_attractors"] = self.n_attractors
+        out["matched_attractor"] = self.matched_attractor
         return out
+
+
+_RANK = {VALID: 0, INACCURATE: 1, INVALID: 2}
 
 
 def compare(approx: dict, ss, tol: Tolerances, method: str) -> PointCheck:
     """Compare an approximation's values with the exact steady state ``ss``.
 
-    ``approx`` holds ``topology``, the :data:`QUANTITIES`, ``u1_phase_rad``,
-    ``stick_fraction`` and ``event_phases_rad`` (any may be ``nan``/missing when the
-    approximation does not provide it).
+    Parameters
+    ----------
+    approx : dict
+        ``topology``, the :data:`QUANTITIES`, ``u1_phase_rad``, ``stick_fraction`` and
+        ``event_phases_rad`` (any may be ``nan``/missing when the approximation does not
+        provide it); optionally ``period_multiple`` (default 1), ``symmetric``,
+        ``stable`` and ``max_abs_multiplier`` of its orbit (missing/``None``: not judged).
+    ss : SteadyState or sequence of SteadyState
+        The exact result reached from rest, or that one first followed by the
+        coexisting attractors: the approximation is judged against the one it matches
+        best (flag order valid, inaccurate, invalid; ties go to the earlier one).
+    tol : Tolerances
+    method : str
+        The approximation's name (for the output).
+
+    Notes
+    -----
+    The first harmonic compared is the one at the excitation frequency: for a
+    period-``k`` orbit, ``X_k`` of its ``u`` series (base frequency ``omega / k``). The
+    flag is ``invalid`` when the topology differs, when the periods differ (reason
+    ``subharmonic``), when one orbit is half-period symmetric and the other not (reason
+    ``asymmetric`` / ``symmetric``), or when the approximation's orbit is unstable
+    (reason ``unstable``); a failed exact search gives its own verdict
+    (:data:`NO_ATTRACTOR`, :data:`UNBOUNDED`, :data:`EXACT_FAILED`).
     """
+    states = [ss] if not isinstance(ss, (list, tuple)) else list(ss)
+    if not states:
+        raise ValidationError("ss", ss, "needs at least one exact steady state")
+    label = classify_attractors(states)
+    checks = [_compare_one(approx, s, tol, method) for s in states]
+    best = min(range(len(checks)), key=lambda i: (_RANK.get(checks[i].flag, 3), i))
+    return replace(checks[best], attractor=label, n_attractors=len(states), matched_attractor=best)
+
+
+def _compare_one(approx: dict, ss, tol: Tolerances, method: str) -> PointCheck:
+    nan = math.nan
+    k = int(getattr(ss, "period_multiple", 1))
+    td_topo = _td_topology(ss)
+    fl = getattr(ss, "floquet", None)
+    td_extra = {"period_multiple": k, "symmetric": _exact_symmetric(ss),
+                "stable": bool(ss.stable) if ss.converged else None,
+                "max_abs_multiplier": float(fl.max_abs) if fl is not None else nan}
+    p = ss.track.primary
+    numeric = ("u1_amplitude_m", "u1_phase_rad") + QUANTITIES[1:] + ("stick_fraction",)
+    vals = {key: float(approx.get(key, nan)) for key in numeric}
+    ak = approx.get("period_multiple", 1)
+    am = approx.get("max_abs_multiplier")
+    a_extra = {"period_multiple": int(ak) if ak is not None else 1, "symmetric": approx.get("symmetric"),
+               "stable": approx.get("stable"), "max_abs_multiplier": float(am) if am is not None else nan}
+    topo = str(approx.get("topology", "?"))
+    if not ss.converged:
+        # no steady state to compare with: the verdict is the exact side's
+        td = dict({key: nan for key in numeric}, **td_extra)
+        diffs = {key: nan for key in QUANTITIES + ("u1_phase_rad", "stick_fraction", "events_rad")}
+        return PointCheck(p.freq_hz, p.amp_m, ss.A, method, topo, td_topo, dict(vals, **a_extra), td, diffs,
+                          _failure_flag(ss), (f"exact: {ss.message}",))
     td = {
-        "u1_amplitude_m": ss.u1_amplitude, "u1_phase_rad": float(np.angle(ss.u_harmonics[1])),
+        "u1_amplitude_m": ss.u1_amplitude, "u1_phase_rad": float(np.angle(ss.u_harmonics[k])),
         "rms_acc_m_s2": ss.rms_acc, "peak_acc_m_s2": ss.peak_acc, "rms_dq_N": ss.rms_dq, "peak_dq_N": ss.peak_dq,
         "stick_fraction": ss.stick_fraction,
     }
-    td_events = np.sort(np.mod(ss.omega * np.asarray(ss.transition_times), 2 * math.pi)) if not ss.locked else np.zeros(0)
-    td_topo = _td_topology(ss)
-    vals = {k: float(approx.get(k, math.nan)) for k in td}
+    # event phases in the excitation's omega t (a subharmonic's repeat k times over 2 pi k)
+    td_events = np.sort(np.mod(ss.omega * np.asarray(ss.transition_times), 2 * math.pi)) if not ss.locked \
+        else np.zeros(0)
     diffs, reasons = {}, []
-    for k in QUANTITIES:
-        diffs[k] = _rel(vals[k], td[k])
-        if td[k] == 0 and vals[k] == 0:
-            diffs[k] = 0.0
+    for key in QUANTITIES:
+        diffs[key] = _rel(vals[key], td[key])
+        if td[key] == 0 and vals[key] == 0:
+            diffs[key] = 0.0
     u1_small = td["u1_amplitude_m"] <= 1e-12 * max(ss.model.lock_zone, 1e-300)
     diffs["u1_phase_rad"] = 0.0 if u1_small else float(abs(_wrap(vals["u1_phase_rad"] - td["u1_phase_rad"])))
     diffs["stick_fraction"] = abs(vals["stick_fraction"] - td["stick_fraction"])
@@ -167,42 +352,87 @@ def compare(approx: dict, ss, tol: Tolerances, method: str) -> PointCheck:
         diffs["events_rad"] = 0.0
     else:
         diffs["events_rad"] = math.inf
-    topo = str(approx.get("topology", "?"))
     # at a located topology change the stick intervals have zero length: a stick of no
     # duration is a reversal, so compare as pure sliding there (either side is right)
     if topo.startswith("stick-slip") and vals["stick_fraction"] <= 1e-9:
         topo_cmp = "slip"
     else:
         topo_cmp = topo
-    td_cmp = "slip" if td_topo.startswith("stick-slip") and td["stick_fraction"] <= 1e-9 else td_topo
-    if topo_cmp != td_cmp:
+    td_base = td_topo.split(",")[0]
+    td_cmp = "slip" if td_base.startswith("stick-slip") and td["stick_fraction"] <= 1e-9 else td_base
+    invalid = []
+    if a_extra["period_multiple"] != k:
+        invalid.append(f"subharmonic: the exact motion repeats after {k} T (period-{k} orbit), "
+                       f"the approximation after {a_extra['period_multiple']} T")
+    elif topo_cmp != td_cmp:
+        invalid.append(f"topology {topo} but the exact motion is {td_topo}")
+    a_sym, t_sym = a_extra["symmetric"], td_extra["symmetric"]
+    if a_sym is not None and t_sym is not None and bool(a_sym) != t_sym:
+        if t_sym:
+            invalid.append("symmetric: the exact motion is half-period symmetric (u(t + T/2) = -u(t)), "
+                           "the approximation's orbit is not")
+        else:
+            invalid.append("asymmetric: the exact motion is not half-period symmetric (u(t + T/2) != -u(t)), "
+                           "the approximation's orbit is")
+    if a_extra["stable"] is False:
+        m = a_extra["max_abs_multiplier"]
+        invalid.append(f"unstable: the approximation's orbit has max |Floquet multiplier| {m:.4g} >= 1 "
+                       "(the motion does not settle on it)")
+    if invalid:
         flag = INVALID
-        reasons.append(f"topology {topo} but the exact motion is {td_topo}")
+        reasons = invalid
     else:
-        for k in QUANTITIES:
-            if not diffs[k] <= tol.rel:
-                reasons.append(f"{k} differs by {diffs[k]:.3g} (relative) > {tol.rel:g}")
-        for k in ("u1_phase_rad", "events_rad"):
-            if k == "events_rad" and ev_given is None:
+        for key in QUANTITIES:
+            if not diffs[key] <= tol.rel:
+                reasons.append(f"{key} differs by {diffs[key]:.3g} (relative) > {tol.rel:g}")
+        for key in ("u1_phase_rad", "events_rad"):
+            if key == "events_rad" and ev_given is None:
                 continue
-            if not diffs[k] <= tol.phase_rad:
-                reasons.append(f"{k} differs by {diffs[k]:.3g} rad > {tol.phase_rad:g}")
+            if not diffs[key] <= tol.phase_rad:
+                reasons.append(f"{key} differs by {diffs[key]:.3g} rad > {tol.phase_rad:g}")
         if not diffs["stick_fraction"] <= tol.stick_fraction:
             reasons.append(f"stick fraction differs by {diffs['stick_fraction']:.3g} > {tol.stick_fraction:g}")
         flag = INACCURATE if reasons else VALID
-    p = ss.track.primary
-    return PointCheck(p.freq_hz, p.amp_m, ss.A, method, topo, td_topo, vals, td, diffs, flag, tuple(reasons))
+    return PointCheck(p.freq_hz, p.amp_m, ss.A, method, topo, td_topo, dict(vals, **a_extra),
+                      dict(td, **td_extra), diffs, flag, tuple(reasons))
 
 
 # ----------------------------------------------------------------------------------
 # the approximations, as dicts of comparable values
 # ----------------------------------------------------------------------------------
 def hb_values(sol) -> dict:
-    """Comparable values of an :class:`~hbfric.harmonic_balance.HBSolution` (or a DLFT one)."""
+    """Comparable values of an :class:`~hbfric.harmonic_balance.HBSolution` (or a DLFT one),
+    with the stability of its orbit: the solution's own ``stable`` when it has one, else
+    the exact monodromy at its events (:func:`hbfric.stability.floquet_of_hb`)."""
     d = sol.summary()
     if not d.get("converged", False):
         d["topology"] = "not converged"
+        return d
+    d.update(orbit_stability(sol))
     return d
+
+
+def orbit_stability(sol) -> dict:
+    """``period_multiple``, ``symmetric``, ``stable``, ``max_abs_multiplier`` of a converged
+    harmonic-balance solution (``None``/``nan`` where its monodromy cannot be formed,
+    e.g. a solution without event unknowns)."""
+    from . import stability
+
+    out = {"period_multiple": int(getattr(sol, "period_multiple", 1) or 1), "symmetric": None, "stable": None,
+           "max_abs_multiplier": math.nan}
+    fl = getattr(sol, "floquet", None)
+    if fl is None:
+        try:
+            fl = stability.floquet_of_hb(sol)
+        except (AttributeError, TypeError, ValueError, IndexError, ValidationError):
+            fl = None  # no event description to form the monodromy from
+    if fl is not None:
+        out.update(symmetric=None if sol.topology.locked else bool(fl.symmetric), stable=bool(fl.stable),
+                   max_abs_multiplier=float(fl.max_abs))
+    own = getattr(sol, "stable", None)
+    if isinstance(own, (bool, np.bool_)):
+        out["stable"] = bool(own)
+    return out
 
 
 def describing_values(model: Oscillator, track: Track) -> dict:
@@ -235,6 +465,8 @@ def describing_values(model: Oscillator, track: Track) -> dict:
         "rms_dq_N": abs(dq) / math.sqrt(2), "peak_dq_N": abs(dq),
         "stick_fraction": dp.stick_fraction if dp.regime != "locked" else 1.0,
         "event_phases_rad": None,
+        # one harmonic: period T and half-period symmetric by construction; no monodromy
+        "period_multiple": 1, "symmetric": None if dp.regime == "locked" else True,
     }
 
 
@@ -354,33 +586,96 @@ class CrossCheck:
         text = files.csv_text(self.columns())
         side = dict(self.meta)
         side.update({"method": self.method, "tolerances": self.tolerances.__dict__,
-                     "flags": {f: int(np.sum(self.flags == f)) for f in (VALID, INACCURATE, INVALID)}})
+                     "flags": {f: int(np.sum(self.flags == f)) for f in FLAGS}})
         files.write_atomic(csv_path, text, "csv")
         files.write_json(json_path, side, "json")
         return csv_path, json_path
 
 
+def _spread_states(model: Oscillator, track: Track, n: int):
+    """``n`` initial deflections at rest (m, m/s) spread over ``+-3`` times the larger of
+    the lock zone and the frictionless response ``M omega^2 eta0 / |k - M omega^2|``
+    (capped at 1000 lock zones), the spread :func:`hbfric.steady.find_attractors` uses."""
+    h = track.primary
+    w = h.omega
+    X = model.M * w * w * h.amp_m / max(abs(model.k - model.M * w * w), 1e-300 * model.k)
+    U = 3.0 * max(model.lock_zone, min(X, 1e3 * model.lock_zone))
+    return [(float(u), 0.0) for u in np.linspace(-U, U, n)]
+
+
+def exact_attractors(model: Oscillator, track: Track, n_starts: int = 1, options=None) -> tuple:
+    """The exact results at one point: the one reached from rest first, then (with
+    ``n_starts > 1``) the distinct attractors from ``n_starts - 1`` further initial
+    states (:func:`hbfric.steady.find_attractors`), and at most one failed search per
+    verdict not already given from rest.
+
+    Parameters
+    ----------
+    model, track : the point
+    n_starts : int
+        Initial states in all, rest included (1..64).
+    options : SteadyOptions, optional
+    """
+    from .steady import _same_orbit, find_attractors, steady_state
+
+    if isinstance(n_starts, bool) or int(n_starts) != n_starts or not 1 <= n_starts <= 64:
+        raise ValidationError("n_starts", n_starts, "must be an integer in 1..64")
+    out = [steady_state(model, track, options)]
+    if n_starts == 1:
+        return tuple(out)
+    for s in find_attractors(model, track, _spread_states(model, track, int(n_starts) - 1), options):
+        if s.converged:
+            if not any(o.converged and _same_orbit(s, o) for o in out):
+                out.append(s)
+        elif not any((not o.converged) and _failure_flag(o) == _failure_flag(s) for o in out):
+            out.append(s)
+    return tuple(out)
+
+
+def _hb_guess(model, track, states):
+    """Topology and unknowns to start a period-``T`` HB from: the exact period-``T``
+    attractor when there is one, else the first period-``T`` orbit the exact search
+    finds, stable or not (what a period-``T`` balance can converge to there); ``None``
+    when there is none."""
+    from .harmonic_balance import guess_from_steady_state
+    from .steady import SteadyOptions, steady_state
+
+    for s in states:
+        if s.converged and s.period_multiple == 1:
+            return guess_from_steady_state(s)
+    s = steady_state(model, track, SteadyOptions(attractor=False))
+    if s.converged and s.period_multiple == 1:
+        return guess_from_steady_state(s)
+    return None
+
+
 def _check_point(job):
     """Worker: one point (picklable job tuple)."""
-    model, track, method, harmonics, tail, tol, values = job
-    from .steady import steady_state
-
-    ss = steady_state(model, track)
+    model, track, method, harmonics, tail, tol, values, n_starts = job
+    states = exact_attractors(model, track, n_starts)
     if values is None:
         if method == "describing":
             values = describing_values(model, track)
         elif method == "slip-only":
             values = slip_only_values(model, track, harmonics, tail)
         else:
-            from .harmonic_balance import HBOptions, solve_hb
+            values = _hb_point_values(model, track, states, harmonics, tail)
+    return compare(values, states, tol, method)
 
-            values = hb_values(solve_hb(model, track, HBOptions(harmonics=harmonics, tail=tail)))
-    return compare(values, ss, tol, method)
+
+def _hb_point_values(model, track, states, harmonics, tail):
+    from .harmonic_balance import HBOptions, solve_hb
+
+    g = _hb_guess(model, track, states)
+    if g is None:
+        return {"topology": "not converged (no period-T orbit to start from)"}
+    return hb_values(solve_hb(model, track, HBOptions(harmonics=harmonics, tail=tail), topology=g[0], guess=g[1]))
 
 
 def crosscheck_branch(branch, model: Oscillator, *, method: str = "hb", tolerances: Tolerances | None = None,
                       indices=None, executor=None, workers: int | None = 1, progress=None,
-                      harmonics: int | None = None, tail: bool | None = None) -> CrossCheck:
+                      harmonics: int | None = None, tail: bool | None = None,
+                      attractors: bool = False, n_starts: int = 5) -> CrossCheck:
     """Cross-check a branch (:class:`hbfric.continuation.Branch`) point by point.
 
     Parameters
@@ -396,8 +691,22 @@ def crosscheck_branch(branch, model: Oscillator, *, method: str = "hb", toleranc
     indices : sequence of int, optional
         Points to check (default: all).
     executor, workers, progress : see :func:`parallel_map`.
+    attractors : bool
+        Also find the coexisting attractors (``n_starts`` initial states in all, rest
+        included, :func:`exact_attractors`) and judge each point against the one it
+        matches best. Default: the orbit reached from rest only.
+    n_starts : int
+        Initial states with ``attractors`` (1..64).
+
+    The branch's own stability is taken from its ``stable`` and ``max_abs_multiplier``
+    columns when it has them; its symmetry from its event phases.
     """
     tol = tolerances or Tolerances()
+    if not isinstance(attractors, (bool, np.bool_)):
+        raise ValidationError("attractors", attractors, "must be True or False")
+    if isinstance(n_starts, bool) or not isinstance(n_starts, (int, np.integer)) or not 1 <= n_starts <= 64:
+        raise ValidationError("n_starts", n_starts, "must be an integer in 1..64")
+    starts = int(n_starts) if attractors else 1
     if method not in ("hb", "slip-only", "describing"):
         raise ValidationError("method", method, "must be 'hb', 'slip-only' or 'describing'")
     n = len(branch)
@@ -419,10 +728,32 @@ def crosscheck_branch(branch, model: Oscillator, *, method: str = "hb", toleranc
                                                      "peak_acc_m_s2", "rms_dq_N", "peak_dq_N", "stick_fraction")}
             vals["topology"] = str(branch["topology"][i])
             vals["event_phases_rad"] = list(branch.event_tau[i])
-        jobs.append((model, track, method, H, tl, tol, vals))
+            vals.update(_branch_stability(branch, i))
+        jobs.append((model, track, method, H, tl, tol, vals, starts))
     pts = parallel_map(_check_point, jobs, executor, workers, progress)
-    meta = {"model": model.as_dict(), "harmonics": H, "tail": tl, "branch_parameter": branch.parameter}
+    meta = {"model": model.as_dict(), "harmonics": H, "tail": tl, "branch_parameter": branch.parameter,
+            "exact_side": ("the orbit reached from rest and the distinct attractors from "
+                           f"{starts - 1} further initial states") if starts > 1 else "the orbit reached from rest"}
     return CrossCheck(method, tuple(pts), tol, meta)
+
+
+def _branch_stability(branch, i: int) -> dict:
+    """Period, symmetry and stability of branch point ``i`` (from its columns where it
+    has them)."""
+    cols = getattr(branch, "columns", {})
+    out = {"period_multiple": 1, "symmetric": None, "stable": None, "max_abs_multiplier": math.nan}
+    if "period_multiple" in cols:
+        out["period_multiple"] = int(cols["period_multiple"][i])
+    if str(branch["topology"][i]) != "locked":
+        out["symmetric"] = _events_symmetric(branch.event_tau[i])
+    if "stable" in cols:
+        v = cols["stable"][i]
+        if isinstance(v, str):
+            v = {"true": True, "false": False, "1": True, "0": False}.get(v.strip().lower())
+        out["stable"] = None if v is None else bool(v)
+    if "max_abs_multiplier" in cols:
+        out["max_abs_multiplier"] = float(cols["max_abs_multiplier"][i])
+    return out
 
 
 # ----------------------------------------------------------------------------------
@@ -496,15 +827,21 @@ METHODS = ("hb", "hb-truncated", "slip-only", "describing")
 
 
 def _map_point(job):
-    model, f, A, harmonics, tol, methods = job
-    from .harmonic_balance import HBOptions, solve_hb, guess_from_steady_state
-    from .steady import steady_state
+    model, f, A, harmonics, tol, methods, n_starts = job
+    from .harmonic_balance import HBOptions, solve_hb
 
     a = model.amplitude_for_ratio(A, f)
     track = Track.harmonic(a, f)
-    ss = steady_state(model, track)
-    row = {"freq_hz": f, "A": A, "amp_m": a, "td_topology": _td_topology(ss) if ss.converged else "not converged",
-           "td_stick_fraction": ss.stick_fraction}
+    states = exact_attractors(model, track, n_starts)
+    ss = states[0]
+    fl = ss.floquet
+    row = {"freq_hz": f, "A": A, "amp_m": a, "td_topology": _td_topology(ss),
+           "td_stick_fraction": ss.stick_fraction if ss.converged else math.nan,
+           "attractor": classify_attractors(states), "n_attractors": distinct_attractors(states),
+           "td_period_multiple": ss.period_multiple if ss.converged else 0,
+           "td_symmetric": _exact_symmetric(ss) if ss.converged else None,
+           "td_max_abs_multiplier": float(fl.max_abs) if (ss.converged and fl is not None) else math.nan}
+    guess = None
     for meth in methods:
         try:
             if meth == "describing":
@@ -513,14 +850,19 @@ def _map_point(job):
                 vals = slip_only_values(model, track, harmonics, True)
             else:
                 tail = meth == "hb"
-                topo, z = guess_from_steady_state(ss)
-                vals = hb_values(solve_hb(model, track, HBOptions(harmonics=harmonics, tail=tail),
-                                          topology=topo, guess=z))
-            pc = compare(vals, ss, tol, meth)
+                if guess is None:
+                    guess = _hb_guess(model, track, states) or ()
+                if guess:
+                    vals = hb_values(solve_hb(model, track, HBOptions(harmonics=harmonics, tail=tail),
+                                              topology=guess[0], guess=guess[1]))
+                else:
+                    vals = {"topology": "not converged (no period-T orbit to start from)"}
+            pc = compare(vals, states, tol, meth)
             row[f"flag_{meth}"] = pc.flag
+            row[f"reasons_{meth}"] = "; ".join(pc.reasons)
         except Exception as exc:  # a failed approximation is a verdict, not a crash
             row[f"flag_{meth}"] = INVALID
-            row[f"error_{meth}"] = f"{type(exc).__name__}: {exc}"
+            row[f"reasons_{meth}"] = f"{type(exc).__name__}: {exc}"
     return row
 
 
@@ -531,8 +873,19 @@ class StickSlipMap:
     Attributes
     ----------
     freq_hz, A : 1-D arrays (the grid axes)
-    td_topology : 2-D object array (len(A), len(freq_hz))
-    flags : dict method -> 2-D object array of ``valid/inaccurate/invalid``
+    td_topology : 2-D object array (len(A), len(freq_hz)): the exact motion from rest
+        (``locked``, ``slip``, ``stick-slip(n)``, with ``", period k"`` for a subharmonic,
+        or the failure verdict)
+    flags : dict method -> 2-D object array of the :data:`FLAGS`
+    attractor : 2-D array of str: what the wagon does from rest, one of
+        :data:`ATTRACTOR_VALUES` (``"subharmonic k"`` with the integer ``k``;
+        ``"several attractors"`` only when the search from several initial states was
+        asked for)
+    td_period_multiple : 2-D int array: ``k`` of the orbit reached from rest (0: none)
+    td_symmetric : 2-D object array: whether that orbit is half-period symmetric
+        (``None``: locked or none)
+    n_attractors : 2-D int array: distinct periodic attractors found (an orbit and its
+        half-period mirror image once)
     no_stick_closed_form_A, no_stick_computed_A : 1-D arrays per frequency (``nan``
         where not defined)
     tolerances : Tolerances
@@ -547,14 +900,32 @@ class StickSlipMap:
     no_stick_computed_A: np.ndarray
     tolerances: Tolerances
     meta: dict = field(default_factory=dict)
+    attractor: np.ndarray | None = None
+    td_period_multiple: np.ndarray | None = None
+    td_symmetric: np.ndarray | None = None
+    n_attractors: np.ndarray | None = None
+    reasons: dict = field(default_factory=dict)
 
     def columns(self) -> dict:
         F, AA = np.meshgrid(self.freq_hz, self.A)
         cols = {"freq_hz": F.ravel(), "A": AA.ravel(), "td_topology": self.td_topology.ravel(),
                 "td_stick_fraction": self.td_stick_fraction.ravel()}
+        for name in ("attractor", "td_period_multiple", "td_symmetric", "n_attractors"):
+            v = getattr(self, name)
+            if v is not None:
+                cols[name] = np.asarray(v, dtype=object).ravel()
         for m, fl in self.flags.items():
             cols[f"flag_{m}"] = fl.ravel()
+        for m, r in self.reasons.items():
+            cols[f"reasons_{m}"] = r.ravel()
         return cols
+
+    def attractor_counts(self) -> dict:
+        """``{attractor value: number of cells}``."""
+        if self.attractor is None:
+            return {}
+        vals, counts = np.unique(np.asarray(self.attractor, dtype=str), return_counts=True)
+        return {str(v): int(c) for v, c in zip(vals, counts)}
 
     def save(self, csv_path, json_path=None):
         from . import files
@@ -566,6 +937,10 @@ class StickSlipMap:
         side.update({"tolerances": self.tolerances.__dict__,
                      "no_stick_boundary": {"freq_hz": self.freq_hz, "closed_form_A": self.no_stick_closed_form_A,
                                            "computed_A": self.no_stick_computed_A}})
+        if self.attractor is not None:
+            side["attractor"] = {"values": list(ATTRACTOR_VALUES), "counts": self.attractor_counts(),
+                                 "grid": [[str(x) for x in row] for row in self.attractor],
+                                 "grid_axes": ["A", "freq_hz"]}
         files.write_atomic(csv_path, text, "csv")
         files.write_json(json_path, side, "json")
         return csv_path, json_path
@@ -573,14 +948,27 @@ class StickSlipMap:
 
 def stick_slip_map(model: Oscillator, freq_hz, A, *, methods=METHODS, harmonics: int = 25,
                    tolerances: Tolerances | None = None, executor=None, workers: int | None = None,
-                   boundary_rtol: float = 1e-9, progress=None) -> StickSlipMap:
+                   boundary_rtol: float = 1e-9, progress=None, attractors: bool = False,
+                   n_starts: int = 5) -> StickSlipMap:
     """The stick-slip map over the grid ``freq_hz x A`` (see the module docstring).
+
+    Every cell's exact side is the motion from rest; with ``attractors`` also the
+    search from ``n_starts - 1`` further initial states (:func:`exact_attractors`), which
+    makes ``"several attractors"`` possible in the ``attractor`` field and costs up to
+    ``n_starts`` times the exact solve per cell. A cell without a steady state (no
+    periodic attractor, unbounded) gets that verdict and the map goes on.
 
     The computed no-stick boundary at each frequency is the bisection of the exact
     steady state between the largest sticking and the smallest non-sticking grid
-    amplitude of that column (to ``boundary_rtol``), where the column has both.
+    amplitude of that column (to ``boundary_rtol``), where the column has both, every
+    cell between them has a steady state, and the bisection meets one at every step.
     """
     tol = tolerances or Tolerances()
+    if not isinstance(attractors, (bool, np.bool_)):
+        raise ValidationError("attractors", attractors, "must be True or False")
+    if isinstance(n_starts, bool) or not isinstance(n_starts, (int, np.integer)) or not 1 <= n_starts <= 64:
+        raise ValidationError("n_starts", n_starts, "must be an integer in 1..64")
+    starts = int(n_starts) if attractors else 1
     fs = np.asarray(freq_hz, dtype=float).ravel()
     As = np.asarray(A, dtype=float).ravel()
     if fs.size == 0 or As.size == 0:
@@ -592,12 +980,18 @@ def stick_slip_map(model: Oscillator, freq_hz, A, *, methods=METHODS, harmonics:
     for m in methods:
         if m not in METHODS:
             raise ValidationError("methods", m, f"must be among {METHODS}")
-    jobs = [(model, float(f), float(a), harmonics, tol, tuple(methods)) for a in As for f in fs]
+    jobs = [(model, float(f), float(a), harmonics, tol, tuple(methods), starts) for a in As for f in fs]
     rows = parallel_map(_map_point, jobs, executor, workers, progress)
     shape = (As.size, fs.size)
-    topo = np.array([r["td_topology"] for r in rows], dtype=object).reshape(shape)
-    sf = np.array([r["td_stick_fraction"] for r in rows]).reshape(shape)
-    flags = {m: np.array([r[f"flag_{m}"] for r in rows], dtype=object).reshape(shape) for m in methods}
+
+    def grid(key, dtype=object):
+        return np.array([r[key] for r in rows], dtype=dtype).reshape(shape)
+
+    topo = grid("td_topology")
+    sf = grid("td_stick_fraction", float)
+    flags = {m: grid(f"flag_{m}") for m in methods}
+    reasons = {m: grid(f"reasons_{m}") for m in methods}
+    attr = np.array([r["attractor"] for r in rows], dtype=str).reshape(shape)
     closed = np.full(fs.size, np.nan)
     computed = np.full(fs.size, np.nan)
     bjobs = []
@@ -608,26 +1002,39 @@ def stick_slip_map(model: Oscillator, freq_hz, A, *, methods=METHODS, harmonics:
         except ValidationError:
             pass
         col = topo[:, j]
-        stick = [i for i in range(As.size) if col[i] != "slip"]
+        stick = [i for i in range(As.size) if col[i] == "locked" or str(col[i]).startswith("stick-slip")]
         slip = [i for i in range(As.size) if col[i] == "slip"]
-        if stick and slip and max(As[stick]) < min(As[slip]):
+        between = [] if not (stick and slip) else \
+            [i for i in range(As.size) if max(As[stick]) < As[i] < min(As[slip])]
+        if stick and slip and max(As[stick]) < min(As[slip]) and not between:
             lo = model.amplitude_for_ratio(max(As[stick]), f)
             hi = model.amplitude_for_ratio(min(As[slip]), f)
             bjobs.append((j, model, f, lo, hi, boundary_rtol))
     res = parallel_map(_boundary_job, bjobs, executor, workers)
     for (j, *_), a_m in zip(bjobs, res):
-        computed[j] = model.amplitude_ratio(a_m, fs[j])
-    meta = {"model": model.as_dict(), "harmonics": harmonics, "methods": list(methods)}
-    return StickSlipMap(fs, As, topo, sf, flags, closed, computed, tol, meta)
+        computed[j] = model.amplitude_ratio(a_m, fs[j]) if math.isfinite(a_m) else np.nan
+    meta = {"model": model.as_dict(), "harmonics": harmonics, "methods": list(methods),
+            "exact_side": ("motion from rest and the distinct attractors from "
+                           f"{starts - 1} further initial states") if starts > 1 else "motion from rest",
+            "attractor_search_initial_states": starts}
+    return StickSlipMap(fs, As, topo, sf, flags, closed, computed, tol, meta, attractor=attr,
+                        td_period_multiple=grid("td_period_multiple", int), td_symmetric=grid("td_symmetric"),
+                        n_attractors=grid("n_attractors", int), reasons=reasons)
 
 
 def _boundary_job(job):
+    """Worker: the computed no-stick boundary of one column, ``nan`` where the bisection
+    meets a point without an exact steady state (no boundary to locate there)."""
     j, model, f, lo, hi, rtol = job
-    return computed_no_stick_threshold(model, f, lo, hi, rtol)
+    try:
+        return computed_no_stick_threshold(model, f, lo, hi, rtol)
+    except ValidationError:
+        return math.nan
 
 
 __all__ = [
     "Tolerances", "PointCheck", "CrossCheck", "StickSlipMap", "compare", "crosscheck_branch", "stick_slip_map",
     "no_stick_threshold", "computed_no_stick_threshold", "parallel_map", "hb_values", "describing_values",
-    "slip_only_values", "VALID", "INACCURATE", "INVALID",
+    "slip_only_values", "VALID", "INACCURATE", "INVALID", "NO_ATTRACTOR", "UNBOUNDED", "EXACT_FAILED", "FLAGS",
+    "ATTRACTOR_VALUES", "attractor_label", "classify_attractors", "exact_attractors", "orbit_stability",
 ]
