@@ -582,3 +582,210 @@ def test_breakaway_point_of_branch_started_at_one_is_valid():
     assert br["A"][0] == 1.0 and br["topology"][0] == "locked"
     c = cc.crosscheck_branch(br, MODEL, indices=[0], workers=1)
     assert c.points[0].flag == cc.VALID, c.points[0].reasons
+
+
+# ----------------------------------------------------------------------------------
+# the exact side is the attractor reached from rest (stability issue, item 5)
+# ----------------------------------------------------------------------------------
+# Each reproducer's attractor is confirmed by an independent long run of the exact
+# switching solver from rest (hbfric.timedomain.simulate), read without hbfric.steady:
+# stroboscopic samples x(t_end - j T) and the event kinds of the last period.
+#
+# Measured when these tests were written:
+# * y25-empty, eta0 = 27.04 mm at 1.5 Hz (A = 3): the run from rest repeats after one
+#   period to 1e-12 (scaled) after 200 periods, with one stick and one reversal per
+#   period; the symmetric two-stick orbit has max |multiplier| 1.489, and a run started
+#   on it leaves it (scaled distance 1e-9 -> O(0.1) within 60 periods);
+# * mu_s = 0.3, mu_k = 0.1, 0.5 Hz, A = 5: after 300 periods the stroboscopic samples
+#   repeat after 3 periods to 1e-11 and differ after 1 or 2 by O(1) (scaled);
+# * same wagon, 0.9 Hz, A = 2: after 2000 periods the samples repeat with no k <= 8
+#   (smallest scaled difference ~0.07), bounded (peak |u| steady).
+from hbfric.harmonic_balance import HBOptions, guess_from_steady_state, solve_hb  # noqa: E402
+from hbfric.steady import SteadyOptions  # noqa: E402
+from hbfric.timedomain import STICK, simulate  # noqa: E402
+
+import dataclasses  # noqa: E402
+
+MU3 = dataclasses.replace(MODEL, mu_s=0.3, mu_k=0.1)
+TRACK_15 = Track.harmonic(0.027043735178734735, 1.5)
+
+
+def _strobe_repeat(model, track, periods, kmax=8, n=8):
+    """Scaled max difference of the stroboscopic states x(t_end - j T) (j < n) from
+    x(t_end - (j + k) T), for k = 1..kmax, of a run from rest over ``periods``."""
+    T = 1.0 / track.primary.freq_hz
+    run = simulate(model, track, periods * T)
+    st = run.evaluate(run.t_end - T * np.arange(n + kmax))
+    U = float(np.max(np.abs(st.u)))
+    w = 2 * math.pi / T
+    d = [max(np.max(np.abs(st.u[:n] - st.u[k:n + k])) / U, np.max(np.abs(st.v[:n] - st.v[k:n + k])) / (U * w))
+         for k in range(1, kmax + 1)]
+    return np.array(d), run
+
+
+@pytest.fixture(scope="module")
+def symmetric_hb_15():
+    """The HB on the symmetric two-stick orbit at 1.5 Hz, A = 3 (seeded from the first
+    periodic orbit the exact search finds, which is that symmetric one)."""
+    first = steady_state(MODEL, TRACK_15, SteadyOptions(attractor=False))
+    assert first.converged and first.stick_intervals_per_period == 2
+    topo, z = guess_from_steady_state(first)
+    sol = solve_hb(MODEL, TRACK_15, HBOptions(harmonics=25), topology=topo, guess=z)
+    assert sol.converged and sol.topology.label == "stick-slip(2)"
+    return sol, first
+
+
+def test_unstable_symmetric_hb_is_invalid_reason_unstable(symmetric_hb_15):
+    sol, first = symmetric_hb_15
+    ss = steady_state(MODEL, TRACK_15)
+    pc = cc.compare(cc.hb_values(sol), ss, cc.Tolerances(), "hb")
+    assert pc.flag == cc.INVALID
+    assert any(r.startswith("unstable") for r in pc.reasons), pc.reasons
+    assert any(r.startswith("asymmetric") for r in pc.reasons), pc.reasons
+    assert pc.td_topology == "stick-slip(1)" and pc.attractor == "stick-slip"
+    assert pc.values["stable"] is False and pc.values["max_abs_multiplier"] > 1.0
+    assert pc.td_values["stable"] is True and pc.td_values["symmetric"] is False
+    # independent: the long run from rest settles on a period-T orbit with one stick
+    # and one reversal per period (not the two sticks the HB assumes)
+    d, run = _strobe_repeat(MODEL, TRACK_15, 200)
+    assert d[0] < 1e-9, d
+    T = 1 / 1.5
+    last = run.events.t > run.t_end - T
+    kinds = [k for k, m in zip(run.events.kind, last) if m]
+    assert kinds.count("stick") == 1 and kinds.count("reversal") == 1, kinds
+    # the exact values compared are those of that orbit (its u1 to 1e-6: the run
+    # repeats to 1e-9, and one period of it is the orbit up to that)
+    assert pc.td_values["u1_amplitude_m"] == pytest.approx(ss.u1_amplitude, rel=1e-12)
+
+
+def test_symmetric_orbit_is_left_by_the_motion(symmetric_hb_15):
+    """Independent of the monodromy: a run started 1e-9 z_l off the symmetric orbit
+    leaves it, the distance growing per period by the HB's max |multiplier|."""
+    sol, first = symmetric_hb_15
+    T = first.period
+    t0, u0 = first.t_section, float(first.trajectory.seg_u0[0])
+    run = simulate(MODEL, TRACK_15, 60 * T, u0=u0 + 1e-9 * MODEL.lock_zone, v0=0.0, t0=t0)
+    e = run.evaluate(t0 + T * np.arange(61))
+    dist = np.abs(e.u - u0) / MODEL.lock_zone
+    rate = (dist[20] / dist[10]) ** 0.1  # linear regime: 1e-9 * 1.49^20 ~ 3e-6
+    lam = cc.hb_values(sol)["max_abs_multiplier"]
+    # 1e-3: the growth read from two samples of a 1e-9 perturbation (rounding 1e-15)
+    assert rate == pytest.approx(lam, rel=1e-3)
+    assert dist[-1] > 1e-2  # gone: the motion does not return to the symmetric orbit
+
+
+def test_subharmonic_attractor_makes_period_one_approximations_invalid():
+    f, A = 0.5, 5.0
+    track = Track.harmonic(MU3.amplitude_for_ratio(A, f), f)
+    for meth in ("hb", "describing"):
+        pc = cc._check_point((MU3, track, meth, 25, True, cc.Tolerances(), None, 1))
+        assert pc.flag == cc.INVALID and pc.attractor == "subharmonic 3", (meth, pc.reasons)
+        assert pc.reasons[0].startswith("subharmonic") and "3 T" in pc.reasons[0]
+        assert pc.td_values["period_multiple"] == 3 and pc.td_topology.endswith("period 3")
+    # the harmonic compared is the one at the excitation frequency: X_3 of the 3 T orbit
+    ss = steady_state(MU3, track)
+    assert pc.td_values["u1_amplitude_m"] == abs(ss.u_harmonics[3])
+    # independent: the run from rest repeats after 3 periods, not after 1 or 2
+    d, _ = _strobe_repeat(MU3, track, 300)
+    assert d[2] < 1e-8 and d[0] > 0.1 and d[1] > 0.1, d
+
+
+def test_no_periodic_attractor_is_its_own_verdict_and_the_map_goes_on():
+    f, A = 0.9, 2.0
+    sm = cc.stick_slip_map(MU3, [f, 6.0], [A], methods=("hb", "describing"), workers=1)
+    assert sm.attractor[0, 0] == "no periodic attractor"
+    assert sm.flags["hb"][0, 0] == cc.NO_ATTRACTOR and sm.flags["describing"][0, 0] == cc.NO_ATTRACTOR
+    assert "no periodic attractor within" in sm.reasons["hb"][0, 0]
+    assert sm.attractor[0, 1] == "slip" and sm.flags["hb"][0, 1] == cc.VALID
+    assert sm.td_period_multiple[0, 0] == 0 and sm.td_period_multiple[0, 1] == 1
+    # independent: after 2000 periods from rest the stroboscopic samples repeat with
+    # no period up to 8 T, and the motion stays bounded
+    d, run = _strobe_repeat(MU3, Track.harmonic(MU3.amplitude_for_ratio(A, f), f), 2000)
+    assert np.min(d) > 1e-2, d
+    assert float(np.max(np.abs(run.events.u))) < 10 * MU3.lock_zone * A
+
+
+def test_unbounded_cell_gets_its_verdict_and_the_map_goes_on():
+    """At the primary resonance with too little friction (3.007 Hz, 5 mm) the exact
+    response grows without bound: that cell says so and its neighbour is computed."""
+    A = MODEL.amplitude_ratio(5e-3, 3.007)
+    sm = cc.stick_slip_map(MODEL, [2.0, 3.007], [A], methods=("hb",), workers=1)
+    assert sm.attractor[0, 1] == "unbounded" and sm.flags["hb"][0, 1] == cc.UNBOUNDED
+    assert sm.attractor[0, 0] == "slip" and sm.flags["hb"][0, 0] == cc.VALID
+    # independent: the run from rest grows period after period (peak |u| over 8
+    # periods at the end is more than twice that 8 periods in)
+    T = 1 / 3.007
+    run = simulate(MODEL, Track.harmonic(5e-3, 3.007), 40 * T)
+    e = run.evaluate(np.linspace(0, 40 * T, 4001))
+    assert np.max(np.abs(e.u[-800:])) > 2 * np.max(np.abs(e.u[800:1600]))
+
+
+@pytest.fixture(scope="module")
+def two_attractors_04():
+    """y25-empty at 0.4 Hz, A = 1.5: from rest four sticks per period; from a deflected
+    start two sticks per period (both period T)."""
+    track = Track.harmonic(MODEL.amplitude_for_ratio(1.5, 0.4), 0.4)
+    return track, cc.exact_attractors(MODEL, track, 5)
+
+
+def test_coexisting_attractors_found_and_matched(two_attractors_04):
+    track, states = two_attractors_04
+    assert [cc._td_topology(s) for s in states] == ["stick-slip(4)", "stick-slip(2)"]
+    assert cc.classify_attractors(states) == "several attractors"
+    assert cc.classify_attractors(states[:1]) == "stick-slip"
+    # an HB on the second attractor: invalid against the one from rest alone, valid
+    # against the set (matched_attractor 1)
+    topo, z = guess_from_steady_state(states[1])
+    sol = solve_hb(MODEL, track, HBOptions(harmonics=25), topology=topo, guess=z)
+    vals = cc.hb_values(sol)
+    assert cc.compare(vals, states[0], cc.Tolerances(), "hb").flag == cc.INVALID
+    pc = cc.compare(vals, states, cc.Tolerances(), "hb")
+    assert pc.flag == cc.VALID and pc.matched_attractor == 1 and pc.n_attractors == 2
+    assert pc.attractor == "several attractors" and pc.row()["matched_attractor"] == 1
+    # independent: long runs from rest and from the four deflected starts settle on
+    # period-T orbits with four (from rest) and two stick intervals per period
+    T = 2.5
+    counts = []
+    for u0, v0 in [(0.0, 0.0)] + cc._spread_states(MODEL, track, 4):
+        run = simulate(MODEL, track, 200 * T, u0=u0, v0=v0)
+        last = run.events.t > run.t_end - T
+        counts.append([k for k, m in zip(run.events.kind, last) if m].count("stick"))
+        e = run.evaluate([run.t_end - T, run.t_end])
+        assert abs(e.u[1] - e.u[0]) < 1e-9 * MODEL.lock_zone  # periodic by then
+    assert counts[0] == 4 and 2 in counts[1:], counts
+
+
+def test_mirror_image_and_locked_states_count_once():
+    # the asymmetric 1.5 Hz orbit and its mirror -u(t + T/2): one attractor
+    states = cc.exact_attractors(MODEL, TRACK_15, 5)
+    assert len(states) == 2 and cc._mirror_of(states[0], states[1])
+    assert cc.distinct_attractors(states) == 1 and cc.classify_attractors(states) == "stick-slip"
+    # below breakaway every start stays stuck where it is: the locked continuum, once
+    track = Track.harmonic(MODEL.amplitude_for_ratio(0.5, 6.0), 6.0)
+    states = cc.exact_attractors(MODEL, track, 5)
+    assert all(s.locked for s in states) and cc.classify_attractors(states) == "locked"
+
+
+def test_map_attractor_field_saved(tmp_path):
+    sm = cc.stick_slip_map(MODEL, [6.0], [0.8, 1.2, 2.0], methods=("hb",), workers=1, attractors=True,
+                           n_starts=3)
+    assert sm.attractor.tolist() == [["locked"], ["stick-slip"], ["slip"]]
+    assert sm.meta["attractor_search_initial_states"] == 3
+    p_csv, p_json = sm.save(tmp_path / "m.csv")
+    rows = _read_csv(p_csv)
+    assert [r["attractor"] for r in rows] == ["locked", "stick-slip", "slip"]
+    assert [r["td_period_multiple"] for r in rows] == ["1", "1", "1"]
+    side = json.loads(p_json.read_text())
+    assert side["attractor"]["grid"] == [["locked"], ["stick-slip"], ["slip"]]
+    assert side["attractor"]["counts"] == {"locked": 1, "stick-slip": 1, "slip": 1}
+    with pytest.raises(ValidationError, match="n_starts"):
+        cc.stick_slip_map(MODEL, [6.0], [1.2], methods=("hb",), attractors=True, n_starts=0)
+    with pytest.raises(ValidationError, match="attractors"):
+        cc.stick_slip_map(MODEL, [6.0], [1.2], methods=("hb",), attractors="yes")
+
+
+def test_branch_crosscheck_with_attractors_on_a_locked_and_slip_branch(branch6):
+    c = cc.crosscheck_branch(branch6, MODEL, method="hb", indices=[0, 10, len(branch6) - 1], attractors=True,
+                             n_starts=3)
+    assert all(p.flag == cc.VALID for p in c.points), [p.reasons for p in c.points]
+    assert c.meta["exact_side"].startswith("the orbit reached from rest and")
