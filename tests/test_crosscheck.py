@@ -522,7 +522,9 @@ def test_cli_map_tiny_grid(tmp_path, capsys):
     assert code == 0, e
     rows = _read_csv(out)
     assert len(rows) == 4
-    assert list(rows[0]) == ["freq_hz", "A", "td_topology", "td_stick_fraction", "flag_slip-only"]
+    assert list(rows[0]) == ["freq_hz", "A", "td_topology", "td_stick_fraction", "attractor", "td_period_multiple",
+                             "td_symmetric", "n_attractors", "flag_slip-only", "reasons_slip-only"]
+    assert [r["attractor"] for r in rows] == ["locked", "locked", "slip", "slip"]
     assert [r["td_topology"] for r in rows] == ["locked", "locked", "slip", "slip"]
     assert [r["flag_slip-only"] for r in rows] == ["invalid", "invalid", "valid", "valid"]
     assert png.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
@@ -789,3 +791,14 @@ def test_branch_crosscheck_with_attractors_on_a_locked_and_slip_branch(branch6):
                              n_starts=3)
     assert all(p.flag == cc.VALID for p in c.points), [p.reasons for p in c.points]
     assert c.meta["exact_side"].startswith("the orbit reached from rest and")
+
+
+def test_cli_map_attractors_option(tmp_path, capsys):
+    out = tmp_path / "m.csv"
+    code = main(["map", "--freq-from", "6", "--freq-to", "6", "--n-freq", "1", "--A-from", "1.2", "--A-to", "1.2",
+                 "--n-A", "1", "--methods", "hb", "--workers", "1", "--attractors", "--csv", str(out), "--plot", ""])
+    o, e = capsys.readouterr()
+    assert code == 0, e
+    assert [r["attractor"] for r in _read_csv(out)] == ["stick-slip"]
+    side = json.loads((tmp_path / "m.csv.json").read_text())
+    assert side["attractor_search_initial_states"] == 5 and side["attractor"]["counts"] == {"stick-slip": 1}

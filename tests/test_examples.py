@@ -38,3 +38,18 @@ def test_crosscheck_example(tmp_path, name):
     assert "hb          {'valid'" in out
     for f in ("crosscheck.png", "map.png", "map.csv", "crosscheck_hb.csv"):
         assert (tmp_path / "cx" / f).stat().st_size > 0, f
+
+
+def test_stability_map_example_small_grid(tmp_path):
+    out = _run("stability_map.py", "sm", cwd=tmp_path)
+    for name in ("y25-empty", "mu-ratio-3"):
+        for ext in (".csv", ".csv.json", ".png"):
+            assert (tmp_path / "sm" / f"map_{name}{ext}").stat().st_size > 0, (name, ext)
+        assert f"{name}: 4 x 4 cells; attractor from rest:" in out
+    # the attractor field is in the CSV, one known value per cell
+    import csv
+
+    rows = list(csv.DictReader(open(tmp_path / "sm" / "map_y25-empty.csv")))
+    assert len(rows) == 16
+    assert all(r["attractor"] in ("locked", "stick-slip", "slip", "several attractors", "no periodic attractor",
+                                  "unbounded") or r["attractor"].startswith("subharmonic ") for r in rows)

@@ -374,7 +374,7 @@ def cmd_crosscheck(args) -> int:
     for meth in methods:
         prog = (lambda d, n, m=meth: sys.stderr.write(f"\r  {m}: {d}/{n} points   ")) if interactive else None
         cc = crosscheck_branch(br, model, method=meth, tolerances=_tolerances(args), executor=ex,
-                               workers=args.workers, progress=prog)
+                               workers=args.workers, progress=prog, attractors=args.attractors)
         if interactive:
             sys.stderr.write("\n")
         checks.append(cc)
@@ -413,7 +413,7 @@ def cmd_map(args) -> int:
     interactive = sys.stderr.isatty()
     prog = (lambda d, n: sys.stderr.write(f"\r  map: {d}/{n} points   ")) if interactive else None
     sm = stick_slip_map(model, fs, As, methods=methods, harmonics=args.harmonics, tolerances=_tolerances(args),
-                        executor=_executor(args), workers=args.workers, progress=prog)
+                        executor=_executor(args), workers=args.workers, progress=prog, attractors=args.attractors)
     if interactive:
         sys.stderr.write("\n")
     sm.save(args.csv)
@@ -512,6 +512,8 @@ def build_parser() -> argparse.ArgumentParser:
                     help="stick-fraction tolerance (default %(default)s)")
     cc.add_argument("--workers", type=int, default=None, help="local worker processes (default: all cores)")
     cc.add_argument("--scheduler", help="address of a Dask distributed scheduler to run the points on")
+    cc.add_argument("--attractors", action="store_true",
+                    help="also search coexisting attractors from 4 further initial states (default: from rest)")
     cc.add_argument("--csv", help="output CSV (default hbfric-out/crosscheck.csv)")
     cc.add_argument("--plot", help="figure (.png/.pdf)")
     cc.set_defaults(func=cmd_crosscheck)
@@ -531,6 +533,9 @@ def build_parser() -> argparse.ArgumentParser:
     mp.add_argument("--stick-tol", dest="stick_tol", type=_float("--stick-tol"), default=1e-3, help="")
     mp.add_argument("--workers", type=int, default=None, help="local worker processes (default: all cores)")
     mp.add_argument("--scheduler", help="address of a Dask distributed scheduler")
+    mp.add_argument("--attractors", action="store_true",
+                    help="also search coexisting attractors from 4 further initial states per cell "
+                         "('several attractors'; up to 5x the exact cost)")
     mp.add_argument("--csv", default="hbfric-out/map.csv", help="output CSV (default %(default)s)")
     mp.add_argument("--plot", default="hbfric-out/map.png", help="figure (default %(default)s)")
     mp.set_defaults(func=cmd_map)
