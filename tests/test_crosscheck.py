@@ -802,3 +802,23 @@ def test_cli_map_attractors_option(tmp_path, capsys):
     assert [r["attractor"] for r in _read_csv(out)] == ["stick-slip"]
     side = json.loads((tmp_path / "m.csv.json").read_text())
     assert side["attractor_search_initial_states"] == 5 and side["attractor"]["counts"] == {"stick-slip": 1}
+
+
+def test_branch_on_the_unstable_symmetric_family_is_flagged_unstable():
+    """The issue's continuation reproducer (mu_s/mu_k = 3, 1.5 Hz, A = 1..2: every point
+    'consistent stick-slip(2)'): the branch file keeps no stability, so the cross-check
+    re-solves each point from its own events and forms its monodromy."""
+    br = continue_amplitude(MU3, 1.5, 1.0, 2.0)
+    assert set(br["topology"]) <= {"locked", "stick-slip(2)"}
+    idx = [int(np.argmin(np.abs(br["A"] - a))) for a in (1.0, 1.5, 1.95)]
+    c = cc.crosscheck_branch(br, MU3, method="hb", indices=idx, workers=1)
+    locked, mid, top = c.points
+    assert locked.flag == cc.VALID and locked.values["stable"] is True
+    for p in (mid, top):
+        assert p.flag == cc.INVALID and p.values["stable"] is False and p.values["symmetric"] is True
+        assert any(r.startswith("unstable") for r in p.reasons) and p.td_topology == "stick-slip(1)"
+        # independent: the long run from rest at that point has one stick per period
+        track = Track.harmonic(p.amp_m, p.freq_hz)
+        run = simulate(MU3, track, 200 / 1.5)
+        last = run.events.t > run.t_end - 1 / 1.5
+        assert [k for k, m in zip(run.events.kind, last) if m].count("stick") == 1

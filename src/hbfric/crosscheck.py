@@ -653,6 +653,9 @@ def _check_point(job):
     """Worker: one point (picklable job tuple)."""
     model, track, method, harmonics, tail, tol, values, n_starts = job
     states = exact_attractors(model, track, n_starts)
+    if values is not None and values.get("_hb_seed") is not None:
+        values = dict(values)
+        values.update(_reseeded_stability(model, track, values.pop("_hb_seed"), values, harmonics, tail))
     if values is None:
         if method == "describing":
             values = describing_values(model, track)
@@ -728,7 +731,7 @@ def crosscheck_branch(branch, model: Oscillator, *, method: str = "hb", toleranc
                                                      "peak_acc_m_s2", "rms_dq_N", "peak_dq_N", "stick_fraction")}
             vals["topology"] = str(branch["topology"][i])
             vals["event_phases_rad"] = list(branch.event_tau[i])
-            vals.update(_branch_stability(branch, i))
+            vals.update(_branch_stability(branch, i, model.lock_zone))
         jobs.append((model, track, method, H, tl, tol, vals, starts))
     pts = parallel_map(_check_point, jobs, executor, workers, progress)
     meta = {"model": model.as_dict(), "harmonics": H, "tail": tl, "branch_parameter": branch.parameter,
@@ -737,9 +740,72 @@ def crosscheck_branch(branch, model: Oscillator, *, method: str = "hb", toleranc
     return CrossCheck(method, tuple(pts), tol, meta)
 
 
-def _branch_stability(branch, i: int) -> dict:
+def _branch_seed(branch, i: int, zl: float):
+    """Topology and event unknowns of branch point ``i`` rebuilt from its event instants
+    and ``u`` series (slip directions from the sign of ``u'`` in the middle of each slip,
+    stuck ``u`` from the middle of each stick); ``None`` where that is not possible."""
+    from .harmonic_balance import REVERSAL, STICK_EVENT, Topology
+
+    kinds = list(branch.event_kind[i])
+    taus = np.asarray(branch.event_tau[i], dtype=float)
+    if not kinds or len(kinds) != taus.size:
+        return None
+    X = np.asarray(branch.u_harmonics[i])
+    n = np.arange(X.size)
+
+    def u_of(tau, d=0):
+        # x(t) = Re sum X_n e^{i n omega t}; derivatives in tau (the signs are what count)
+        return float(np.real(np.sum(X * (1j * n) ** d * np.exp(1j * n * tau))))
+
+    t_un = [float(taus[0])]
+    for x in taus[1:]:
+        x = float(x)
+        while x < t_un[-1] - 1e-12:
+            x += 2 * math.pi
+        t_un.append(x)
+    if t_un[-1] > t_un[0] + 2 * math.pi:
+        return None
+    nxt = t_un[1:] + [t_un[0] + 2 * math.pi]
+    events, z, j = [], [], 0
+    while j < len(kinds):
+        if kinds[j] == "reversal":
+            s_after = 1 if u_of(0.5 * (t_un[j] + nxt[j]), 1) > 0 else -1
+            events.append((REVERSAL, s_after))
+            z.append(t_un[j])
+            j += 1
+        elif kinds[j] == "stick" and j + 1 < len(kinds) and kinds[j + 1] == "breakaway":
+            s_after = 1 if u_of(0.5 * (t_un[j + 1] + nxt[j + 1]), 1) > 0 else -1
+            events.append((STICK_EVENT, s_after))
+            z += [t_un[j], t_un[j + 1], u_of(0.5 * (t_un[j] + t_un[j + 1])) / zl]
+            j += 2
+        else:
+            return None
+    try:
+        return Topology(tuple(events)), np.array(z)
+    except ValidationError:
+        return None
+
+
+def _reseeded_stability(model, track, seed, values, harmonics, tail) -> dict:
+    """Stability of a branch point from the HB re-solved at it from its own events (the
+    monodromy needs the event unknowns, which a branch file does not keep); nothing
+    when the re-solve does not land on the branch's point (u1 within 1e-6)."""
+    from .harmonic_balance import HBOptions, solve_hb
+
+    try:
+        sol = solve_hb(model, track, HBOptions(harmonics=harmonics, tail=tail), topology=seed[0], guess=seed[1])
+    except (ValidationError, ValueError, ArithmeticError):
+        return {}
+    if not sol.converged or not abs(sol.u1_amplitude - values.get("u1_amplitude_m", math.nan)) <= \
+            1e-6 * max(abs(values.get("u1_amplitude_m", 0.0)), model.lock_zone):
+        return {}
+    st = orbit_stability(sol)
+    return {k: v for k, v in st.items() if k != "symmetric" or v is not None}
+
+
+def _branch_stability(branch, i: int, zl: float) -> dict:
     """Period, symmetry and stability of branch point ``i`` (from its columns where it
-    has them)."""
+    has them; else ``_hb_seed`` for the worker to form the monodromy)."""
     cols = getattr(branch, "columns", {})
     out = {"period_multiple": 1, "symmetric": None, "stable": None, "max_abs_multiplier": math.nan}
     if "period_multiple" in cols:
@@ -753,6 +819,11 @@ def _branch_stability(branch, i: int) -> dict:
         out["stable"] = None if v is None else bool(v)
     if "max_abs_multiplier" in cols:
         out["max_abs_multiplier"] = float(cols["max_abs_multiplier"][i])
+    if out["stable"] is None:
+        if str(branch["topology"][i]) == "locked":
+            out["stable"] = True  # the locked state: neutrally stable
+        else:
+            out["_hb_seed"] = _branch_seed(branch, i, zl)
     return out
 
 
