@@ -760,7 +760,7 @@ def test_coexisting_attractors_found_and_matched(two_attractors_04):
 def test_mirror_image_and_locked_states_count_once():
     # the asymmetric 1.5 Hz orbit and its mirror -u(t + T/2): one attractor
     states = cc.exact_attractors(MODEL, TRACK_15, 5)
-    assert len(states) == 2 and cc._mirror_of(states[0], states[1])
+    assert len(states) == 2 and cc._equivalent(states[0], states[1])
     assert cc.distinct_attractors(states) == 1 and cc.classify_attractors(states) == "stick-slip"
     # below breakaway every start stays stuck where it is: the locked continuum, once
     track = Track.harmonic(MODEL.amplitude_for_ratio(0.5, 6.0), 6.0)

@@ -122,25 +122,34 @@ def attractor_label(ss) -> str:
     return "slip" if ss.stick_intervals_per_period == 0 else "stick-slip"
 
 
-def _mirror_of(a, b, rtol: float = 1e-6) -> bool:
-    """Whether orbit ``b`` is the half-period mirror image of ``a``: under a single-harmonic
-    track ``u(t) -> -u(t + T/2)`` maps motions onto motions, and an orbit of base
-    frequency ``omega / k`` goes to ``X_n -> -X_n exp(i n pi / k)`` (the same rms, peaks
-    and stick fraction)."""
-    if len(a.track.components) != 1 or a.period_multiple != b.period_multiple or a.locked or b.locked:
+def _equivalent(a, b, rtol: float = 1e-6) -> bool:
+    """Whether orbits ``a`` and ``b`` are one motion up to the symmetries of the
+    excitation: a shift by whole periods ``j T`` (a period-``k`` orbit passes through
+    ``k`` stroboscopic states) and, under a single-harmonic track, the mirror image
+    ``u(t) -> -u(t + T/2)``. With the orbit's base frequency ``omega / k`` the shift
+    takes ``X_n -> X_n exp(2 pi i n j / k)`` and the mirror ``X_n -> -X_n exp(i n pi / k)``;
+    rms, peaks and stick fraction are unchanged."""
+    if a.period_multiple != b.period_multiple or a.locked or b.locked:
         return False
     k = a.period_multiple
-    n = np.arange(min(len(a.u_harmonics), 2 * k + 1))
-    Xm = -a.u_harmonics[n] * np.exp(1j * n * math.pi / k)
-    scale = max(a.peak_u, a.model.lock_zone)
-    return bool(np.max(np.abs(Xm - b.u_harmonics[n])) <= 10 * rtol * scale
-                and abs(a.rms_acc - b.rms_acc) <= 10 * rtol * max(a.rms_acc, 1e-300)
-                and abs(a.stick_fraction - b.stick_fraction) <= 1e-6)
+    if abs(a.rms_acc - b.rms_acc) > 10 * rtol * max(a.rms_acc, 1e-300) or \
+            abs(a.stick_fraction - b.stick_fraction) > 1e-6:
+        return False
+    n = np.arange(min(len(a.u_harmonics), len(b.u_harmonics), 3 * k + 1))
+    Xa, Xb = a.u_harmonics[n], b.u_harmonics[n]
+    scale = 10 * rtol * max(a.peak_u, a.model.lock_zone)
+    mirrors = (1, -1) if len(a.track.components) == 1 else (1,)
+    for j in range(k):
+        for m in mirrors:
+            ph = 2 * math.pi * j / k + (math.pi / k if m < 0 else 0.0)
+            if np.max(np.abs(m * Xa * np.exp(1j * n * ph) - Xb)) <= scale:
+                return True
+    return False
 
 
 def distinct_attractors(states) -> int:
     """Number of distinct periodic attractors among converged exact results, an orbit
-    and its half-period mirror image (:func:`_mirror_of`) counted once, and every locked
+    and its shifts by whole periods and mirror image (:func:`_equivalent`) counted once, and every locked
     state once (the stuck states form one neutrally stable continuum: where the mass
     stops depends on the initial state)."""
     reps, locked = [], False
@@ -149,7 +158,7 @@ def distinct_attractors(states) -> int:
             continue
         if s.locked:
             locked = True
-        elif not any(_mirror_of(r, s) for r in reps):
+        elif not any(_equivalent(r, s) for r in reps):
             reps.append(s)
     return len(reps) + int(locked)
 
@@ -157,8 +166,8 @@ def distinct_attractors(states) -> int:
 def classify_attractors(states) -> str:
     """The map cell's ``attractor`` value from the exact results at one point, the one
     reached from rest first: ``several attractors`` when more than one distinct
-    attractor was found (each distinct periodic orbit counts, an orbit and its
-    half-period mirror image ``-u(t + T/2)`` once, and a search that found no periodic
+    attractor was found (each distinct periodic orbit counts, an orbit, its shifts by
+    whole periods and its mirror image ``-u(t + T/2)`` once, and a search that found no periodic
     attractor counts as one non-periodic attractor), else :func:`attractor_label` of
     the one from rest."""
     states = list(states)
@@ -955,8 +964,8 @@ class StickSlipMap:
     td_period_multiple : 2-D int array: ``k`` of the orbit reached from rest (0: none)
     td_symmetric : 2-D object array: whether that orbit is half-period symmetric
         (``None``: locked or none)
-    n_attractors : 2-D int array: distinct periodic attractors found (an orbit and its
-        half-period mirror image once)
+    n_attractors : 2-D int array: distinct periodic attractors found (an orbit, its
+        shifts by whole periods and its mirror image once)
     no_stick_closed_form_A, no_stick_computed_A : 1-D arrays per frequency (``nan``
         where not defined)
     tolerances : Tolerances
