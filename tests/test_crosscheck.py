@@ -822,3 +822,19 @@ def test_branch_on_the_unstable_symmetric_family_is_flagged_unstable():
         run = simulate(MU3, track, 200 / 1.5)
         last = run.events.t > run.t_end - 1 / 1.5
         assert [k for k, m in zip(run.events.kind, last) if m].count("stick") == 1
+
+
+def test_stick_slip_coexists_with_the_locked_state_below_breakaway():
+    """mu_s/mu_k = 3, 2.417 Hz, A = 0.5: from rest the suspension stays locked, but a
+    motion started deflected keeps sticking and slipping (kinetic friction is a third of
+    static): 'several attractors'. Confirmed by 500-period runs from the same starts."""
+    f, A = 2.417, 0.5
+    track = Track.harmonic(MU3.amplitude_for_ratio(A, f), f)
+    states = cc.exact_attractors(MU3, track, 5)
+    assert states[0].locked and cc.classify_attractors(states) == "several attractors"
+    assert any(s.converged and not s.locked and s.stick_intervals_per_period == 2 for s in states)
+    n_events = []
+    for u0, v0 in [(0.0, 0.0)] + cc._spread_states(MU3, track, 4):
+        run = simulate(MU3, track, 500 / f, u0=u0, v0=v0)
+        n_events.append(int(np.sum(run.events.t > run.t_end - 1 / f)))
+    assert n_events[0] == 0 and max(n_events) == 4, n_events
