@@ -211,7 +211,8 @@ def cmd_hb(args) -> int:
                   "u1_amplitude_m", "stick_fraction", "residual", "iterations", "converged"):
             print(f"{k:28s} {out.get(k)}")
     if not sol.converged:
-        print(f"hbfric: error: harmonic balance not converged: {sol.message}", file=sys.stderr)
+        why = sol.message[len("not converged: "):] if sol.message.startswith("not converged: ") else sol.message
+        print(f"hbfric: error: harmonic balance not converged: {why}", file=sys.stderr)
         return EXIT_SOLVE
     if not out.get("consistent", True):
         print(f"hbfric: warning: the solution violates its topology: {'; '.join(out['violations'])}", file=sys.stderr)
@@ -301,6 +302,9 @@ def cmd_continue(args) -> int:
             if sp.kind != "end":
                 where = f"A = {sp.A:.10g}" if br.parameter == "A" else f"{sp.parameter:.10g} Hz (A = {sp.A:.6g})"
                 print(f"    {sp.kind} at {where}: {sp.detail}")
+        for child in br.switched:  # written beside the branch by Branch.save
+            name = child.meta.get("name", "switched")
+            print(f"    switched onto {csv_path.stem}_{name}.csv: {len(child)} points, stop: {child.stop_reason}")
     plot = args.plot if single is not None else (args.plot or (str(Path(study.out_dir) / study.plot) if study.plot else None))
     if plot:
         from .plotting import response_figure, save
@@ -310,6 +314,8 @@ def cmd_continue(args) -> int:
         groups = {}
         for b, lab in zip(branches, labels):
             groups.setdefault(b.parameter, []).append((b, lab))
+            for child in b.switched:  # the branches switched onto at bifurcations
+                groups[b.parameter].append((child, f"{lab} ({child.meta.get('name', 'switched')})"))
         for param, items in groups.items():
             # one figure per kind of branch (over A, over frequency): a shared x axis
             # would draw an amplitude branch as a vertical line
