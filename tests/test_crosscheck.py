@@ -822,6 +822,16 @@ def test_branch_on_the_unstable_symmetric_family_is_flagged_unstable():
         run = simulate(MU3, track, 200 / 1.5)
         last = run.events.t > run.t_end - 1 / 1.5
         assert [k for k, m in zip(run.events.kind, last) if m].count("stick") == 1
+    # a branch without stability columns (a file written without them): the cross-check
+    # re-solves the balance at each point's own events; its multipliers agree with the
+    # continuation's (1e-6: both from the tailed balance, exact to ~1e-9)
+    cols = {k: v for k, v in br.columns.items() if k not in ("stable", "max_abs_multiplier")}
+    bare = dataclasses.replace(br, columns=cols)
+    c2 = cc.crosscheck_branch(bare, MU3, method="hb", indices=idx, workers=1)
+    for p, q in zip(c.points, c2.points):
+        assert q.flag == p.flag and q.values["stable"] == p.values["stable"]
+        if p.values["stable"] is False:
+            assert q.values["max_abs_multiplier"] == pytest.approx(p.values["max_abs_multiplier"], rel=1e-6)
 
 
 def test_stick_slip_coexists_with_the_locked_state_below_breakaway():

@@ -813,8 +813,9 @@ def _reseeded_stability(model, track, seed, values, harmonics, tail) -> dict:
 
 
 def _branch_stability(branch, i: int, zl: float) -> dict:
-    """Period, symmetry and stability of branch point ``i`` (from its columns where it
-    has them; else ``_hb_seed`` for the worker to form the monodromy)."""
+    """Period, symmetry and stability of branch point ``i`` (from its ``stable`` and
+    ``max_abs_multiplier`` columns where they are known; else ``_hb_seed`` for the
+    worker to form the monodromy)."""
     cols = getattr(branch, "columns", {})
     out = {"period_multiple": 1, "symmetric": None, "stable": None, "max_abs_multiplier": math.nan}
     if "period_multiple" in cols:
@@ -828,6 +829,8 @@ def _branch_stability(branch, i: int, zl: float) -> dict:
         out["stable"] = None if v is None else bool(v)
     if "max_abs_multiplier" in cols:
         out["max_abs_multiplier"] = float(cols["max_abs_multiplier"][i])
+    if out["stable"] is False and not math.isfinite(out["max_abs_multiplier"]):
+        out["stable"] = None  # a branch written without stability says False with no multiplier: unknown
     if out["stable"] is None:
         if str(branch["topology"][i]) == "locked":
             out["stable"] = True  # the locked state: neutrally stable
