@@ -597,11 +597,13 @@ def test_breakaway_point_of_branch_started_at_one_is_valid():
 # * y25-empty, eta0 = 27.04 mm at 1.5 Hz (A = 3): the run from rest repeats after one
 #   period to 1e-12 (scaled) after 200 periods, with one stick and one reversal per
 #   period; the symmetric two-stick orbit has max |multiplier| 1.489, and a run started
-#   on it leaves it (scaled distance 1e-9 -> O(0.1) within 60 periods);
+#   1e-9 z_l off it leaves it, the distance growing by that factor per period;
 # * mu_s = 0.3, mu_k = 0.1, 0.5 Hz, A = 5: after 300 periods the stroboscopic samples
-#   repeat after 3 periods to 1e-11 and differ after 1 or 2 by O(1) (scaled);
+#   repeat after 3 periods to 1e-11 and differ after 1 or 2 by 4.3 (scaled);
 # * same wagon, 0.9 Hz, A = 2: after 2000 periods the samples repeat with no k <= 8
-#   (smallest scaled difference ~0.07), bounded (peak |u| steady).
+#   (smallest scaled difference 0.025, at k = 1); over 500..16000 periods that
+#   difference wanders between 0.04 and 3.8 with no sign of settling; peak |u| stays
+#   below 2.9 z_l.
 from hbfric.harmonic_balance import HBOptions, guess_from_steady_state, solve_hb  # noqa: E402
 from hbfric.steady import SteadyOptions  # noqa: E402
 from hbfric.timedomain import STICK, simulate  # noqa: E402
