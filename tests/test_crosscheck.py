@@ -798,10 +798,12 @@ def test_branch_crosscheck_with_attractors_on_a_locked_and_slip_branch(branch6):
 def test_cli_map_attractors_option(tmp_path, capsys):
     out = tmp_path / "m.csv"
     code = main(["map", "--freq-from", "6", "--freq-to", "6", "--n-freq", "1", "--A-from", "1.2", "--A-to", "1.2",
-                 "--n-A", "1", "--methods", "hb", "--workers", "1", "--attractors", "--csv", str(out), "--plot", ""])
+                 "--n-A", "1", "--methods", "hb", "--workers", "1", "--attractors", "--csv", str(out), "--plot",
+                 str(tmp_path / "m.png")])
     o, e = capsys.readouterr()
     assert code == 0, e
     assert [r["attractor"] for r in _read_csv(out)] == ["stick-slip"]
+    assert "from rest: 1 stick-slip" in o
     side = json.loads((tmp_path / "m.csv.json").read_text())
     assert side["attractor_search_initial_states"] == 5 and side["attractor"]["counts"] == {"stick-slip": 1}
 

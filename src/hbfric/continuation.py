@@ -71,6 +71,7 @@ import numpy as np
 from . import harmonic_balance as hbm
 from . import stability
 from .errors import SolverError, ValidationError
+from .validation import check_fields
 from .harmonic_balance import REVERSAL, STICK_EVENT, HBOptions, Topology
 from .model import Harmonic, Oscillator, Track
 
@@ -135,6 +136,7 @@ class ContinuationOptions:
     locate_tol: float = 1e-10
 
     def __post_init__(self):
+        check_fields(self, harmonics=("harmonics",), ints=("max_corrector", "max_points", "locked_points"), bools=("tail", "jit"))  # noqa: E501
         if not isinstance(self.switch_branches, bool):
             raise ValidationError("switch_branches", self.switch_branches, "must be true or false")
         if isinstance(self.locate_tol, bool) or not (isinstance(self.locate_tol, (int, float))
@@ -398,6 +400,7 @@ class Branch:
         for i in range(lam.shape[1]):
             cols[f"multiplier{i + 1}_re"] = lam[:, i].real
             cols[f"multiplier{i + 1}_im"] = lam[:, i].imag
+        cols["wheel_unloading"] = np.asarray(cols["dq_over_q0"], float) >= 1.0
         cols["events_rad"] = [";".join(repr(float(x)) for x in ev) for ev in self.event_tau]
         cols["event_kinds"] = [";".join(k) for k in self.event_kind]
         H = self.u_harmonics.shape[1] - 1 if self.u_harmonics.size else 0
@@ -413,27 +416,33 @@ class Branch:
             "csv": csv_path.name,
             "switched_branches": children,
         })
-        csv_text = files.csv_text(cols)
-        json_text = files.to_json(side)
-        files.write_atomic(csv_path, csv_text, "csv")
-        files.write_atomic(json_path, json_text, "json")
-        return csv_path, json_path
+        return files.write_pair(csv_path, files.csv_text(cols), side, json_path)
 
     @classmethod
     def load(cls, csv_path, json_path=None) -> "Branch":
-        """Read a branch written by :meth:`save`, with its switched branches."""
+        """Read a branch written by :meth:`save` (the pair is verified by
+        :func:`hbfric.files.read_pair`; a damaged file raises ValidationError)."""
+        try:
+            return cls._load(csv_path, json_path)
+        except (KeyError, ValueError, TypeError, AttributeError) as exc:
+            if isinstance(exc, ValidationError):
+                raise
+            raise ValidationError("branch", str(csv_path), f"is not a branch file written by hbfric "
+                                  f"({type(exc).__name__}: {exc})") from None
+
+    @classmethod
+    def _load(cls, csv_path, json_path=None) -> "Branch":
         import csv
-        import json
+        import io
         from pathlib import Path
 
+        from . import files
+
         p = Path(csv_path)
-        jp = Path(json_path) if json_path else Path(str(p) + ".json")
-        for q, name in ((p, "csv"), (jp, "json")):
-            if not q.exists():
-                raise ValidationError(name, str(q), "file does not exist")
-        side = json.loads(jp.read_text())
-        with p.open(newline="") as fh:
-            rows = list(csv.DictReader(fh))
+        text, side = files.read_pair(csv_path, json_path, "branch")
+        rows = list(csv.DictReader(io.StringIO(text, newline="")))
+        if not rows:
+            raise ValidationError("branch", str(csv_path), "has no points")
         txt = {"topology"}
         cols = {}
         for k in COLUMNS:
