@@ -210,7 +210,7 @@ def _check_outputs(args, names):
     for n in names:
         v = getattr(args, n, None)
         if v and v != "-":
-            (check_figure_path if n == "plot" else check_writable)(v, f"--{n}")
+            (check_figure_path if n.startswith("plot") else check_writable)(v, f"--{n.replace('_', '-')}")
 
 
 class _Progress:
@@ -325,13 +325,19 @@ def cmd_steady(args) -> int:
         raise ValidationError("--freq/--amp", None, "a steady state needs both --freq (Hz) and --amp (m)")
     model = model_from_args(args)
     track = _periodic_track_from_args(args, model)
-    ss = steady_state(model, track, SteadyOptions(n_harmonics=args.harmonics))
+    opts = SteadyOptions(n_harmonics=args.harmonics)
+    ss = steady_state(model, track, opts)
     out = ss.summary()
     out["model"] = model.as_dict()
     out["track"] = track.as_list()
     if ss.converged:
         _finite_summary(out, _RESULT_KEYS, "steady state")
     _wheel_unloading(out)
+    if args.starts > 1:
+        from .steady import find_attractors
+
+        found = [a for a in find_attractors(model, track, options=opts, n_starts=args.starts) if a.converged]
+        out["attractors"] = [a.summary() for a in found]
     if args.plot and ss.converged:
         from .plotting import save, time_history_figure
 
@@ -342,8 +348,13 @@ def cmd_steady(args) -> int:
         _emit_json(args.json, out)
     else:
         for k in ("A", "rms_acc_m_s2", "peak_acc_m_s2", "rms_dq_N", "peak_dq_N", "dq_over_q0", "wheel_unloading",
-                  "u1_amplitude_m", "stick_fraction", "stick_intervals_per_period", "converged"):
+                  "u1_amplitude_m", "stick_fraction", "stick_intervals_per_period", "period_multiple",
+                  "max_abs_multiplier", "stable", "converged"):
             print(f"{k:28s} {out[k]}")
+        for i, a in enumerate(out.get("attractors", [])):
+            print(f"attractor {i + 1}: {'locked' if a['locked'] else str(a['stick_intervals_per_period']) + ' stick(s)'}"
+                  f", period {a['period_multiple']} T, u1 = {a['u1_amplitude_m']:.6g} m, "
+                  f"max |multiplier| = {a['max_abs_multiplier']:.4g}")
     if not ss.converged:
         print(f"hbfric: error: steady state not converged: {ss.message}", file=sys.stderr)
         return EXIT_SOLVE
@@ -519,7 +530,7 @@ def cmd_continue(args) -> int:
     from .study import branch_file_stem, run_branch
 
     study, single = _study_from_args(args)
-    _check_outputs(args, ("csv", "plot"))
+    _check_outputs(args, ("csv", "plot", "plot_multipliers"))
     if single is None and study.plot and not args.plot:
         from .files import check_path_text
 
@@ -574,6 +585,16 @@ def cmd_continue(args) -> int:
                 path = path.with_name(f"{path.stem}_{'amplitude' if param == 'A' else 'frequency'}{path.suffix}")
             save(response_figure([b for b, _ in items], [lab for _, lab in items], x=param, title=title),
                  path, "--plot")
+            print(f"figure: {path}")
+    if args.plot_multipliers:
+        from .plotting import multiplier_figure, save
+
+        for b, lab, csv_path in zip(branches, labels, paths):
+            path = Path(args.plot_multipliers)
+            if len(branches) > 1:
+                path = path.with_name(f"{path.stem}_{csv_path.stem}{path.suffix}")
+            save(multiplier_figure(b, title=f"{_branch_title(study)}: {lab}, Floquet multipliers"), path,
+                 "--plot-multipliers")
             print(f"figure: {path}")
     bad = [b for b in branches if b.stop_reason != "end of range"]
     if bad:
@@ -833,12 +854,16 @@ def build_parser() -> argparse.ArgumentParser:
     s.set_defaults(func=cmd_simulate)
 
     st = _sub(sub, "steady", "exact periodic steady state (shooting)",
-              "The exact periodic steady state under eta0 sin(2 pi f t) (Newton shooting on the slip-end event map): "
-              "rms and peak of z'' and dQ, dQ/Q0, stick fraction, harmonics of u. Exit 3 when it does not converge "
-              "(e.g. an unbounded response at resonance).")
+              "The exact periodic steady state the motion settles on from rest under eta0 sin(2 pi f t) (Newton "
+              "shooting on the slip-end event map, period T or a period-k subharmonic): rms and peak of z'' and dQ, "
+              "dQ/Q0, stick fraction, harmonics of u, Floquet multipliers and stability. Exit 3 when no periodic "
+              "attractor is found (e.g. an unbounded response at resonance).")
     _add_model_options(st)
     st.add_argument("--harmonics", type=_int("--harmonics", 1, MAX_HARMONICS), default=25,
                     help=f"harmonics of u reported, 1..{MAX_HARMONICS} (default %(default)s)")
+    st.add_argument("--starts", type=_int("--starts", 1, 64), default=1,
+                    help="initial states to start from (1..64, default %(default)s: rest); with more, the distinct "
+                         "coexisting attractors are reported (JSON key 'attractors')")
     st.add_argument("--json", type=_path("--json", True), help="write the result as JSON (PATH, or - for stdout)")
     st.add_argument("--plot", type=_path("--plot"), help="write a figure of one period (.png/.pdf/.svg)")
     st.set_defaults(func=cmd_steady)
@@ -876,6 +901,9 @@ def build_parser() -> argparse.ArgumentParser:
     co.add_argument("--study", help="a TOML study file (see src/hbfric/study.py); holds the model, branches and outputs")
     co.add_argument("--csv", type=_path("--csv"), help="CSV of a single branch (a JSON sidecar is written beside it)")
     co.add_argument("--plot", type=_path("--plot"), help="figure of the response curves (.png/.pdf/.svg)")
+    co.add_argument("--plot-multipliers", type=_path("--plot-multipliers"), metavar="PATH",
+                    help="figure of the Floquet multipliers along each branch (.png/.pdf/.svg; with several "
+                         "branches one file each, named after the branch)")
     co.add_argument("--out", type=_path("--out"), default=None, help="output folder of a study (default hbfric-out)")
     co.set_defaults(func=cmd_continue)
 
