@@ -679,8 +679,13 @@ def _default_output(value, default, flag):
 
 
 def _flag_counts(flags):
-    return (f"{int((flags == 'valid').sum())} valid, {int((flags == 'inaccurate').sum())} inaccurate, "
-            f"{int((flags == 'invalid').sum())} invalid")
+    from .crosscheck import FLAGS
+
+    out = (f"{int((flags == 'valid').sum())} valid, {int((flags == 'inaccurate').sum())} inaccurate, "
+           f"{int((flags == 'invalid').sum())} invalid")
+    # the verdicts where the exact side has no steady state, when they occur
+    extra = [f"{int((flags == f).sum())} {f}" for f in FLAGS[3:] if (flags == f).any()]
+    return ", ".join([out] + extra)
 
 
 def _model_from_branch(br, path):
@@ -734,7 +739,7 @@ def cmd_crosscheck(args) -> int:
     for meth, out in zip(methods, outs):
         prog = _Progress(f"crosscheck {meth}", interactive)
         cc = crosscheck_branch(br, model, method=meth, tolerances=_tolerances(args), executor=ex,
-                               workers=args.workers, progress=prog)
+                               workers=args.workers, progress=prog, attractors=args.attractors)
         prog.end()
         if not cc.points:
             raise ValidationError("--branch" if args.branch else "--A-to", args.branch or args.A_to,
@@ -790,7 +795,7 @@ def cmd_map(args) -> int:
     As = np.linspace(args.A_from, args.A_to, args.n_A)
     prog = _Progress("map", sys.stderr.isatty())
     sm = stick_slip_map(model, fs, As, methods=methods, harmonics=args.harmonics, tolerances=_tolerances(args),
-                        executor=_executor(args), workers=args.workers, progress=prog)
+                        executor=_executor(args), workers=args.workers, progress=prog, attractors=args.attractors)
     prog.end()
     sm.save(csv_path)
     print(f"map: {len(fs)} x {len(As)} points; {csv_path} (+ .json)")
@@ -800,6 +805,7 @@ def cmd_map(args) -> int:
         key = "stick-slip" if str(t).startswith("stick-slip") else str(t)
         kinds[key] = kinds.get(key, 0) + 1
     print("  exact motion: " + ", ".join(f"{v} {k}" for k, v in sorted(kinds.items())))
+    print("  from rest: " + ", ".join(f"{v} {k}" for k, v in sorted(sm.attractor_counts().items())))
     for m in methods:
         print(f"  {m}: {_flag_counts(np.asarray(sm.flags[m], dtype=object).ravel())}")
     if plot:
@@ -942,6 +948,8 @@ def build_parser() -> argparse.ArgumentParser:
                     help="absolute tolerance on the stick fraction, > 0 (default %(default)s)")
     cc.add_argument("--workers", type=_int("--workers", 1), default=None, help="local worker processes, >= 1 (default: all cores)")
     cc.add_argument("--scheduler", help="address of a Dask distributed scheduler to run the points on")
+    cc.add_argument("--attractors", action="store_true",
+                    help="also search coexisting attractors from 4 further initial states (default: from rest)")
     cc.add_argument("--csv", type=_path("--csv"), help="output CSV (default hbfric-out/crosscheck.csv)")
     cc.add_argument("--plot", type=_path("--plot"), help="figure (.png/.pdf/.svg)")
     cc.set_defaults(func=cmd_crosscheck)
@@ -970,6 +978,9 @@ def build_parser() -> argparse.ArgumentParser:
                     help="absolute tolerance on the stick fraction, > 0 (default %(default)s)")
     mp.add_argument("--workers", type=_int("--workers", 1), default=None, help="local worker processes, >= 1 (default: all cores)")
     mp.add_argument("--scheduler", help="address of a Dask distributed scheduler")
+    mp.add_argument("--attractors", action="store_true",
+                    help="also search coexisting attractors from 4 further initial states per cell "
+                         "('several attractors'; up to 5x the exact cost)")
     mp.add_argument("--csv", type=_path("--csv"), default=None, help="output CSV (default hbfric-out/map.csv)")
     mp.add_argument("--plot", type=_path("--plot"), default=None, help="figure (default hbfric-out/map.png)")
     mp.set_defaults(func=cmd_map)
