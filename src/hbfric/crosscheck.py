@@ -958,8 +958,6 @@ METHODS = ("hb", "hb-truncated", "slip-only", "describing")
 
 def _map_point(job):
     model, f, A, harmonics, tol, methods, n_starts = job
-    from .harmonic_balance import HBOptions, solve_hb
-
     from .errors import HbfricError
 
     a = model.amplitude_for_ratio(A, f)
@@ -982,7 +980,6 @@ def _map_point(job):
            "td_period_multiple": ss.period_multiple if ss.converged else 0,
            "td_symmetric": _exact_symmetric(ss) if ss.converged else None,
            "td_max_abs_multiplier": float(fl.max_abs) if (ss.converged and fl is not None) else math.nan}
-    guess = None
     for meth in methods:
         try:
             if meth == "describing":
@@ -990,14 +987,7 @@ def _map_point(job):
             elif meth == "slip-only":
                 vals = slip_only_values(model, track, harmonics, True)
             else:
-                tail = meth == "hb"
-                if guess is None:
-                    guess = _hb_guess(model, track, states) or ()
-                if guess:
-                    vals = hb_values(solve_hb(model, track, HBOptions(harmonics=harmonics, tail=tail),
-                                              topology=guess[0], guess=guess[1]))
-                else:
-                    vals = {"topology": "not converged (no period-T orbit to start from)"}
+                vals = _hb_point_values(model, track, states, harmonics, meth == "hb")
             pc = compare(vals, states, tol, meth)
             row[f"flag_{meth}"] = pc.flag
             row[f"reasons_{meth}"] = "; ".join(pc.reasons)
