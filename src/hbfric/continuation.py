@@ -864,9 +864,20 @@ def _switch_onto(parent: _Engine, request, lam_lo, lam_hi, direction, index):
     key, lam_c, z_c, topo, sp = request
     eng = _Engine(parent.model, parent.param, parent.opts, parent.lam_scale, parent.progress)
     eng.branch_switched = True
-    n = len(z_c)
     _, Jz, _ = eng.RJ(topo, z_c, lam_c)
     v = np.linalg.svd(Jz)[2][-1]
+    eng.symmetric = True
+    return _step_off(eng, topo, z_c, lam_c, v, sp, lam_lo, lam_hi, "asymmetric orbit", "symmetry-breaking point")
+
+
+def _step_off(eng: _Engine, topo, z_c, lam_c, v, sp, lam_lo, lam_hi, what: str, where: str):
+    """Leave a branch point along the null vector ``v`` and follow the new branch.
+
+    The first point solves ``R(z, lambda) = 0`` on the hyperplane ``v . S^2 (z - z_c) = h``
+    (the bordered corrector with the tangent ``(v, 0)``), for the first ``h`` of
+    ``1e-2 .. 1e-4`` at which it converges to ordered events; the branch point itself is
+    recorded first. Returns ``(engine, stop reason, message)``."""
+    n = len(z_c)
     S = eng.scale(topo)
     t0 = np.concatenate([v, [0.0]])
     t0 = t0 / np.linalg.norm(t0 * S)
@@ -874,14 +885,14 @@ def _switch_onto(parent: _Engine, request, lam_lo, lam_hi, direction, index):
     y1 = None
     for h0 in (1e-2, 3e-3, 1e-3, 3e-4, 1e-4):
         y1, _ = eng.corrector(topo, y_c + h0 * t0, t0)
-        if y1 is not None and np.all(np.isfinite(y1)):
+        if (y1 is not None and np.all(np.isfinite(y1))
+                and hbm._ordered(topo, y1[:n], eng._nd_from_P(eng.param.P(y1[n])))):
             break
         y1 = None
-    eng.symmetric = True
     eng.record(topo, z_c, lam_c)
     eng.special.append(sp)
     if y1 is None:
-        return eng, STOP_CORRECTOR, f"no asymmetric orbit found next to the symmetry-breaking point at {lam_c:.10g}"
+        return eng, STOP_CORRECTOR, f"no {what} found next to the {where} at {lam_c:.10g}"
     t1 = eng.tangent(topo, y1[:n], y1[n], t0)
     d = 1.0 if t1[n] >= 0 else -1.0
     lam_to, lam_back = (lam_hi, lam_lo) if d > 0 else (lam_lo, lam_hi)
@@ -951,30 +962,10 @@ def _switch_onto_period_doubling(parent: _Engine, request, lam_lo, lam_hi):
     eng = _Engine(parent.model, param2, opts2, parent.lam_scale, parent.progress)
     eng.branch_switched = True
     topo2, z2, alt = doubled(topo, z_c)
-    n = len(z2)
     _, Jz, _ = eng.RJ(topo2, z2, lam_c)
     w = np.linalg.svd(Jz @ alt)[2][-1]
-    v = alt @ w
-    S = eng.scale(topo2)
-    t0 = np.concatenate([v, [0.0]])
-    t0 = t0 / np.linalg.norm(t0 * S)
-    y_c = np.concatenate([z2, [lam_c]])
-    y1 = None
-    for h0 in (1e-2, 3e-3, 1e-3, 3e-4, 1e-4):
-        y1, _ = eng.corrector(topo2, y_c + h0 * t0, t0)
-        if y1 is not None and np.all(np.isfinite(y1)) and hbm._ordered(topo2, y1[:n], eng._nd_from_P(param2.P(y1[n]))):
-            break
-        y1 = None
     eng.symmetric = False
-    eng.record(topo2, z2, lam_c)
-    eng.special.append(sp)
-    if y1 is None:
-        return eng, STOP_CORRECTOR, f"no period-{k2} orbit found next to the period doubling at {lam_c:.10g}"
-    t1 = eng.tangent(topo2, y1[:n], y1[n], t0)
-    d = 1.0 if t1[n] >= 0 else -1.0
-    lam_to, lam_back = (lam_hi, lam_lo) if d > 0 else (lam_lo, lam_hi)
-    stop, message = _trace(eng, y1[n], lam_to, d, start=(topo2, y1[:n], y1[n], t1), lam_back=lam_back)
-    return eng, stop, message
+    return _step_off(eng, topo2, z2, lam_c, alt @ w, sp, lam_lo, lam_hi, f"period-{k2} orbit", "period doubling")
 
 
 def _branch_of(eng: _Engine, stop, message, lam_range, t_start, switched=(), extra_meta=None) -> Branch:
