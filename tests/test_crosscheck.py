@@ -606,7 +606,7 @@ def test_breakaway_point_of_branch_started_at_one_is_valid():
 #   below 2.9 z_l.
 from hbfric.harmonic_balance import HBOptions, guess_from_steady_state, solve_hb  # noqa: E402
 from hbfric.steady import SteadyOptions  # noqa: E402
-from hbfric.timedomain import STICK, simulate  # noqa: E402
+from hbfric.timedomain import simulate  # noqa: E402
 
 import dataclasses  # noqa: E402
 
