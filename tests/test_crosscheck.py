@@ -587,7 +587,7 @@ def test_breakaway_point_of_branch_started_at_one_is_valid():
 
 
 # ----------------------------------------------------------------------------------
-# the exact side is the attractor reached from rest (stability issue, item 5)
+# the exact side is the attractor reached from rest
 # ----------------------------------------------------------------------------------
 # Each reproducer's attractor is confirmed by an independent long run of the exact
 # switching solver from rest (hbfric.timedomain.simulate), read without hbfric.steady:
@@ -813,7 +813,7 @@ def test_cli_map_attractors_option(tmp_path, capsys):
 
 
 def test_branch_on_the_unstable_symmetric_family_is_flagged_unstable():
-    """The issue's continuation reproducer (mu_s/mu_k = 3, 1.5 Hz, A = 1..2: every point
+    """The continuation reproducer (mu_s/mu_k = 3, 1.5 Hz, A = 1..2: every point
     'consistent stick-slip(2)'): the branch file keeps no stability, so the cross-check
     re-solves each point from its own events and forms its monodromy."""
     br = continue_amplitude(MU3, 1.5, 1.0, 2.0)
