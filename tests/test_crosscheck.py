@@ -523,7 +523,9 @@ def test_cli_map_tiny_grid(tmp_path, capsys):
     rows = _read_csv(out)
     assert len(rows) == 4
     assert list(rows[0]) == ["freq_hz", "A", "td_topology", "td_stick_fraction", "attractor", "td_period_multiple",
-                             "td_symmetric", "n_attractors", "flag_slip-only", "reasons_slip-only"]
+                             "td_symmetric", "n_attractors", "td_wheel_unloading", "flag_slip-only",
+                             "reasons_slip-only"]
+    assert [r["td_wheel_unloading"] for r in rows] == ["False"] * 4
     assert [r["attractor"] for r in rows] == ["locked", "locked", "slip", "slip"]
     assert [r["td_topology"] for r in rows] == ["locked", "locked", "slip", "slip"]
     assert [r["flag_slip-only"] for r in rows] == ["invalid", "invalid", "valid", "valid"]

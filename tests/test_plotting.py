@@ -322,3 +322,14 @@ def test_hb_period_figure_draws_one_orbit_period_of_a_period2_solution(wagon, tm
     scale = {"m": 1.0, "mm": 1e-3, "µm": 1e-6, "nm": 1e-9, "pm": 1e-12}[unit]
     assert np.nanmax(np.abs(du)) * scale < 1e-9
     _png(fig, tmp_path, "hb_period2.png")
+
+
+def test_response_figure_hatches_where_the_wheel_unloads():
+    from hbfric import continue_amplitude, preset
+    from hbfric.plotting import response_figure
+
+    br = continue_amplitude(preset("y25-empty"), 6.0, 250.0, 300.0)
+    assert np.any(br["dq_over_q0"] >= 1) and np.any(br["dq_over_q0"] < 1)
+    fig = response_figure([br], ["6 Hz"])
+    labels = [t.get_text() for leg in fig.legends for t in leg.get_texts()]
+    assert any("wheel unloads" in t for t in labels)

@@ -187,3 +187,14 @@ def test_excitation_outside_the_solved_range_is_refused():
 
     with pytest.raises(ValidationError, match="Omega"):
         steady_state(Y25, Track.harmonic(1e-3, 1e-6))
+
+
+def test_summaries_flag_wheel_unloading():
+    # dQ/Q0 >= 1 (the wheel lifts off) is flagged in the result itself, not only by the CLI
+    from hbfric.harmonic_balance import solve_hb
+
+    low = steady_state(Y25, Track.harmonic(1e-3, 6.0))
+    high = steady_state(Y25, Track.harmonic(Y25.amplitude_for_ratio(300.0, 6.0), 6.0))
+    assert low.summary()["wheel_unloading"] is False and low.dq_over_q0 < 1
+    assert high.summary()["wheel_unloading"] is True and high.dq_over_q0 >= 1
+    assert solve_hb(Y25, Track.harmonic(1e-3, 6.0)).summary()["wheel_unloading"] is False

@@ -967,7 +967,7 @@ def _map_point(job):
     except HbfricError as exc:  # no exact reference here (e.g. zeno): the point's verdict, the map goes on
         row = {"freq_hz": f, "A": A, "amp_m": a, "td_topology": EXACT_FAILED, "td_stick_fraction": math.nan,
                "attractor": EXACT_FAILED, "n_attractors": 0, "td_period_multiple": 0, "td_symmetric": None,
-               "td_max_abs_multiplier": math.nan}
+               "td_max_abs_multiplier": math.nan, "td_wheel_unloading": None}
         for meth in methods:
             row[f"flag_{meth}"] = EXACT_FAILED
             row[f"reasons_{meth}"] = f"no exact steady state: {exc}"
@@ -979,7 +979,8 @@ def _map_point(job):
            "attractor": classify_attractors(states), "n_attractors": distinct_attractors(states),
            "td_period_multiple": ss.period_multiple if ss.converged else 0,
            "td_symmetric": _exact_symmetric(ss) if ss.converged else None,
-           "td_max_abs_multiplier": float(fl.max_abs) if (ss.converged and fl is not None) else math.nan}
+           "td_max_abs_multiplier": float(fl.max_abs) if (ss.converged and fl is not None) else math.nan,
+           "td_wheel_unloading": bool(ss.dq_over_q0 >= 1.0) if ss.converged else None}
     for meth in methods:
         try:
             if meth == "describing":
@@ -1017,6 +1018,8 @@ class StickSlipMap:
         (``None``: locked or none)
     n_attractors : 2-D int array: distinct periodic attractors found (an orbit, its
         shifts by whole periods and its mirror image once)
+    td_wheel_unloading : 2-D object array: the orbit reached from rest has
+        ``dQ/Q0 >= 1`` (the wheel unloads: outside the model; ``None``: no orbit)
     no_stick_closed_form_A, no_stick_computed_A : 1-D arrays per frequency (``nan``
         where not defined)
     tolerances : Tolerances
@@ -1036,12 +1039,13 @@ class StickSlipMap:
     td_symmetric: np.ndarray | None = None
     n_attractors: np.ndarray | None = None
     reasons: dict = field(default_factory=dict)
+    td_wheel_unloading: np.ndarray | None = None
 
     def columns(self) -> dict:
         F, AA = np.meshgrid(self.freq_hz, self.A)
         cols = {"freq_hz": F.ravel(), "A": AA.ravel(), "td_topology": self.td_topology.ravel(),
                 "td_stick_fraction": self.td_stick_fraction.ravel()}
-        for name in ("attractor", "td_period_multiple", "td_symmetric", "n_attractors"):
+        for name in ("attractor", "td_period_multiple", "td_symmetric", "n_attractors", "td_wheel_unloading"):
             v = getattr(self, name)
             if v is not None:
                 cols[name] = np.asarray(v, dtype=object).ravel()
@@ -1146,7 +1150,8 @@ def stick_slip_map(model: Oscillator, freq_hz, A, *, methods=METHODS, harmonics:
             "attractor_search_initial_states": starts}
     return StickSlipMap(fs, As, topo, sf, flags, closed, computed, tol, meta, attractor=attr,
                         td_period_multiple=grid("td_period_multiple", int), td_symmetric=grid("td_symmetric"),
-                        n_attractors=grid("n_attractors", int), reasons=reasons)
+                        n_attractors=grid("n_attractors", int), reasons=reasons,
+                        td_wheel_unloading=grid("td_wheel_unloading"))
 
 
 def _boundary_job(job):

@@ -482,6 +482,8 @@ class DLFTSolution:
             "rms_dq_N": self.rms_dq,
             "peak_dq_N": self.peak_dq,
             "dq_over_q0": self.dq_over_q0,
+            # dQ/Q0 >= 1: the wheel unloads; the model's permanent contact no longer holds
+            "wheel_unloading": bool(self.dq_over_q0 >= 1.0) if math.isfinite(self.dq_over_q0) else None,
             "peak_u_m": self.peak_u,
             "u1_amplitude_m": self.u1_amplitude,
             "u1_phase_rad": float(np.angle(self.u_harmonics[1])) if len(self.u_harmonics) > 1 else 0.0,

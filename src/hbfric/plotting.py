@@ -686,9 +686,28 @@ def response_figure(branches, labels, x="A", title=None):
                                                                lambda a, c=c: np.sqrt(np.maximum(a, 0) / c)))
                     sec.set_xlabel(rf"$A$ at $\eta_0$ = {amps[0] * 1e3:.3g} mm", fontsize=8, labelpad=2)
                     sec.tick_params(labelsize=7)
+    # where a branch unloads the wheel (dQ/Q0 >= 1) the model no longer applies: hatched
+    unloading = False
+    for br in branches:
+        if len(br) == 0:
+            continue
+        try:
+            flag = np.asarray(br["dq_over_q0"], float) >= 1.0
+        except (KeyError, ValueError, TypeError):
+            continue
+        xs = np.asarray(br[x], float) * (1e3 if x == "amp_m" else 1.0)
+        for a, b in _runs(list(flag)):
+            if flag[a]:
+                unloading = True
+                for ax in axes.ravel():
+                    ax.axvspan(xs[a], xs[b - 1], facecolor="none", edgecolor="tab:red", hatch="//", lw=0,
+                               alpha=0.5, zorder=0)
     # legend beside the panels: branches, topology, stability, special points present
     handles = [Line2D([], [], color="0.4", ls="", marker=BRANCH_MARKERS[k % len(BRANCH_MARKERS)], mec="k",
                       mew=0.4, ms=5, label=lab) for k, lab in enumerate(labels)]
+    if unloading:
+        handles.append(Patch(facecolor="none", edgecolor="tab:red", hatch="//",
+                             label="dQ/Q0 ≥ 1: the wheel unloads\n(outside the model)"))
     handles += [Patch(color=_topology_colour(t), label={"slip": "pure sliding"}.get(t, t))
                 for t in ("locked", "stick-slip", "slip") if t in topo_seen]
     if any_stability:
