@@ -881,3 +881,12 @@ def test_period2_orbit_compared_at_its_base_frequency():
     claim = dict(cc.hb_values(sol), period_multiple=1)
     pc = cc.compare(claim, ss, cc.Tolerances(), "hb")
     assert pc.flag == cc.INVALID and pc.reasons[0].startswith("subharmonic")
+
+
+def test_point_rows_flag_wheel_unloading():
+    # the cross-check CSV says where the exact orbit lifts the wheel off (dQ/Q0 >= 1)
+    track = Track.harmonic(MODEL.amplitude_for_ratio(300.0, 6.0), 6.0)
+    pc = cc._check_point((MODEL, track, "describing", 25, True, cc.Tolerances(), None, 1))
+    assert pc.row()["td_wheel_unloading"] is True
+    pc = cc._check_point((MODEL, Track.harmonic(1e-3, 6.0), "describing", 25, True, cc.Tolerances(), None, 1))
+    assert pc.row()["td_wheel_unloading"] is False

@@ -315,7 +315,9 @@ def _compare_one(approx: dict, ss, tol: Tolerances, method: str) -> PointCheck:
     fl = getattr(ss, "floquet", None)
     td_extra = {"period_multiple": k, "symmetric": _exact_symmetric(ss),
                 "stable": bool(ss.stable) if ss.converged else None,
-                "max_abs_multiplier": float(fl.max_abs) if fl is not None else nan}
+                "max_abs_multiplier": float(fl.max_abs) if fl is not None else nan,
+                # dQ/Q0 >= 1: the wheel unloads; the model's permanent contact no longer holds
+                "wheel_unloading": bool(ss.dq_over_q0 >= 1.0) if ss.converged else None}
     p = ss.track.primary
     numeric = ("u1_amplitude_m", "u1_phase_rad") + QUANTITIES[1:] + ("stick_fraction",)
     vals = {key: float(approx.get(key, nan)) for key in numeric}
