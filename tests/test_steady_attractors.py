@@ -198,3 +198,19 @@ def test_summaries_flag_wheel_unloading():
     assert low.summary()["wheel_unloading"] is False and low.dq_over_q0 < 1
     assert high.summary()["wheel_unloading"] is True and high.dq_over_q0 >= 1
     assert solve_hb(Y25, Track.harmonic(1e-3, 6.0)).summary()["wheel_unloading"] is False
+
+
+def test_an_asymmetric_attractor_comes_with_its_mirror_image():
+    # the track is symmetric, so -u(t + T/2) of the asymmetric 1.5 Hz attractor is one too
+    track = Track.harmonic(0.027043735178734735, 1.5)
+    found = [a for a in find_attractors(Y25, track, n_starts=9) if a.converged]
+    assert len(found) == 2 and all(a.stable and a.stick_intervals_per_period == 1 for a in found)
+    from hbfric.steady import mirror_of
+
+    assert mirror_of(found[1], found[0]) and not mirror_of(found[0], found[0])
+    # independent: the mirror image of the run from rest, -u(t + T/2), matches the other attractor
+    a, b = found
+    T = a.period
+    ea = a.trajectory.evaluate([a.t_section + 0.3 * T]).u[0]
+    eb = b.trajectory.evaluate([b.t_section + ((a.t_section + 0.8 * T - b.t_section) % T)]).u[0]
+    assert ea == pytest.approx(-eb, rel=1e-7)

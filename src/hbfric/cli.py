@@ -336,8 +336,14 @@ def cmd_steady(args) -> int:
     if args.starts > 1:
         from .steady import find_attractors
 
+        from .steady import mirror_of
+
         found = [a for a in find_attractors(model, track, options=opts, n_starts=args.starts) if a.converged]
-        out["attractors"] = [a.summary() for a in found]
+        out["attractors"] = []
+        for i, a in enumerate(found):
+            d = a.summary()
+            d["mirror_of"] = next((j + 1 for j in range(i) if mirror_of(a, found[j])), None)
+            out["attractors"].append(d)
     if args.plot and ss.converged:
         from .plotting import save, time_history_figure
 
@@ -354,7 +360,8 @@ def cmd_steady(args) -> int:
         for i, a in enumerate(out.get("attractors", [])):
             print(f"attractor {i + 1}: {'locked' if a['locked'] else str(a['stick_intervals_per_period']) + ' stick(s)'}"
                   f", period {a['period_multiple']} T, u1 = {a['u1_amplitude_m']:.6g} m, "
-                  f"max |multiplier| = {a['max_abs_multiplier']:.4g}")
+                  f"max |multiplier| = {a['max_abs_multiplier']:.4g}"
+                  + (f" (the mirror image -u(t + T/2) of attractor {a['mirror_of']})" if a["mirror_of"] else ""))
     if not ss.converged:
         print(f"hbfric: error: steady state not converged: {ss.message}", file=sys.stderr)
         return EXIT_SOLVE

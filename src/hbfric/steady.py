@@ -687,8 +687,9 @@ def find_attractors(model: Oscillator, track: Track, initial_states=None, option
         One per distinct attractor (two orbits are the same when their period multiple,
         mean, first two excitation harmonics of ``u``, rms ``z''`` and stick fraction
         agree to 1e-6 relative; all locked states count as one, the continuum of stuck
-        states), in the order first found; then the failed searches (``converged``
-        False), one per distinct message.
+        states; an asymmetric orbit and its mirror image are two attractors,
+        :func:`mirror_of` tells them), in the order first found; then the failed
+        searches (``converged`` False), one per distinct message.
     """
     opts = options or SteadyOptions()
     if initial_states is None:
@@ -715,6 +716,18 @@ def find_attractors(model: Oscillator, track: Track, initial_states=None, option
         if not any(_same_orbit(ss, o) for o in found):
             found.append(ss)
     return found + list(failed.values())
+
+
+def mirror_of(a: SteadyState, b: SteadyState, rtol: float = 1e-6) -> bool:
+    """Whether ``a`` is the mirror image ``-u(t + T/2)`` of ``b`` (a single-harmonic
+    track is symmetric, so an asymmetric attractor comes with its mirror image, a second
+    attractor of the same metrics): harmonic ``n`` of ``u`` changes by ``(-1)^(n+1)``."""
+    if a.period_multiple != 1 or b.period_multiple != 1 or a.locked or b.locked or len(a.track.components) != 1:
+        return False
+    scale = 10 * rtol * max(a.peak_u, a.model.lock_zone)
+    sign = np.array([(-1.0) ** (n + 1) for n in range(min(3, len(a.u_harmonics)))])
+    return bool(np.all(np.abs(a.u_harmonics[:3] - sign * b.u_harmonics[:3]) <= scale)
+                and not np.all(np.abs(a.u_harmonics[:3] - b.u_harmonics[:3]) <= scale))
 
 
 def _same_orbit(a: SteadyState, b: SteadyState, rtol: float = 1e-6) -> bool:
@@ -880,4 +893,5 @@ def _reduce(model, track, T, k, t_sec, traj, opts, conv, res, iters, was_sym, me
     )
 
 
-__all__ = ["SteadyOptions", "SteadyState", "steady_state", "find_attractors", "SolverError", "EV_BREAKAWAY"]
+__all__ = ["SteadyOptions", "SteadyState", "steady_state", "find_attractors", "mirror_of", "SolverError",
+           "EV_BREAKAWAY"]
