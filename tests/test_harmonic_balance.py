@@ -814,7 +814,8 @@ def test_summary_has_all_keys_of_the_time_domain_summary():
 # --------------------------------------------------------------------------------
 @pytest.mark.skipif(not (__import__("shutil").which("gcc") or __import__("shutil").which("cc")),
                     reason="casadi's JIT needs a C compiler")
-def test_jit_gives_the_same_solution():
+def test_jit_gives_the_same_solution(tmp_path, monkeypatch):
+    monkeypatch.chdir(tmp_path)  # casadi's shell compiler writes its sources into the working folder
     tr = _track(6.0, 1e-3)
     a = solve_hb(Y25, tr, HBOptions(harmonics=13))
     b = solve_hb(Y25, tr, HBOptions(harmonics=13, jit=True))
