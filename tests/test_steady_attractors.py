@@ -214,3 +214,26 @@ def test_an_asymmetric_attractor_comes_with_its_mirror_image():
     ea = a.trajectory.evaluate([a.t_section + 0.3 * T]).u[0]
     eb = b.trajectory.evaluate([b.t_section + ((a.t_section + 0.8 * T - b.t_section) % T)]).u[0]
     assert ea == pytest.approx(-eb, rel=1e-7)
+
+
+def test_cli_hb_warns_on_an_unstable_orbit(capsys, monkeypatch):
+    # the symmetric two-stick HB at 1.5 Hz, A = 3 closes exactly but repels (the time
+    # domain's symmetric orbit has half-period multiplier -1.22); `hbfric hb` starts on
+    # the attractor, so the unstable orbit is forced here through the solver it calls
+    import hbfric.harmonic_balance as hbm
+    from hbfric.cli import main
+
+    track = Track.harmonic(0.027043735178734735, 1.5)
+    sym = steady_state(Y25, track, SteadyOptions(attractor=False))
+    assert sym.symmetric and not sym.stable
+    topo, z = hbm.guess_from_steady_state(sym)
+    unstable = hbm.solve_hb(Y25, track, topology=topo, guess=z)
+    assert unstable.converged and unstable.stable is False
+    assert main(["hb", "--freq", "1.5", "--amp", "0.027043735178734735"]) == 0
+    out, err = capsys.readouterr()
+    assert "stable                       True" in out and "unstable" not in err  # the attractor from rest
+    monkeypatch.setattr(hbm, "solve_hb", lambda *a, **k: unstable)
+    assert main(["hb", "--freq", "1.5", "--amp", "0.027043735178734735"]) == 0
+    out, err = capsys.readouterr()
+    assert "stable                       False" in out
+    assert "warning: this periodic orbit is unstable" in err

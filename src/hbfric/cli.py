@@ -400,7 +400,8 @@ def cmd_hb(args) -> int:
         _emit_json(args.json, out)
     else:
         for k in ("A", "topology", "rms_acc_m_s2", "peak_acc_m_s2", "rms_dq_N", "peak_dq_N", "dq_over_q0",
-                  "wheel_unloading", "u1_amplitude_m", "stick_fraction", "residual", "iterations", "converged"):
+                  "wheel_unloading", "u1_amplitude_m", "stick_fraction", "period_multiple", "max_abs_multiplier",
+                  "stable", "residual", "iterations", "converged"):
             print(f"{k:28s} {out.get(k)}")
     if not sol.converged:
         why = sol.message[len("not converged: "):] if sol.message.startswith("not converged: ") else sol.message
@@ -408,6 +409,9 @@ def cmd_hb(args) -> int:
         return EXIT_SOLVE
     if not out.get("consistent", True):
         print(f"hbfric: warning: the solution violates its topology: {'; '.join(out['violations'])}", file=sys.stderr)
+    if out.get("stable") is False:
+        print(f"hbfric: warning: this periodic orbit is unstable (max |Floquet multiplier| "
+              f"{out.get('max_abs_multiplier'):.4g} > 1): the motion does not settle on it", file=sys.stderr)
     return 0
 
 
