@@ -26,7 +26,7 @@ What is measured (``time.perf_counter``):
   y25-empty 1.5 Hz branch over A = 1..5 (a symmetry-breaking point, located, and the
   asymmetric branch switched onto, timed separately).
 
-Targets (issue 5): the whole default study under 1 s after the graph build; per point at
+Targets: the whole default study under 1 s after the graph build; per point at
 least 10 times faster than the time-domain steady state. Stability: under 20 % of a
 point's cost.
 

@@ -1,5 +1,5 @@
 """Benchmark: the cross-check of the default study and a 40 x 40 stick-slip map, wall
-time with 1 and 2 local workers, in one run (issue 6).
+time with 1 and 2 local workers, in one run.
 
 What is measured (``time.perf_counter``, wall time):
 

@@ -32,7 +32,7 @@ it reports
 * the ratio of one time-domain steady state (median over repeats) to one HB point:
   Newton only, and the whole ``solve_hb`` call.
 
-Target (issue 4): a tailed event point at H = 25 in under 0.2 ms (Newton solve).
+Target: a tailed event point at H = 25 in under 0.2 ms (Newton solve).
 
 Usage::
 

@@ -13,7 +13,7 @@ period by period) in the same run, and reports
   each method's own convergence measure, so the ratio is read at a known, equal
   accuracy.
 
-Targets of issue 2: median < 2 ms per steady state, ratio >= 20.
+Targets: median < 2 ms per steady state, ratio >= 20.
 
 Usage::
 

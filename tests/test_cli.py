@@ -362,9 +362,9 @@ def test_hb_at_resonance_with_too_little_friction_exits_3_unbounded_like_steady(
 
 
 def test_hb_with_equal_static_and_kinetic_friction_solves_like_steady(capsys):
-    # mu_s = mu_k at low Omega: the HB used to fail building its topology (exit 2,
-    # "a reversal must flip the slip direction"); it must agree with 'steady' (HB at
-    # H = 25 measured within 1.1e-7 there: test_harmonic_balance)
+    # mu_s = mu_k at low Omega: the time domain records zero-length same-direction
+    # reversals at each breakaway, which the HB's topology must not take for events; it
+    # must agree with 'steady' (HB at H = 25 within 1.1e-7 there: test_harmonic_balance)
     args = ["--mu-s", "0.17", "--mu-k", "0.17", "--freq", "0.6", "--amp", "0.05", "--json", "-"]
     code, out, err = run(capsys, "hb", *args)
     assert code == 0, err

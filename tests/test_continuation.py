@@ -72,9 +72,9 @@ RTOL_RMS = 1e-7
 RTOL_U1 = 1e-6
 # stick fraction (absolute): measured <= 7e-9.
 ATOL_STICK = 1e-7
-# peaks of z'' and dQ: measured <= 5.5e-10 (HEAD 08c9b29). Before the peak search was
-# fixed both solvers could zoom on the wrong one of two almost equal maxima of |dQ| (up
-# to 2.5e-4 apart at 6 Hz, A = 1.2884); 1e-7 catches that and leaves a factor ~200.
+# peaks of z'' and dQ: measured <= 5.5e-10. A peak search that zooms on the wrong one of
+# two almost equal maxima of |dQ| (2.5e-4 apart at 6 Hz, A = 1.2884) fails 1e-7, which
+# leaves a factor ~200 over the measured error.
 RTOL_PEAK = 1e-7
 # Den Hartog in pure slip: the tailed HB is exact there up to rounding (measured <= 1e-11).
 RTOL_DH = 1e-9

@@ -546,7 +546,7 @@ def test_cli_map_unreachable_scheduler_one_error_line(tmp_path, capsys):
 
 
 # ----------------------------------------------------------------------------------
-# formerly known defects, fixed in the code (the tests stay as regressions)
+# regressions: malformed inputs and edge cases of the cross-check
 # ----------------------------------------------------------------------------------
 @pytest.mark.parametrize("address", ["nonsense://x", "not an address"])
 def test_cli_malformed_scheduler_address_one_error_line(tmp_path, capsys, address):

@@ -261,7 +261,7 @@ def test_tailed_error_far_below_plain_at_every_H(freq, amp):
 
 
 def test_plain_variant_reproduces_the_issues_truncation_numbers():
-    # issue 4 measured the classical truncated balance (peers, exact sign friction,
+    # peer codes measured the classical truncated balance (exact sign friction,
     # 2^18 samples) at 6 Hz, 2 mm: |X_1(u)| off by +0.47 % (H = 7), +0.17 % (21),
     # +0.09 % (41). The plain variant is that same truncated balance without sampling.
     ss = _steady(6.0, 2e-3)
@@ -1141,7 +1141,7 @@ SUBHARMONIC_POINTS = [(2, 0.02), (3, 0.03)]  # (n, eta0): stick-slip, twice per 
 @pytest.mark.parametrize("d", [1e-6, -1e-6, 1e-7])
 def test_hb_near_subharmonic_resonance_converges(n, amp, d):
     # within 1e-6 of n Omega = 1 the elimination amplifies rounding by ~1/d, and Newton
-    # used to stop with "no descent" at a residual of ~eps |dR/dz| |z|; it must converge
+    # stalls at a residual of ~eps |dR/dz| |z| (the floor it accepts); it must converge
     # and agree with the exact steady state. Measured (benchmarks/hb_resonance.py,
     # H = 25): <= 1.8e-8 for these points and distances; 1e-7 leaves 5x.
     freq = Y25.f0 / n * (1.0 + d)
@@ -1188,7 +1188,7 @@ def test_hb_at_subharmonic_resonance_locked_state_is_solved():
 def test_hb_with_equal_static_and_kinetic_friction_at_low_frequency():
     # with mu_s = mu_k a stick ends exactly at the kinetic level, so the time domain
     # records a cascade of zero-length "reversals" (same direction before and after)
-    # at each breakaway; the guess must not turn them into events (it used to build an
+    # at each breakaway; the guess must not turn them into events (they would make an
     # invalid topology: "a reversal must flip the slip direction"). Reference: the
     # exact steady state; measured at H = 25: u1 4.9e-9, peak z'' 1.0e-9, peak u
     # (the stuck displacement) 1.07e-7, falling with H like the truncation (peak u

@@ -235,8 +235,8 @@ def test_simulate_ivp_max_events():
 def _random_case(seed):
     rng = np.random.default_rng(seed)
     mu_k = rng.uniform(0.05, 0.3)
-    # mu_s > mu_k only: with mu_s == mu_k the closed-form solver currently loops on
-    # zero-length phases at a breakaway (reported; see the session report of issue 2)
+    # mu_s > mu_k only: mu_s == mu_k (a slip that starts with zero acceleration) has its
+    # own tests in test_timedomain
     mu_s = mu_k * rng.uniform(1.05, 1.5)
     zeta = rng.choice([0.0, rng.uniform(0.0, 0.3)])
     model = Y25.with_(mu_k=mu_k, mu_s=mu_s, c=zeta * 2 * math.sqrt(Y25.k * Y25.M))

@@ -1,4 +1,4 @@
-"""Tests of :mod:`hbfric.study` (TOML study files) against its docstring and issue 5:
+"""Tests of :mod:`hbfric.study` (TOML study files) against its docstring and the rule
 "study-file errors (unknown key, wrong type) give a clear message naming the key".
 
 Every error is an :class:`hbfric.ValidationError` whose ``field`` is the key as the

@@ -282,8 +282,8 @@ def test_equal_coefficients_breakaway_is_one_short_slip(eps):
     # just above breakaway (P0 = (1 + eps) mu_s N) from rest at u = 0, the holding force
     # h = -P0 sin(w t) reaches mu_s N at sin(w t_b) = 1/(1 + eps); the slip then grows
     # like u'' = (P0 sin(w t) - mu_k N)/M ~ cubic in (t - t_b) and stops after
-    # 3 sqrt(2 eps) / w to leading order in eps (expand sin about t_b). It was an endless
-    # loop of zero-length phases before the fix.
+    # 3 sqrt(2 eps) / w to leading order in eps (expand sin about t_b); a breakaway that
+    # misjudges the zero first derivative loops on zero-length phases instead.
     from math import asin, pi, sqrt
 
     m = hbfric.preset("y25-empty").with_(mu_s=0.17)
