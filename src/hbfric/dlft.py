@@ -371,7 +371,7 @@ class DLFTOptions:
 
 
 @dataclass(frozen=True)
-class DLFTSolution:
+class DLFTSolution(stability.StabilityFields):
     """A DLFT harmonic-balance periodic steady state (SI units unless stated).
 
     Attributes
@@ -433,20 +433,6 @@ class DLFTSolution:
     build_time_s: float = 0.0
     samples: dict = field(default_factory=dict, repr=False)
     floquet: object = None
-
-    @property
-    def stable(self) -> bool | None:
-        """Stability of the orbit the DLFT describes (:func:`floquet_of_dlft`); ``None``
-        without a Floquet analysis (not converged)."""
-        return None if self.floquet is None else bool(self.floquet.stable)
-
-    @property
-    def max_abs_multiplier(self) -> float:
-        return math.nan if self.floquet is None else float(self.floquet.max_abs)
-
-    @property
-    def floquet_multipliers(self) -> np.ndarray:
-        return np.zeros(0, complex) if self.floquet is None else np.asarray(self.floquet.multipliers)
 
     @property
     def freq_hz(self) -> float:

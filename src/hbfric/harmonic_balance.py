@@ -454,7 +454,7 @@ class HBOptions:
 
 
 @dataclass(frozen=True)
-class HBSolution:
+class HBSolution(stability.StabilityFields):
     """A harmonic-balance periodic steady state.
 
     Attributes
@@ -546,22 +546,6 @@ class HBSolution:
     def period(self) -> float:
         """Orbit period ``k T = 2 pi k / omega`` (s)."""
         return TWO_PI / self.omega_base
-
-    @property
-    def stable(self) -> bool | None:
-        """Asymptotically stable (every ``|lambda| < 1``; the locked state counts as
-        stable, neutrally); ``None`` without a Floquet analysis."""
-        return None if self.floquet is None else bool(self.floquet.stable)
-
-    @property
-    def max_abs_multiplier(self) -> float:
-        """``max |lambda|`` over the Floquet multipliers (NaN without analysis)."""
-        return math.nan if self.floquet is None else float(self.floquet.max_abs)
-
-    @property
-    def floquet_multipliers(self) -> np.ndarray:
-        """The Floquet multipliers over the orbit period ``k T`` (complex; empty without analysis)."""
-        return np.zeros(0, complex) if self.floquet is None else np.asarray(self.floquet.multipliers)
 
     @property
     def stick_intervals_per_period(self) -> int:
