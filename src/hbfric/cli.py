@@ -856,6 +856,15 @@ def _sub(sub, name, help_, description):
                           formatter_class=argparse.RawDescriptionHelpFormatter)
 
 
+def _add_tolerance_options(p):
+    """The cross-check tolerances, shared by ``crosscheck`` and ``map``."""
+    p.add_argument("--rtol", type=_float("--rtol"), default=1e-3, help="relative tolerance, > 0 (default %(default)s)")
+    p.add_argument("--phase-tol", dest="phase_tol", type=_float("--phase-tol"), default=1e-3, metavar="RAD",
+                   help="phase/instant tolerance, rad, > 0 (default %(default)s)")
+    p.add_argument("--stick-tol", dest="stick_tol", type=_float("--stick-tol"), default=1e-3,
+                   help="absolute tolerance on the stick fraction, > 0 (default %(default)s)")
+
+
 def build_parser() -> argparse.ArgumentParser:
     p = _Parser(prog="hbfric", description="Stick-slip oscillators with dry friction: exact time domain and harmonic balance.",
                 epilog="A user mistake prints one line and exits 2; a failed solve says why and exits 3.")
@@ -952,11 +961,7 @@ def build_parser() -> argparse.ArgumentParser:
     cc.add_argument("--out", default=None, help=argparse.SUPPRESS)
     cc.add_argument("--method", choices=("hb", "slip-only", "describing", "all"), default="hb",
                     help="approximation to check (default %(default)s)")
-    cc.add_argument("--rtol", type=_float("--rtol"), default=1e-3, help="relative tolerance, > 0 (default %(default)s)")
-    cc.add_argument("--phase-tol", dest="phase_tol", type=_float("--phase-tol"), default=1e-3, metavar="RAD",
-                    help="phase/instant tolerance, rad, > 0 (default %(default)s)")
-    cc.add_argument("--stick-tol", dest="stick_tol", type=_float("--stick-tol"), default=1e-3,
-                    help="absolute tolerance on the stick fraction, > 0 (default %(default)s)")
+    _add_tolerance_options(cc)
     cc.add_argument("--workers", type=_int("--workers", 1), default=None, help="local worker processes, >= 1 (default: all cores)")
     cc.add_argument("--scheduler", help="address of a Dask distributed scheduler to run the points on")
     cc.add_argument("--attractors", action="store_true",
@@ -982,11 +987,7 @@ def build_parser() -> argparse.ArgumentParser:
     mp.add_argument("--n-A", dest="n_A", type=_int("--n-A", 1), default=21, help="amplitudes, >= 1 (default %(default)s)")
     mp.add_argument("--methods", help="comma-separated among hb,hb-truncated,slip-only,describing (default all)")
     mp.add_argument("--harmonics", type=_int("--harmonics", 1, MAX_HARMONICS), default=25, help=f"{H} (default %(default)s)")
-    mp.add_argument("--rtol", type=_float("--rtol"), default=1e-3, help="relative tolerance, > 0 (default %(default)s)")
-    mp.add_argument("--phase-tol", dest="phase_tol", type=_float("--phase-tol"), default=1e-3, metavar="RAD",
-                    help="phase/instant tolerance, rad, > 0 (default %(default)s)")
-    mp.add_argument("--stick-tol", dest="stick_tol", type=_float("--stick-tol"), default=1e-3,
-                    help="absolute tolerance on the stick fraction, > 0 (default %(default)s)")
+    _add_tolerance_options(mp)
     mp.add_argument("--workers", type=_int("--workers", 1), default=None, help="local worker processes, >= 1 (default: all cores)")
     mp.add_argument("--scheduler", help="address of a Dask distributed scheduler")
     mp.add_argument("--attractors", action="store_true",

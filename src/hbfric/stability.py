@@ -376,21 +376,36 @@ def floquet_from_segments(
     return Floquet(ev, Mx, period, mx, bool(mx < 1.0 - STABILITY_MARGIN), False, Jh)
 
 
+class LinearPart:
+    """The linear part of one model under one track, built once for repeated
+    variations (a shooting Newton evaluates them at every iteration)."""
+
+    def __init__(self, model: Oscillator, track: Track):
+        self._lin = _Linear(model, track)
+
+    def variation(self, segments) -> np.ndarray:
+        """Jacobian of the state just before the end of ``segments`` with respect to the
+        state just after their start (the phase matrices and the saltations of the events
+        between them; neither the event that opens the first segment nor the one that
+        closes the last)."""
+        return _chain(self._lin, _merge(segments), 0.0, close=False)
+
+    def acceleration_at_rest(self, u: float, t: float, phase: int) -> float:
+        """``u''`` (m/s^2) at ``u' = 0`` in ``phase`` (``0`` stick gives 0; ``+-1`` slip
+        under ``F = +-mu_k N``): ``-(k u + F + M eta''(t)) / M``."""
+        if phase == STICK:
+            return 0.0
+        return self._lin.accel(u, t, phase * self._lin.FmuK)
+
+
 def variation(model: Oscillator, track: Track, segments) -> np.ndarray:
-    """Jacobian of the state just before the end of ``segments`` with respect to the
-    state just after their start (the phase matrices and the saltations of the events
-    between them; neither the event that opens the first segment nor the one that
-    closes the last)."""
-    segs = _merge(segments)
-    return _chain(_Linear(model, track), segs, 0.0, close=False)
+    """:meth:`LinearPart.variation` for one call."""
+    return LinearPart(model, track).variation(segments)
 
 
 def acceleration_at_rest(model: Oscillator, track: Track, u: float, t: float, phase: int) -> float:
-    """``u''`` (m/s^2) at ``u' = 0`` in ``phase`` (``0`` stick gives 0; ``+-1`` slip under
-    ``F = +-mu_k N``): ``-(k u + F + M eta''(t)) / M``."""
-    if phase == STICK:
-        return 0.0
-    return _Linear(model, track).accel(u, t, phase * model.kinetic_friction)
+    """:meth:`LinearPart.acceleration_at_rest` for one call."""
+    return LinearPart(model, track).acceleration_at_rest(u, t, phase)
 
 
 def segments_of_trajectory(traj, t_start: float, period: float):
@@ -466,6 +481,7 @@ __all__ = [
     "Segment",
     "STABILITY_MARGIN",
     "StabilityFields",
+    "LinearPart",
     "floquet_from_segments",
     "floquet_of_trajectory",
     "floquet_of_hb",

@@ -7,7 +7,7 @@ Method. The Poincare section is a *slip end* (``u' = 0``), whose state is the pa
 ``x = (t_e, u_e)``; the map ``P_k`` integrates exactly (:func:`hbfric.timedomain.simulate`)
 from ``(t_e, u_e, u' = 0)`` to the slip end nearest to ``t_e + k T``. A periodic orbit
 of period ``k T`` is a fixed point ``P_k(x) = x + (k T, 0)``, found by Newton's method
-with the exact Jacobian of the map (:func:`hbfric.stability.variation`: closed-form
+with the exact Jacobian of the map (:meth:`hbfric.stability.LinearPart.variation`: closed-form
 phases and saltation matrices; with ``Phi`` the variation from ``t_e+`` to ``t'-``,
 ``a+`` the acceleration after the start and ``a-`` before the end)::
 
@@ -270,6 +270,7 @@ class _Map:
         self.model, self.track, self.T = model, track, T
         self.span, self.sym, self.opts = span, sym, opts
         self.zl = model.lock_zone
+        self.linear = stability.LinearPart(model, track)
 
     def __call__(self, x, jacobian: bool = False):
         """Scaled residual ``[(t' - t_e - span T) / T, (u' - sym u_e) / z_l]`` and, with
@@ -292,9 +293,9 @@ class _Map:
         segs = stability.segments_of_trajectory(traj, te, t1 - te)
         if not segs:
             return None
-        Phi = stability.variation(self.model, self.track, segs)
-        a_plus = stability.acceleration_at_rest(self.model, self.track, ue, te, segs[0].phase)
-        a_minus = stability.acceleration_at_rest(self.model, self.track, u1, t1, segs[-1].phase)
+        Phi = self.linear.variation(segs)
+        a_plus = self.linear.acceleration_at_rest(ue, te, segs[0].phase)
+        a_minus = self.linear.acceleration_at_rest(u1, t1, segs[-1].phase)
         if a_minus == 0.0 or not np.all(np.isfinite(Phi)):
             return None  # a grazing slip end: the map is not differentiable here
         dt_du, dt_dt = -Phi[1, 0] / a_minus, Phi[1, 1] * a_plus / a_minus
@@ -448,7 +449,7 @@ def _distances(run: Trajectory, orb: _Orbit, T: float, zl: float, n: int) -> np.
     return np.maximum(np.abs(sr.u - st.u) / U, np.abs(sr.v - st.v) / (U * w))
 
 
-def _reached(run: Trajectory, orb: _Orbit, T: float, zl: float, reach_tol: float) -> bool:
+def _reached(run: Trajectory, orb: _Orbit, T: float, zl: float, reach_tol: float, d=None) -> bool:
     """Whether the run is seen settling on the stable orbit: it is on the orbit to
     1e-9; or its end is within ``reach_tol`` of the orbit and its distance from the orbit
     has at least halved over the run (a run that passes near an orbit on its way
@@ -456,9 +457,10 @@ def _reached(run: Trajectory, orb: _Orbit, T: float, zl: float, reach_tol: float
     is longer than ``log 2 / -log max|lambda|`` orbit periods); or, for a weakly
     attracting orbit, the run is within ``10 reach_tol`` and its distance has shrunk
     over at least 4 orbit periods at no less than 80 % of the rate ``max |lambda|``
-    predicts (the run is in the orbit's linear regime)."""
+    predicts (the run is in the orbit's linear regime). ``d``: the distances of
+    :func:`_distances` over the whole run, when already computed."""
     J = max(1, int((run.t_end - run.t0) / (orb.k * T) + 1e-9))
-    d = _distances(run, orb, T, zl, J)
+    d = _distances(run, orb, T, zl, J) if d is None else d
     if d[0] <= 1e-9 or (d[0] <= reach_tol and d[0] <= 0.5 * d[-1]):
         return True
     # the run has followed the orbit's linear contraction for at least 4 orbit periods
@@ -581,9 +583,9 @@ def _search(model, track, T, opts, u0, v0, t0) -> SteadyState:
             return _failure(model, track, T, opts, run, growth, total)
         approaching = False
         for orb in candidates:
-            if _reached(run, orb, T, zl, opts.reach_tol):
-                return _result(model, track, T, opts, orb, _converged_message(orb, total), total)
             d = _distances(run, orb, T, zl, max(1, int((run.t_end - run.t0) / (orb.k * T) + 1e-9)))
+            if _reached(run, orb, T, zl, opts.reach_tol, d):
+                return _result(model, track, T, opts, orb, _converged_message(orb, total), total)
             approaching = approaching or bool(d[0] < 0.75 * d[-1])
         ts, us = _slip_ends(run)
         if len(ts) and not approaching:
