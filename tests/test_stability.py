@@ -71,15 +71,21 @@ def _fd_monodromy(model, track, t0, x0, P, sim, rel):
     return J, np.diag([1 / zl, 1 / vs])
 
 
-@pytest.mark.parametrize("name", list(CASES))
-def test_monodromy_matches_central_differences_of_the_exact_period_map(name):
+def _monodromy_against_differences(name, sim, rel):
+    """The exact monodromy at a time inside a slip, the central-difference Jacobian of
+    ``sim``'s period map there, and their largest scaled difference."""
     model, track = CASES[name]
     ss, P, t0, x0 = _orbit_mid_slip(model, track)
     traj = simulate(model, track, P, u0=x0[0], v0=x0[1], t0=t0)
     fl = st.floquet_of_trajectory(traj, t0, P)
-    J, S = _fd_monodromy(model, track, t0, x0, P, simulate, 1e-5)
+    J, S = _fd_monodromy(model, track, t0, x0, P, sim, rel)
     Si = np.linalg.inv(S)
-    err = np.max(np.abs(S @ J @ Si - S @ fl.monodromy @ Si))
+    return fl, J, float(np.max(np.abs(S @ J @ Si - S @ fl.monodromy @ Si)))
+
+
+@pytest.mark.parametrize("name", list(CASES))
+def test_monodromy_matches_central_differences_of_the_exact_period_map(name):
+    fl, J, err = _monodromy_against_differences(name, simulate, 1e-5)
     # measured 2e-10 .. 1.8e-8 over these cases (h^2 truncation and 1e-13/h rounding)
     assert err < 1e-7, err
     np.testing.assert_allclose(np.sort_complex(np.linalg.eigvals(J)), np.sort_complex(fl.multipliers), atol=1e-7)
@@ -88,14 +94,9 @@ def test_monodromy_matches_central_differences_of_the_exact_period_map(name):
 @pytest.mark.parametrize("name", ["stick-slip 6 Hz 566 um", "pure slip 6 Hz 2 mm", "asymmetric 1.5 Hz A=3",
                                   "period-3 mu 0.3/0.1 0.5 Hz A=5"])
 def test_monodromy_matches_central_differences_of_the_solve_ivp_period_map(name):
-    model, track = CASES[name]
-    ss, P, t0, x0 = _orbit_mid_slip(model, track)
-    traj = simulate(model, track, P, u0=x0[0], v0=x0[1], t0=t0)
-    fl = st.floquet_of_trajectory(traj, t0, P)
-    J, S = _fd_monodromy(model, track, t0, x0, P, simulate_ivp, 1e-4)
-    Si = np.linalg.inv(S)
+    _, _, err = _monodromy_against_differences(name, simulate_ivp, 1e-4)
     # measured 4e-10 .. 9e-7 (the h^2 term at h = 1e-4 dominates in stick-slip)
-    assert np.max(np.abs(S @ J @ Si - S @ fl.monodromy @ Si)) < 3e-6
+    assert err < 3e-6
 
 
 def test_the_section_does_not_change_the_multipliers():
