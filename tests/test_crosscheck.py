@@ -42,7 +42,7 @@ import pytest
 from den_hartog import for_model, no_stick_threshold_amplitude
 from hbfric import crosscheck as cc
 from hbfric.cli import main
-from hbfric.continuation import Branch, continue_amplitude
+from hbfric.continuation import Branch, continue_amplitude, load_branch, save_branch
 from hbfric.errors import ValidationError
 from hbfric.model import Track, preset
 from hbfric.steady import steady_state
@@ -477,8 +477,8 @@ def test_dask_client_matches_serial(dask_client, serial_small, branch6):
 # ----------------------------------------------------------------------------------
 def test_cli_crosscheck_on_saved_branch(tmp_path, capsys):
     br = continue_amplitude(MODEL, 6.0, 1.2, 1.8)  # across the no-stick boundary A* = 1.457
-    br_csv, _ = br.save(tmp_path / "branch.csv")
-    assert Branch.load(br_csv).meta["model"]["name"] == "y25-empty"
+    br_csv, _ = save_branch(br, tmp_path / "branch.csv")
+    assert load_branch(br_csv).meta["model"]["name"] == "y25-empty"
     out = tmp_path / "cc.csv"
     code = main(["crosscheck", "--branch", str(br_csv), "--method", "slip-only", "--workers", "1",
                  "--csv", str(out)])

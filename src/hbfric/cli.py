@@ -475,7 +475,7 @@ def _study_from_args(args):
                                   "cannot be combined with --study (put it in [options])")
         return load_study(args.study), None
     model = model_from_args(args)
-    opts = ContinuationOptions(harmonics=25 if args.harmonics is None else args.harmonics, tail=not args.no_tail)
+    opts = ContinuationOptions.from_flat(harmonics=25 if args.harmonics is None else args.harmonics, tail=not args.no_tail)
     out_dir = args.out or "hbfric-out"
     if not given:
         _refuse(args, {"freq": "--freq", "amp": "--amp"},
@@ -530,13 +530,14 @@ def _study_from_args(args):
 
 
 def _branch_title(study):
-    return (f"{study.model.name}: response curves (H = {study.options.harmonics}"
-            f"{', tailed' if study.options.tail else ', truncated'} harmonic balance)")
+    return (f"{study.model.name}: response curves (H = {study.options.hb.harmonics}"
+            f"{', tailed' if study.options.hb.tail else ', truncated'} harmonic balance)")
 
 
 def cmd_continue(args) -> int:
     from pathlib import Path
 
+    from .continuation import save_branch
     from .files import ensure_dir
     from .study import branch_file_stem, run_branch
 
@@ -566,7 +567,7 @@ def cmd_continue(args) -> int:
         br = run_branch(study, spec, progress=prog)
         prog.done(br)
         _check_branch_finite(br, spec.label)
-        br.save(csv_path)
+        save_branch(br, csv_path)
         branches.append(br)
         labels.append(spec.label)
         paths.append(csv_path)
@@ -575,7 +576,7 @@ def cmd_continue(args) -> int:
             if sp.kind != "end":
                 where = f"A = {sp.A:.10g}" if br.parameter == "A" else f"{sp.parameter:.10g} Hz (A = {sp.A:.6g})"
                 print(f"    {sp.kind} at {where}: {sp.detail}")
-        for stem, child, depth in _switched_files(br, csv_path.stem):  # written beside it by Branch.save
+        for stem, child, depth in _switched_files(br, csv_path.stem):  # written beside it by save_branch
             src = child.meta.get("switched_from", {})
             k = int(child.meta.get("period_multiple", 1))
             what = f"period-{k} orbits (period {k} T)" if k > 1 else "period-1 orbits"
@@ -622,7 +623,7 @@ def cmd_continue(args) -> int:
 
 def _switched_files(branch, stem: str, depth: int = 0):
     """``(file stem, branch, depth)`` of every branch switched onto from ``branch``, depth
-    first, with the stems :meth:`Branch.save` writes them under (``<stem>_<name>``)."""
+    first, with the stems :func:`hbfric.continuation.save_branch` writes them under (``<stem>_<name>``)."""
     out = []
     for child in branch.switched:
         s = f"{stem}_{child.meta.get('name', 'switched')}"
@@ -716,7 +717,7 @@ def _model_from_branch(br, path):
 def cmd_crosscheck(args) -> int:
     from pathlib import Path
 
-    from .continuation import Branch
+    from .continuation import load_branch
     from .crosscheck import crosscheck_branch
 
     _check_outputs(args, ("csv", "plot"))
@@ -727,7 +728,7 @@ def cmd_crosscheck(args) -> int:
             raise ValidationError("--harmonics" if args.harmonics is not None else "--no-tail",
                                   args.harmonics if args.harmonics is not None else True,
                                   "cannot be combined with --branch (the branch file records its H)")
-        br = Branch.load(args.branch)
+        br = load_branch(args.branch)
         model = _model_from_branch(br, args.branch)
         if len(br) == 0:
             raise ValidationError("--branch", args.branch, "has no points")

@@ -44,7 +44,7 @@ _MODEL_KEYS = {"preset": str, "M": float, "m": float, "k": float, "c": float, "m
                "N": float}
 _BRANCH_KEYS = {"freq_hz": float, "A_from": float, "A_to": float, "amp_from_m": float, "amp_to_m": float,
                 "amp_m": float, "freq_from_hz": float, "freq_to_hz": float, "name": str}
-_OPTION_KEYS = {k: type(v) for k, v in ContinuationOptions().__dict__.items()}
+_OPTION_KEYS = ContinuationOptions.flat_keys()
 _OUTPUT_KEYS = {"dir": str, "plot": str}
 _TOP_KEYS = {"model", "options", "branch", "output"}
 
@@ -148,7 +148,7 @@ def parse_study(data: dict, base_dir: str | Path = ".") -> Study:
     ot = data.get("options", {})
     _check_keys("options", ot, _OPTION_KEYS)
     try:
-        opts = ContinuationOptions(**{k: _typed("options", k, v, _OPTION_KEYS[k] if _OPTION_KEYS[k] is not float
+        opts = ContinuationOptions.from_flat(**{k: _typed("options", k, v, _OPTION_KEYS[k] if _OPTION_KEYS[k] is not float
                                                 else float) for k, v in ot.items()})
     except ValidationError as exc:
         raise _dotted("options", exc) from None

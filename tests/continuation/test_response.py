@@ -1,4 +1,4 @@
-"""Tests of :mod:`hbfric.continuation` (response curves) against physics that does not
+"""Tests of :mod:`hbfric.continuation.response` (response curves) against physics that does not
 depend on it.
 
 References
@@ -56,7 +56,9 @@ import pytest
 from scipy.optimize import brentq, minimize_scalar
 
 import hbfric
-from hbfric.continuation import COLUMNS, Branch, ContinuationOptions, continue_amplitude, continue_frequency
+from hbfric.continuation import (COLUMNS, Branch, ContinuationOptions, continue_amplitude, continue_frequency,
+                                 load_branch, save_branch)
+from hbfric.harmonic_balance import HBOptions
 from hbfric.steady import steady_state
 from hbfric.timedomain import simulate
 
@@ -117,7 +119,7 @@ def test_default_branch_range_topology_and_special_points(freq):
     assert A[0] == 0.0 and A[-1] == pytest.approx(5.0, rel=1e-12)
     assert np.all(np.diff(A) >= 0)  # no fold on the way up
     assert np.all(b["consistent"])
-    assert np.all(b["residual"] <= 10 * ContinuationOptions().tol)
+    assert np.all(b["residual"] <= 10 * ContinuationOptions().hb.tol)
     assert len(b) >= 40  # max_parameter_step 0.025 of the range and the locked points
     topo = b["topology"]
     for a, t in zip(A, topo):
@@ -192,7 +194,7 @@ def test_plain_threshold_error_shrinks_with_H():
     A_star = _threshold_A(6.0)
     errs = []
     for H in (7, 13, 25):
-        b = continue_amplitude(Y25, 6.0, 1.3, 1.6, ContinuationOptions(harmonics=H, tail=False))
+        b = continue_amplitude(Y25, 6.0, 1.3, 1.6, ContinuationOptions(hb=HBOptions(harmonics=H, tail=False, tol=1e-11)))
         assert b.stop_reason == "end of range"
         (tc,) = [s for s in b.special if s.kind == "topology change"]
         errs.append(tc.A / A_star - 1)
@@ -201,7 +203,7 @@ def test_plain_threshold_error_shrinks_with_H():
     assert np.all(np.diff(np.abs(errs)) < 0)  # shrinks with H
     order = -math.log(abs(errs[-1] / errs[0])) / math.log(25 / 7)
     assert 0.7 < order < 1.3  # ~1/H (measured 0.92)
-    b = continue_amplitude(Y25, 6.0, 1.3, 1.6, ContinuationOptions(harmonics=7, tail=True))
+    b = continue_amplitude(Y25, 6.0, 1.3, 1.6, ContinuationOptions(hb=HBOptions(harmonics=7, tail=True, tol=1e-11)))
     (tc,) = [s for s in b.special if s.kind == "topology change"]
     assert tc.A == pytest.approx(A_star, rel=1e-9)  # measured 1.3e-12 at H = 7
 
@@ -441,25 +443,25 @@ def _assert_same_branch(a: Branch, b: Branch):
 def test_branch_save_load_round_trip(tmp_path):
     b = continue_amplitude(Y25, 6.0, 1.2, 0.9)  # has a fold, a topology change and an end
     assert {s.kind for s in b.special} >= {"fold", "topology change", "end"}
-    csv_path, json_path = b.save(tmp_path / "fold.csv")
+    csv_path, json_path = save_branch(b, tmp_path / "fold.csv")
     assert json_path.name == "fold.csv.json"
-    back = Branch.load(csv_path)
+    back = load_branch(csv_path)
     _assert_same_branch(b, back)
     assert back.meta["model"] == b.meta["model"]
     assert back.meta["options"] == b.meta["options"]
     assert back.meta["range"] == [1.2, 0.9]
     assert "versions" in back.meta and "timing_s" in back.meta
     # a second save of the loaded branch writes the same CSV
-    csv2, _ = back.save(tmp_path / "again.csv")
+    csv2, _ = save_branch(back, tmp_path / "again.csv")
     assert csv2.read_text() == csv_path.read_text()
 
 
 def test_branch_save_load_frequency_branch_and_missing_file(tmp_path):
     b = _default_branch(9.0)
-    p, jp = b.save(tmp_path / "b9.csv", tmp_path / "side.json")
-    _assert_same_branch(b, Branch.load(p, jp))
+    p, jp = save_branch(b, tmp_path / "b9.csv", tmp_path / "side.json")
+    _assert_same_branch(b, load_branch(p, jp))
     with pytest.raises(hbfric.ValidationError) as e:
-        Branch.load(p)  # the default sidecar name does not exist
+        load_branch(p)  # the default sidecar name does not exist
     assert e.value.field == "json"
 
 
@@ -474,8 +476,9 @@ def test_branch_save_load_frequency_branch_and_missing_file(tmp_path):
     (dict(max_parameter_step=float("nan")), "max_parameter_step"),
 ])
 def test_options_validation_names_the_field(kwargs, field):
+    """The flat option keys (a study file's [options], the CLI) name the field."""
     with pytest.raises(hbfric.ValidationError) as e:
-        ContinuationOptions(**kwargs)
+        ContinuationOptions.from_flat(**kwargs)
     assert e.value.field == field
 
 
@@ -580,7 +583,7 @@ def test_reproducer_symmetric_branch_unstable_past_symmetry_breaking_and_asymmet
     runs from rest settle on what the branches say."""
     path = _cli_branch(str(tmp_path_factory.mktemp("repro")))
     assert path.with_name("w_asym.csv").exists() and path.with_name("w_asym.csv.json").exists()
-    b = Branch.load(path)
+    b = load_branch(path)
     model = Y25.with_(mu_s=0.3, mu_k=0.1)
     (sb,) = [s for s in b.special if s.kind == "symmetry-breaking"]
     assert 1.0 < sb.A < 1.1
@@ -695,7 +698,7 @@ def pd_run(tmp_path_factory):
     path = out / "pd.csv"
     rc = main(["continue", *PD_ARGS, "--csv", str(path), "--plot", str(out / "pd.png")])
     assert rc == 0
-    return path, Branch.load(path)
+    return path, load_branch(path)
 
 
 def _u_of(branch, i, t):
@@ -792,17 +795,18 @@ def test_parameter_of_period2_orbits_is_the_balance_at_half_the_frequency(which)
     """The continuation parameter of a switched period-2 branch maps lambda to the
     balance at omega / 2 (hbfric.harmonic_balance.nondimensional(..., 2), written
     independently of it), with dP/dlambda its derivative (central difference, 1e-7)."""
-    from hbfric import continuation as cont
     from hbfric import harmonic_balance as hbm
+    from hbfric.continuation import AmplitudeLens, EventHBProblem, FrequencyLens
 
     model = Y25.with_(mu_s=0.3, mu_k=0.1)
     base = hbfric.Track.harmonic(0.25, 0.68)
-    p1 = (cont._AmplitudeParameter if which == "A" else cont._FrequencyParameter)(model, base)
-    p2 = p1.with_period_multiple(2)
+    lens = (AmplitudeLens if which == "A" else FrequencyLens)(model, base)
+    p2 = EventHBProblem(model, lens, hbm.Topology.two_stick(), HBOptions(period_multiple=2), 1.0)
     assert p2.period_multiple == 2 and p2.nd0.p == (2,)
     lam = 3.9 if which == "A" else 0.6826
     P = p2.P(lam)
-    assert P == pytest.approx(hbm.nondimensional(model, p2.track(lam), 2).vector, rel=1e-14)
+    assert P == pytest.approx(hbm.nondimensional(model, lens.track(lam), 2).vector, rel=1e-14)
     h = 1e-7 * lam
     assert p2.dP(lam) == pytest.approx((p2.P(lam + h) - p2.P(lam - h)) / (2 * h), rel=1e-6, abs=1e-9)
-    assert p2.A(lam) == pytest.approx(p1.A(lam), rel=1e-15)
+    tr = lens.track(lam)
+    assert lens.A(lam) == pytest.approx(model.amplitude_ratio(tr.primary.amp_m, tr.primary.freq_hz), rel=1e-15)

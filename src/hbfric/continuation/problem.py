@@ -1,0 +1,391 @@
+r"""The continuation-problem protocol and its implementations.
+
+A continuation problem is a square system ``R(z, lambda) = 0`` in the unknowns ``z``
+(``n`` of them) and the parameter ``lambda`` of a :mod:`lens <hbfric.continuation.lenses>`,
+with what the path following needs around it (:class:`ContinuationProblem`):
+
+- ``jacobians(z, lam) -> (R, dR/dz, dR/dlambda)``; ``scale()`` the weights ``S`` of
+  ``(z, lambda)`` in the arclength norm; ``tolerance(z, lam)`` the max-norm of ``R`` a
+  corrector accepts there; ``correct(z, lam)`` Newton at fixed ``lambda``;
+- ``monitors(z, lam)``: one value per event of the topology, whose sign change is a
+  topology change (the event-ordering/consistency quantities);
+- ``floquet(z, lam)``: the orbit's Floquet analysis, whose
+  :meth:`~hbfric.stability.Floquet.test_functions` are the stability test functions;
+- ``record(z, lam) -> PeriodicSolution``: the point as the one result type.
+
+Implementations: :class:`EventHBProblem`, the event-based harmonic balance in one
+topology (the unknowns are its event instants and stuck displacements), and
+:class:`ShootingProblem` in :mod:`hbfric.continuation.shooting`, the exact time domain
+(the unknowns are the state on a section, ``R`` the period map minus identity).
+
+The HB problem reads the balance through the functions of
+:mod:`hbfric.harmonic_balance`; this module is the only place of the continuation
+that does.
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from typing import Protocol, runtime_checkable
+
+import numpy as np
+
+from .. import harmonic_balance as hbm
+from .. import stability
+from ..errors import ValidationError
+from ..harmonic_balance import REVERSAL, STICK_EVENT, HBOptions, Topology
+from ..model import Oscillator
+from ..solution import Event, EventKind, Method, PeriodicSolution, Status
+from ..solution import Topology as SolutionTopology
+from .lenses import ParameterLens
+
+__all__ = ["ContinuationProblem", "EventHBProblem", "TWO_PI"]
+
+TWO_PI = 2.0 * math.pi
+
+
+@runtime_checkable
+class ContinuationProblem(Protocol):
+    """What a branch of periodic solutions needs from its solver (see the module docstring)."""
+
+    lens: ParameterLens
+
+    def jacobians(self, z, lam): ...
+
+    def scale(self): ...
+
+    def tolerance(self, z, lam) -> float: ...
+
+    def correct(self, z, lam): ...
+
+    def monitors(self, z, lam): ...
+
+    def floquet(self, z, lam): ...
+
+    def record(self, z, lam) -> PeriodicSolution: ...
+
+
+class Timers:
+    """Wall time (s) and counts of the parts of a branch, shared by the problems of one
+    branch: ``build`` (casadi graphs), ``metrics`` (the record of a point),
+    ``stability`` (Floquet analyses), ``locate`` (locating stability crossings),
+    ``predictor``, ``corrector``."""
+
+    def __init__(self):
+        self.build = self.metrics = self.stability = self.locate = 0.0
+        self.predictor = self.corrector = self.record = 0.0
+        self.stability_evals = 0
+        self.jacobian_evals = 0
+
+    def as_dict(self) -> dict:
+        return {"graph_build": self.build, "metrics": self.metrics, "stability": self.stability,
+                "stability_located": self.locate, "predictor": self.predictor, "corrector": self.corrector,
+                "record": self.record}
+
+
+class EventHBProblem:
+    """The event-based harmonic balance of one topology along a lens.
+
+    Parameters
+    ----------
+    model : Oscillator
+    lens : ParameterLens
+    topology : Topology
+        The stick/slip sequence (:class:`hbfric.harmonic_balance.Topology`).
+    hb : HBOptions
+        The balance (``period_multiple`` ``k``: orbits of period ``k T``, the balance
+        at ``omega / k``).
+    lam_scale : float
+        The range of ``lambda``: its weight in the arclength norm is ``1/lam_scale``.
+    timers : Timers, optional
+        Shared with the other problems of a branch.
+
+    The unknowns ``z`` are those of :func:`hbfric.harmonic_balance.solve_events`:
+    per reversal its instant ``tau`` (rad of ``(omega/k) t``), per stick the stick
+    start, the breakaway and the stuck displacement (in lock zones).
+    """
+
+    def __init__(self, model: Oscillator, lens: ParameterLens, topology: Topology, hb: HBOptions,
+                 lam_scale: float, timers: Timers | None = None):
+        self.model, self.lens, self.topology, self.hb = model, lens, topology, hb
+        self.k = int(hb.period_multiple)
+        self.lam_scale = max(abs(float(lam_scale)), 1e-12)
+        self.timers = timers or Timers()
+        self.nd0 = hbm.nondimensional(model, lens.base, self.k)
+        self._P_cache = (None, None, None)
+        self._funs = None
+
+    # ------------------------------------------------------------ variants
+    def with_topology(self, topology: Topology) -> "EventHBProblem":
+        return EventHBProblem(self.model, self.lens, topology, self.hb, self.lam_scale, self.timers)
+
+    def with_balance(self, hb: HBOptions) -> "EventHBProblem":
+        """The same problem with another balance (e.g. period ``2k`` at twice ``H``)."""
+        return EventHBProblem(self.model, self.lens, self.topology, hb, self.lam_scale, self.timers)
+
+    @property
+    def period_multiple(self) -> int:
+        return self.k
+
+    @property
+    def harmonics(self) -> int:
+        return self.hb.harmonics
+
+    # ---------------------------------------------------------- parameters
+    def _Pd(self, lam):
+        """``P(lambda)`` (the non-dimensional vector of :func:`hbm.nondimensional`) and
+        ``dP/dlambda`` from the lens's track and rates (chain rule)."""
+        lam = float(lam)
+        if self._P_cache[0] == lam:
+            return self._P_cache[1], self._P_cache[2]
+        m, k = self.model, self.k
+        f1 = self.lens.primary_freq_hz(lam)
+        w = TWO_PI * f1 / k
+        base = self.lens.base.components
+        rates = self.lens.rates(lam)
+        amp, _ = self.lens.components(lam)
+        dlnf = rates.freq_hz[0] / f1 if f1 else 0.0
+        Om = w / m.omega0
+        scale = m.M * w * w / m.static_friction
+        P = np.zeros_like(self.nd0.vector)
+        dP = np.zeros_like(P)
+        P[0], P[1], P[2] = Om * Om, 2.0 * m.damping_ratio * Om, m.mu_k / m.mu_s
+        dP[0], dP[1] = 2.0 * P[0] * dlnf, P[1] * dlnf
+        idx = {p: i for i, p in enumerate(self.nd0.p)}
+        for c, a, ra in zip(base, amp, rates.amp_m):
+            p = int(round(c.freq_hz / base[0].freq_hz)) * k
+            i = 3 + 2 * idx[p]
+            s, co = math.sin(c.phase_rad), math.cos(c.phase_rad)
+            P[i] += scale * a * s
+            P[i + 1] += scale * a * co
+            dP[i] += scale * (ra * s + 2.0 * a * s * dlnf)
+            dP[i + 1] += scale * (ra * co + 2.0 * a * co * dlnf)
+        self._P_cache = (lam, P, dP)
+        return P, dP
+
+    def P(self, lam):
+        return self._Pd(lam)[0]
+
+    def dP(self, lam):
+        return self._Pd(lam)[1]
+
+    def _nd(self, lam):
+        P = self.P(lam)
+        nd0 = self.nd0
+        Omega = math.sqrt(P[0])
+        zeta = P[1] / (2 * Omega) if Omega > 0 else 0.0
+        al = tuple(P[3 + 2 * i] for i in range(len(nd0.p)))
+        be = tuple(P[4 + 2 * i] for i in range(len(nd0.p)))
+        return hbm._NonDim(Omega, zeta, P[2], nd0.p, al, be, nd0.period_multiple)
+
+    # ------------------------------------------------------------ residual
+    def _compiled(self):
+        if self._funs is None:
+            key = (self.topology, self.hb.harmonics, tuple(self.nd0.p), self.hb.tail, self.hb.jit)
+            self.timers.build += hbm.build_time(*key)  # 0 when the graph is cached
+            self._funs = hbm._compiled(*key)[0]
+        return self._funs
+
+    def jacobians(self, z, lam):
+        """``R``, ``dR/dz`` and ``dR/dlambda = dR/dP dP/dlambda`` (casadi, exact)."""
+        P, dP = self._Pd(lam)
+        r, Jz, JP = self._compiled()[2](z, P)
+        self.timers.jacobian_evals += 1
+        return np.asarray(r, float).ravel(), np.asarray(Jz, float), np.asarray(JP, float) @ dP
+
+    def scale(self):
+        """Weights of ``(z, lambda)``: instants in rad, displacements in lock zones, and
+        ``lambda`` over its range."""
+        s = []
+        for kind, _ in self.topology.events:
+            s += [1.0, 1.0, 1.0] if kind == STICK_EVENT else [1.0]
+        return np.array(s + [1.0 / self.lam_scale])
+
+    def rounding_scale(self, z, lam) -> float:
+        """Rounding scale of the residual (see ``harmonic_balance.rounding_scale``)."""
+        return hbm.rounding_scale(self.topology, z, self._nd(lam), self.hb.harmonics)
+
+    def tolerance(self, z, lam) -> float:
+        """``tol`` times the rounding scale: near a resonance of the linear part the
+        residual's rounding error grows, and the tolerance follows it (``nan`` scale:
+        events beyond one period, the plain ``tol``)."""
+        z = np.asarray(z, float)
+        sc = self.rounding_scale(z, lam) if np.all(np.isfinite(z)) and math.isfinite(lam) else 1.0
+        return self.hb.tol * (sc if math.isfinite(sc) else 1.0)
+
+    def correct(self, z, lam):
+        """Newton at fixed ``lambda``; returns ``(z, converged)``."""
+        zz, res, it, ok, why = hbm._newton(self._compiled(), np.asarray(z, float), self.P(lam), self.hb.tol,
+                                           self.hb.max_iter, floor=lambda zv: self.rounding_scale(zv, lam))
+        return zz, ok
+
+    # ------------------------------------------------------------ topology
+    def event_index(self, i: int) -> int:
+        """Position in ``z`` of the first unknown of event ``i``."""
+        return sum(3 if k == STICK_EVENT else 1 for k, _ in self.topology.events[:i])
+
+    def evaluator(self, z, lam):
+        return hbm._Evaluator(self.hb.harmonics, self.topology, np.asarray(z, float), self._nd(lam), self.hb.tail)
+
+    def x_at(self, z, lam, tau: float, evaluator=None) -> float:
+        """The balanced response ``x(tau)`` (lock zones)."""
+        ev = evaluator or self.evaluator(z, lam)
+        return float(ev(np.array([tau]), 0)[0])
+
+    def monitors(self, z, lam):
+        """One value per event whose sign change is a topology change: the length
+        ``tau_b - tau_a`` of each stick interval (zero: the stick vanishes) and the hold
+        margin ``|x - g| - 1`` at each reversal (zero: the reversal starts to stick)."""
+        nd = self._nd(lam)
+        ev = None
+        out = []
+        # the series needs ordered pieces: a stick of negative length (past the point
+        # where it vanishes) is evaluated as a zero-length one for the reversal monitors
+        zc = np.array(z, float)
+        j = 0
+        for kind, _ in self.topology.events:
+            if kind == STICK_EVENT:
+                zc[j + 1] = max(zc[j + 1], zc[j])
+                j += 3
+            else:
+                j += 1
+        j = 0
+        for kind, _ in self.topology.events:
+            if kind == STICK_EVENT:
+                out.append(float(z[j + 1] - z[j]))
+                j += 3
+            else:
+                if ev is None:
+                    ev = hbm._Evaluator(self.hb.harmonics, self.topology, zc, nd, self.hb.tail)
+                x = float(ev(np.array([z[j]]), 0)[0])
+                out.append(abs(x - float(hbm._g(z[j], nd))) - 1.0)
+                j += 1
+        return np.array(out)
+
+    def ordered(self, z, lam) -> bool:
+        """The events are in order over one period (non-negative piece lengths)."""
+        return bool(hbm._ordered(self.topology, np.asarray(z, float), self._nd(lam)))
+
+    def slip_vanishes(self, z) -> bool:
+        """A slip phase has negative length (two events merged; stick intervals are
+        watched by the monitors)."""
+        if self.topology.locked:
+            return False
+        bounds, _, stick, _ = hbm._pieces(self.topology, [float(v) for v in z], 0.0)
+        return any(b1 - b0 < -1e-11 for b0, b1, st in zip(bounds, bounds[1:], stick) if not st)
+
+    def violations(self, z, lam) -> tuple:
+        """The violated assumptions of the topology at ``(z, lambda)``
+        (``harmonic_balance.check_solution``)."""
+        return tuple(hbm.check_solution(self.topology, np.asarray(z, float), self._nd(lam), self.hb.harmonics,
+                                        self.hb.tail))
+
+    # ----------------------------------------------------------- stability
+    def floquet(self, z, lam, symmetric=None, evaluator=None):
+        """Floquet analysis of the orbit ``z`` at ``lambda``: the exact monodromy at the
+        balance's events (:func:`hbfric.stability.floquet_from_segments`).
+
+        The segments are the phases between the events: a stick at its stuck ``x_s``,
+        a slip from each reversal (``u`` there from the balanced series) or breakaway.
+        ``symmetric`` asks for (True) or forbids (False) the half-period map; ``None``
+        detects it. A locked state (or no excitation) is neutral.
+        """
+        t0 = time.perf_counter()
+        topo = self.topology
+        track = self.lens.track(lam)
+        T = self.k / track.primary.freq_hz if not track.is_flat else 1.0
+        zl = self.model.lock_zone
+        if topo.locked or track.is_flat:
+            u = float(z[0]) * zl if len(z) else 0.0
+            fl = stability.floquet_from_segments(self.model, track if not track.is_flat else self.lens.base,
+                                                 [stability.Segment(stability.STICK, 0.0, T, u)], period=T)
+            self.timers.stability += time.perf_counter() - t0
+            return fl
+        omega = TWO_PI / T
+        ev = evaluator
+        tau_b, phases, u_at = [], [], []
+        j = 0
+        for kind, sgn in topo.events:
+            if kind == STICK_EVENT:
+                tau_b += [z[j], z[j + 1]]
+                phases += [stability.STICK, sgn]
+                u_at += [z[j + 2] * zl, z[j + 2] * zl]
+                j += 3
+            else:
+                if ev is None:
+                    ev = self.evaluator(z, lam)
+                tau_b.append(z[j])
+                phases.append(sgn)
+                u_at.append(float(ev(np.array([z[j]]), 0)[0]) * zl)
+                j += 1
+        tb = np.asarray(tau_b, float) / omega
+        segs = [stability.Segment(phases[i], float(tb[i]), float(tb[i + 1] if i + 1 < len(tb) else tb[0] + T),
+                                  float(u_at[i])) for i in range(len(tb))]
+        try:
+            fl = stability.floquet_from_segments(self.model, track, segs, period=T, symmetric=symmetric)
+        except ValidationError:  # asked for a half-period map of an orbit that is not symmetric
+            fl = stability.floquet_from_segments(self.model, track, segs, period=T, symmetric=None)
+        self.timers.stability += time.perf_counter() - t0
+        self.timers.stability_evals += 1
+        return fl
+
+    # -------------------------------------------------------------- record
+    def record(self, z, lam, iterations: int = 0, residual: float = 0.0, symmetric=None) -> PeriodicSolution:
+        """The point ``(z, lambda)`` as a :class:`PeriodicSolution` with its metrics and
+        its Floquet analysis (none when the events are out of order)."""
+        t0 = time.perf_counter()
+        track = self.lens.track(lam)
+        if track.is_flat:
+            raise ValidationError("lambda", lam, "a flat track has no harmonic balance (record the rest state)")
+        nd = hbm.nondimensional(self.model, track, self.k)
+        hsol = hbm._finish(self.model, track, self.hb, self.topology, np.array(z, float), nd, residual,
+                           iterations, True, "continuation", 0.0)
+        self.timers.metrics += time.perf_counter() - t0
+        fl = None
+        if hsol.converged and not any(v.startswith("events out of order") for v in hsol.violations):
+            fl = getattr(hsol, "floquet", None) or self.floquet(np.array(z, float), lam, symmetric=symmetric,
+                                                               evaluator=hsol._ev)
+        return periodic_from_hb(hsol, fl, residual, iterations, time.perf_counter() - t0)
+
+
+def periodic_from_hb(hsol, floquet, residual: float, iterations: int, elapsed: float) -> PeriodicSolution:
+    """A harmonic-balance result as a :class:`PeriodicSolution` (events as
+    ``(phase, kind)``, stick intervals as phase pairs)."""
+    topo = hsol.topology
+    events, sticks = [], []
+    z = hsol.z
+    if not topo.locked:
+        j = 0
+        for kind, _ in topo.events:
+            if kind == STICK_EVENT:
+                a = float(z[j]) % TWO_PI
+                events += [Event(a, EventKind.STICK), Event(float(z[j + 1]) % TWO_PI, EventKind.BREAKAWAY)]
+                sticks.append([a, a + float(z[j + 1] - z[j])])
+                j += 3
+            else:
+                events.append(Event(float(z[j]) % TWO_PI, EventKind.REVERSAL))
+                j += 1
+    ok = bool(hsol.converged)
+    status = Status.CONVERGED if ok and hsol.consistent else (Status.INCONSISTENT if ok else Status.NOT_CONVERGED)
+    return PeriodicSolution(
+        model=hsol.model, track=hsol.track, method=Method.EVENTS, status=status, message=hsol.message,
+        period_multiple=int(hsol.period_multiple), topology=SolutionTopology(tuple(topo.events)),
+        events=tuple(events), stick_intervals=np.array(sticks, float).reshape(-1, 2),
+        stick_fraction=float(hsol.stick_fraction), u_harmonics=hsol.u_harmonics, F_harmonics=hsol.F_harmonics,
+        acc_harmonics=hsol.acc_harmonics, dq_harmonics=hsol.dq_harmonics, u1_amplitude=float(hsol.u1_amplitude),
+        peak_u=float(hsol.peak_u), rms_acc=float(hsol.rms_acc), peak_acc=float(hsol.peak_acc),
+        rms_dq=float(hsol.rms_dq), peak_dq=float(hsol.peak_dq), dq_over_q0=float(hsol.dq_over_q0),
+        residual=float(residual), residual_norm="max-norm of the non-dimensional event residual",
+        iterations=int(iterations), evaluations=int(iterations), consistent=bool(hsol.consistent),
+        violations=tuple(hsol.violations), floquet=floquet, solve_time_s=float(elapsed), detail=hsol,
+    )
+
+
+def seed_from_steady_state(ss):
+    """The topology and HB unknowns of an exact steady state (a time-domain seed)."""
+    return hbm.guess_from_steady_state(ss)
+
+
+#: the largest period multiple a balance accepts
+MAX_PERIOD_MULTIPLE = hbm.MAX_PERIOD_MULTIPLE
