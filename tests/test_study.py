@@ -153,7 +153,7 @@ def test_study_file_as_documented_parses_and_runs(tmp_path):
     """))
     s = load_study(p)
     assert s.model.c == 500.0 and s.model.M == hbfric.preset("y25-empty").M
-    assert s.options.harmonics == 13 and s.options.locked_points == 5
+    assert s.options.hb.harmonics == 13 and s.options.locked_points == 5
     assert [b.kind for b in s.branches] == ["amplitude", "amplitude", "frequency"]
     assert s.branches[1].A_to == pytest.approx(s.model.amplitude_ratio(200e-6, 9.0), rel=1e-15)
     assert s.branches[1].label == "by amplitude"
