@@ -30,12 +30,15 @@ from __future__ import annotations
 import enum
 import math
 from dataclasses import dataclass, field
+from typing import TYPE_CHECKING
 
 import numpy as np
 
 from .errors import ValidationError
 from .model import Oscillator, Track
-from .stability import Floquet, StabilityFields
+
+if TYPE_CHECKING:  # the protocol sits below hbfric.stability, which uses its enums
+    from .stability import Floquet
 
 TWO_PI = 2.0 * math.pi
 
@@ -232,7 +235,7 @@ class Topology:
 
 
 @dataclass(frozen=True)
-class PeriodicSolution(StabilityFields):
+class PeriodicSolution:
     """A periodic steady state of the oscillator, from any solver.
 
     SI units; phases and harmonics in the conventions of the module docstring.
@@ -334,6 +337,23 @@ class PeriodicSolution(StabilityFields):
     def success(self) -> bool:
         """``status == Status.CONVERGED``."""
         return self.status is Status.CONVERGED
+
+    # --------------------------------------------------------------- stability
+    @property
+    def stable(self) -> bool | None:
+        """Asymptotically stable (every ``|lambda| < 1``; the locked state counts as
+        stable, neutrally); ``None`` without a Floquet analysis."""
+        return None if self.floquet is None else bool(self.floquet.stable)
+
+    @property
+    def max_abs_multiplier(self) -> float:
+        """``max |lambda|`` (NaN without a Floquet analysis)."""
+        return math.nan if self.floquet is None else float(self.floquet.max_abs)
+
+    @property
+    def floquet_multipliers(self) -> np.ndarray:
+        """The Floquet multipliers over the orbit period (complex; empty without analysis)."""
+        return np.zeros(0, complex) if self.floquet is None else np.asarray(self.floquet.multipliers)
 
     # --------------------------------------------------------------- frequency
     @property
