@@ -26,9 +26,19 @@ What is measured (``time.perf_counter``):
   y25-empty 1.5 Hz branch over A = 1..5 (a symmetry-breaking point, located, and the
   asymmetric branch switched onto, timed separately).
 
+* split: the warm per-point time of each branch divided into predictor (step, tangent),
+  corrector (the bordered Newton), record (metrics, consistency, Floquet) and the rest
+  (monitors, locating events and crossings, seeds), from ``Branch.meta["timing_s"]``;
+  and the issue's case, the 1-5 mm branch at 6 Hz with H = 21: a warm branch point
+  against the exact steady state at the same points (ratio);
+* shooting: the exact branch (:func:`hbfric.continuation.shooting.continue_shooting`)
+  over the same 1-5 mm range against the HB branch: time per point, and agreement
+  (rms z'', |X_1(u)|, max |multiplier|) at every HB point with the shooting problem
+  solved at the HB's amplitude.
+
 Targets: the whole default study under 1 s after the graph build; per point at
-least 10 times faster than the time-domain steady state. Stability: under 20 % of a
-point's cost.
+least 10 times faster than the time-domain steady state; a warm point of the 1-5 mm
+branch <= 0.1x an exact steady state. Stability: under 20 % of a point's cost.
 
 Usage::
 
@@ -49,7 +59,9 @@ import time
 import numpy as np
 
 import hbfric
-from hbfric.continuation import continue_amplitude
+from hbfric.continuation import AmplitudeLens, ContinuationOptions, continue_amplitude
+from hbfric.continuation.options import DEFAULT_HB
+from hbfric.continuation.shooting import ShootingProblem, continue_shooting
 from hbfric.steady import steady_state
 from hbfric.study import default_study
 
@@ -152,7 +164,78 @@ def run(repeats: int, td_repeats: int):
         "td_study_s": sum(r["td_s"] for r in rows),
     }
     summary["stability_rows"] = _stability_rows(study.options)
+    summary["split_rows"] = [_split(f"{r['freq_hz']:g} Hz default", warm[r["freq_hz"]][-1][0]) for r in rows]
+    summary["issue_case"] = _issue_case(repeats, td_repeats)
     return rows, summary
+
+
+_PARTS = ("predictor", "corrector", "record")
+
+
+def _split(label, b):
+    """Per-point split (ms) of a branch's time from its ``meta["timing_s"]``."""
+    ts = b.meta["timing_s"]
+    n = max(len(b), 1)
+    out = {"branch": label, "points": len(b), "total_ms": 1e3 * ts["total"] / n}
+    for k in _PARTS:
+        out[k + "_ms"] = 1e3 * ts[k] / n
+    out["metrics_ms"] = 1e3 * ts["metrics"] / n
+    out["rest_ms"] = out["total_ms"] - sum(out[k + "_ms"] for k in _PARTS)
+    return out
+
+
+def _issue_case(repeats, td_repeats, H=21, freq=6.0, amps=(1e-3, 5e-3)):
+    """The 1-5 mm branch at 6 Hz (H = 21): warm HB branch point vs the exact steady state
+    at the same points, and the exact (shooting) branch over the same range."""
+    model = hbfric.preset("y25-empty")
+    opts = ContinuationOptions(hb=DEFAULT_HB.__class__(**{**DEFAULT_HB.__dict__, "harmonics": H}))
+    A0, A1 = (model.amplitude_ratio(a, freq) for a in amps)
+    continue_amplitude(model, freq, A0, A1, opts)  # graphs
+    runs = []
+    for _ in range(repeats):
+        t = time.perf_counter()
+        b = continue_amplitude(model, freq, A0, A1, opts)
+        runs.append((time.perf_counter() - t, b))
+    t_hb, b = sorted(runs, key=lambda r: r[0])[len(runs) // 2]
+    td = []
+    for _ in range(td_repeats):
+        t = time.perf_counter()
+        for a in b["amp_m"]:
+            steady_state(model, hbfric.Track.harmonic(float(a), freq))
+        td.append(time.perf_counter() - t)
+    t_td = statistics.median(td)
+    lens = AmplitudeLens(model, hbfric.Track.harmonic(model.amplitude_for_ratio(1.0, freq), freq))
+    sh_runs = []
+    for _ in range(max(1, min(repeats, 3))):
+        t = time.perf_counter()
+        sb = continue_shooting(model, lens, A0, A1, opts)
+        sh_runs.append((time.perf_counter() - t, sb))
+    t_sh, sb = sorted(sh_runs, key=lambda r: r[0])[len(sh_runs) // 2]
+    # agreement: the shooting problem solved at every HB point, from the nearest exact point
+    prob = ShootingProblem(model, lens, A1 - A0, harmonics=H)
+    d_rms = d_u1 = d_mult = 0.0
+    t_pt = []
+    for i in range(len(b)):
+        A = float(b["A"][i])
+        j = int(np.argmin(np.abs(sb["A"] - A)))
+        k = [m for m, kk in enumerate(sb.event_kind[j]) if kk in ("stick", "reversal")][0]
+        ph = sb.event_tau[j][k]
+        uh = sb.u_harmonics[j]
+        u = float(np.real(np.sum(uh * np.exp(1j * np.arange(len(uh)) * ph))))
+        t = time.perf_counter()
+        z, ok = prob.correct([ph, u / model.lock_zone], A)
+        sol = prob.record(z, A)
+        t_pt.append(time.perf_counter() - t)
+        d_rms = max(d_rms, abs(b["rms_acc_m_s2"][i] / sol.rms_acc - 1))
+        d_u1 = max(d_u1, abs(b["u1_amplitude_m"][i] / sol.u1_amplitude - 1))
+        d_mult = max(d_mult, abs(b["max_abs_multiplier"][i] - sol.max_abs_multiplier))
+    return {"H": H, "points": len(b), "hb_s": t_hb, "hb_ms_per_point": 1e3 * t_hb / len(b),
+            "td_ms_per_point": 1e3 * t_td / len(b), "ratio_hb_over_td": (t_hb / len(b)) / (t_td / len(b)),
+            "split": _split(f"{freq:g} Hz {amps[0] * 1e3:g}-{amps[1] * 1e3:g} mm H = {H}", b),
+            "shooting_points": len(sb), "shooting_s": t_sh, "shooting_ms_per_point": 1e3 * t_sh / len(sb),
+            "shooting_split": _split("shooting", sb), "shooting_map_runs": sb.meta["map_runs"],
+            "shooting_stop": sb.stop_reason, "d_rms_acc": d_rms, "d_u1": d_u1, "d_max_mult": d_mult,
+            "shooting_solve_ms_per_hb_point": 1e3 * statistics.median(t_pt)}
 
 
 def _stability_rows(options):
@@ -229,6 +312,24 @@ def report(rows, s, repeats, td_repeats):
                 + [r["stability_s"] / r["total_s"] for r in s["stability_rows"]])
     print(f"target stability < 20 % of a point's cost: {'met' if worst < 0.2 else 'NOT met'} "
           f"(worst share {100 * worst:.1f} %)")
+    print()
+    print("per-point split of the warm branches (ms per point; rest = monitors, locating, seeds):")
+    ic = s["issue_case"]
+    hdr = f"  {'branch':<28} {'pts':>4} {'total':>7} {'predictor':>9} {'corrector':>9} {'record':>7} {'(metrics)':>9} {'rest':>6}"
+    print(hdr)
+    for r in s["split_rows"] + [ic["split"], ic["shooting_split"]]:
+        print(f"  {r['branch']:<28} {r['points']:>4d} {r['total_ms']:>7.3f} {r['predictor_ms']:>9.3f} "
+              f"{r['corrector_ms']:>9.3f} {r['record_ms']:>7.3f} {r['metrics_ms']:>9.3f} {r['rest_ms']:>6.3f}")
+    print(f"issue case (y25-empty, 6 Hz, 1-5 mm, H = {ic['H']}): warm HB point {ic['hb_ms_per_point']:.3f} ms, exact "
+          f"steady state {ic['td_ms_per_point']:.3f} ms at the same points: ratio {ic['ratio_hb_over_td']:.2f} "
+          f"(target <= 0.1: {'met' if ic['ratio_hb_over_td'] <= 0.1 else 'NOT met'})")
+    print(f"shooting branch (exact) over the same range: {ic['shooting_points']} points, {ic['shooting_s']:.3f} s, "
+          f"{ic['shooting_ms_per_point']:.3f} ms/pt ({ic['shooting_map_runs']} period-map runs), stop "
+          f"{ic['shooting_stop']}; vs the HB branch {ic['hb_ms_per_point']:.3f} ms/pt "
+          f"(shooting / HB = {ic['shooting_ms_per_point'] / ic['hb_ms_per_point']:.1f}x)")
+    print(f"  agreement at the {ic['points']} HB points (shooting solved there, {ic['shooting_solve_ms_per_hb_point']:.2f} "
+          f"ms each): rms z'' {ic['d_rms_acc']:.1e}, |X_1(u)| {ic['d_u1']:.1e} relative, max |multiplier| "
+          f"{ic['d_max_mult']:.1e} absolute")
     ok1 = s["warm_study_s"] < 1.0
     rmin = min(r["ratio_all"] for r in rows)
     rmin_s = min(r["ratio_solved"] for r in rows)
