@@ -13,6 +13,7 @@ import sys
 from pathlib import Path
 
 from hbfric import Track, continue_amplitude, preset
+from hbfric.continuation import save_branch
 from hbfric.plotting import multiplier_figure, response_figure, save
 from hbfric.steady import steady_state
 
@@ -22,7 +23,7 @@ wagon = preset("y25-empty")
 f = 1.5
 
 branch = continue_amplitude(wagon, f, 1.0, 4.0)   # switch_branches is on by default
-branch.save(out / "branch_1.5Hz.csv")               # + branch_1.5Hz_asym.csv beside it
+save_branch(branch, out / "branch_1.5Hz.csv")      # + branch_1.5Hz_asym.csv beside it
 branches = [branch] + list(branch.switched)
 labels = [f"{f:g} Hz"] + [f"{f:g} Hz ({b.meta.get('name', 'switched')})" for b in branch.switched]
 save(response_figure(branches, labels), out / "response_1.5Hz.png")

@@ -503,7 +503,7 @@ def test_cli_crosscheck_on_saved_branch(tmp_path, capsys):
 
 def test_cli_crosscheck_tolerance_options_reach_the_output(tmp_path, capsys):
     br = continue_amplitude(MODEL, 6.0, 2.0, 2.2)
-    br_csv, _ = br.save(tmp_path / "b.csv")
+    br_csv, _ = save_branch(br, tmp_path / "b.csv")
     out = tmp_path / "cc.csv"
     code = main(["crosscheck", "--branch", str(br_csv), "--method", "describing", "--rtol", "0.5",
                  "--phase-tol", "0.5", "--workers", "1", "--csv", str(out)])

@@ -115,6 +115,8 @@ class EventHBProblem:
         self.nd0 = hbm.nondimensional(model, lens.base, self.k)
         self._P_cache = (None, None, None)
         self._funs = None
+        #: the series of the last recorded point, reused by its monitors
+        self._ev_cache = (None, None)
 
     # ------------------------------------------------------------ variants
     def with_topology(self, topology: Topology) -> "EventHBProblem":
@@ -233,12 +235,16 @@ class EventHBProblem:
         ev = evaluator or self.evaluator(z, lam)
         return float(ev(np.array([tau]), 0)[0])
 
+    def _key(self, z, lam):
+        return (np.asarray(z, float).tobytes(), float(lam))
+
     def monitors(self, z, lam):
         """One value per event whose sign change is a topology change: the length
         ``tau_b - tau_a`` of each stick interval (zero: the stick vanishes) and the hold
         margin ``|x - g| - 1`` at each reversal (zero: the reversal starts to stick)."""
         nd = self._nd(lam)
-        ev = None
+        key, cached = self._ev_cache
+        ev = cached if key == self._key(z, lam) else None
         out = []
         # the series needs ordered pieces: a stick of negative length (past the point
         # where it vanishes) is evaluated as a zero-length one for the reversal monitors
@@ -341,6 +347,8 @@ class EventHBProblem:
         nd = hbm.nondimensional(self.model, track, self.k)
         hsol = hbm._finish(self.model, track, self.hb, self.topology, np.array(z, float), nd, residual,
                            iterations, True, "continuation", 0.0)
+        # the series of an ordered orbit (no negative stick), for the monitors at this point
+        self._ev_cache = (self._key(z, lam), hsol._ev) if hsol._ev is not None else (None, None)
         self.timers.metrics += time.perf_counter() - t0
         fl = None
         if hsol.converged and not any(v.startswith("events out of order") for v in hsol.violations):

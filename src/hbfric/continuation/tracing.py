@@ -314,10 +314,13 @@ def segment(eng: Engine, topo, z, lam, lam_to, direction, t_init=None, lam_back=
         # the corrector's last evaluation is at the accepted point: its Jacobian gives the tangent
         t_new = eng.tangent(prob, y_new[:n], lam_new, t, Jy=last[1])
         timers.predictor += time.perf_counter() - tp
+        # the point is recorded first: its monitors reuse the record's series
+        sol = eng.record(prob, y_new[:n], lam_new, it, h)
         mon_new = prob.monitors(y_new[:n], lam_new)
         # -- topology change: a monitor changes sign --------------------------
         flip = np.flatnonzero(np.sign(mon_new) != np.sign(mon))
         if flip.size:
+            eng.rows.pop()  # past the change: the located point is recorded instead
             i = int(flip[0])
             lam_c, z_c = locate_monitor(prob, y, y_new, i)
             if lam_c is not None and not prob.ordered(z_c, lam_c):
@@ -368,11 +371,10 @@ def segment(eng: Engine, topo, z, lam, lam_to, direction, t_init=None, lam_back=
                     # multiplier passes through +1, they jump with the topology
                     what = f"no multiplier at +1: nearest {lam1.real:.4g}; a non-smooth fold at a topology change"
             eng.note("fold", lam_f, f"turning point of the {topo.label} branch ({what})", fl_f)
-            eng.bif_rows.add(len(eng.rows))
+            eng.bif_rows.add(len(eng.rows) - 1)
         # -- accept ------------------------------------------------------------------
         y_old = y
         y, t, mon = y_new, t_new, mon_new
-        sol = eng.record(prob, y[:n], y[n], it, h)
         if not sol.consistent:
             eng.rows.pop()
             lam_bad = y[n]
