@@ -137,3 +137,27 @@ def test_step_control_rules_and_validation():
     assert sc.after(0.015, 7) == 0.01
     with pytest.raises(ValidationError):
         StepControl(0.5, 0.01, 0.3)
+
+
+def test_corrector_checks_the_last_step_by_the_residual_alone():
+    """The same point with the cheap residual check, one Jacobian evaluation fewer."""
+    cub = Cubic()
+    calls = {"jac": 0, "res": 0}
+
+    def jac(y):
+        calls["jac"] += 1
+        r, Jz, Jl = cub.jacobians(y[:1], y[1])
+        return r, np.hstack([Jz, Jl[:, None]])
+
+    def res(y):
+        calls["res"] += 1
+        return cub.jacobians(y[:1], y[1])[0]
+
+    t = np.array([0.0, 1.0])
+    y_full, it_full, _ = correct(jac, np.array([-1.9, 0.5]), t, np.ones(2), 1e-12, 10)
+    n_full = calls["jac"]
+    calls.update(jac=0, res=0)
+    y_lean, it_lean, _ = correct(jac, np.array([-1.9, 0.5]), t, np.ones(2), 1e-12, 10, residual=res)
+    assert y_lean is not None and abs(y_lean[0] ** 3 - 3 * y_lean[0] - 0.5) <= 1e-12
+    assert y_lean[0] == pytest.approx(y_full[0], abs=1e-12)
+    assert calls["res"] == 1 and calls["jac"] == n_full - 1 and it_lean == it_full

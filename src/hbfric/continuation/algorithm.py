@@ -94,7 +94,7 @@ def tangent(Jy, S, t_prev=None, direction: float = 1.0):
     return _normalise(t, S)
 
 
-def correct(jac, y_pred, t, S, tol: float, max_iter: int):
+def correct(jac, y_pred, t, S, tol: float, max_iter: int, *, residual=None):
     """Newton on the bordered system ``R(y) = 0``, ``t^T S^2 (y - y_pred) = 0``.
 
     Parameters
@@ -107,37 +107,59 @@ def correct(jac, y_pred, t, S, tol: float, max_iter: int):
         Accept when ``max |r| <= tol`` and the bordering equation is below
         :data:`BORDER_TOL`; after ``max_iter`` steps a point within ``10 tol`` is still
         accepted (quadratic convergence stalls at the rounding floor).
+    residual : callable, optional
+        ``residual(y) -> r`` alone, cheaper than ``jac``. After a Newton step from a
+        residual below ``sqrt(tol)`` (quadratic convergence then predicts one near
+        ``tol``) the new point is checked with it first; the Jacobian returned is then
+        the one of the last iterate before it (a step of ``O(sqrt(tol))`` away).
 
     Returns
     -------
     (y, evaluations, (r, Jy))
         The corrected point (``None`` when Newton fails: a non-finite residual, a
-        singular bordered matrix, no convergence), the number of evaluations of
-        ``jac``, and the last evaluation (at ``y`` when converged: the tangent there
-        reuses it).
+        singular bordered matrix, no convergence), the number of evaluations (of
+        ``jac`` or ``residual``), and the last Jacobian evaluation (at ``y``, or at the
+        iterate before it, see ``residual``: the tangent there reuses it).
     """
     w = t * S * S
     y = np.array(y_pred, float)
+    tol = float(tol)
+
+    def below(nr):
+        return nr <= tol
+
     last = None
+    cheap = False
+    evals = 0
     for it in range(1, max_iter + 1):
+        if cheap:
+            evals += 1
+            r = np.asarray(residual(y), float).ravel()
+            g = float(np.dot(w, y - y_pred))
+            if np.all(np.isfinite(r)) and below(float(np.max(np.abs(r), initial=0.0))) and abs(g) <= BORDER_TOL:
+                return y, evals, last
+        evals += 1
         r, Jy = jac(y)
         last = (r, Jy)
         g = float(np.dot(w, y - y_pred))
         F = np.concatenate([r, [g]])
         if not np.all(np.isfinite(F)):
-            return None, it, last
-        if np.max(np.abs(r), initial=0.0) <= tol and abs(g) <= BORDER_TOL:
-            return y, it, last
+            return None, evals, last
+        nr = float(np.max(np.abs(r), initial=0.0))
+        if below(nr) and abs(g) <= BORDER_TOL:
+            return y, evals, last
         try:
             dy = np.linalg.solve(np.vstack([Jy, w[None, :]]), -F)
         except np.linalg.LinAlgError:
-            return None, it, last
+            return None, evals, last
         y = y + dy
+        cheap = residual is not None and nr <= math.sqrt(tol)
+    evals += 1
     r, Jy = jac(y)
     last = (r, Jy)
     if np.all(np.isfinite(r)) and float(np.max(np.abs(r), initial=0.0)) <= 10 * tol:
-        return y, max_iter, last
-    return None, max_iter, last
+        return y, evals, last
+    return None, evals, last
 
 
 def locate_fold(corrector, tangent_at, y, t, h, rtol: float = 1e-10, max_iter: int = 40):

@@ -196,6 +196,11 @@ class EventHBProblem:
         self.timers.jacobian_evals += 1
         return np.asarray(r, float).ravel(), np.asarray(Jz, float), np.asarray(JP, float) @ dP
 
+    def residual(self, z, lam):
+        """``R`` alone (a cheaper casadi function than :meth:`jacobians`)."""
+        r = self._compiled()[1](z, self.P(lam))
+        return np.asarray(r, float).ravel()
+
     def scale(self):
         """Weights of ``(z, lambda)``: instants in rad, displacements in lock zones, and
         ``lambda`` over its range."""

@@ -100,12 +100,16 @@ class Engine:
             Jy = self.jac(prob)(np.concatenate([z, [lam]]))[1]
         return algorithm.tangent(Jy, prob.scale(), t_prev, direction)
 
-    def corrector(self, prob, y_pred, t):
-        """The bordered corrector from ``y_pred``; returns ``(y, evaluations, last)``."""
+    def corrector(self, prob, y_pred, t, tol=None):
+        """The bordered corrector from ``y_pred`` (the last Newton step checked by the
+        residual alone); returns ``(y, evaluations, last)``. ``tol`` defaults to the
+        problem's tolerance at ``y_pred``."""
         t0 = time.perf_counter()
         n = len(y_pred) - 1
-        tol = prob.tolerance(y_pred[:n], y_pred[n])
-        out = algorithm.correct(self.jac(prob), y_pred, t, prob.scale(), tol, self.opts.max_corrector)
+        if tol is None:
+            tol = prob.tolerance(y_pred[:n], y_pred[n])
+        out = algorithm.correct(self.jac(prob), y_pred, t, prob.scale(), tol, self.opts.max_corrector,
+                                residual=lambda y: prob.residual(y[:n], y[n]))
         self.timers.corrector += time.perf_counter() - t0
         return out
 
@@ -261,6 +265,9 @@ def segment(eng: Engine, topo, z, lam, lam_to, direction, t_init=None, lam_back=
     t = eng.tangent(prob, z, lam, t_init, direction)
     h = opts.step_init
     mon = prob.monitors(z, lam)
+    # the corrector's tolerance from the current point (its rounding scale varies
+    # slowly along the branch): computed once per point, not per trial step
+    tol = prob.tolerance(z, lam)
     while True:
         if len(eng.rows) >= opts.max_points:
             return STOP_MAX_POINTS, f"{opts.max_points} points", y[n], None, None
@@ -269,7 +276,7 @@ def segment(eng: Engine, topo, z, lam, lam_to, direction, t_init=None, lam_back=
         h = min(h, max(h_cap, opts.step_min))
         y_pred = y + h * t
         timers.predictor += time.perf_counter() - tp
-        y_new, it, last = eng.corrector(prob, y_pred, t)
+        y_new, it, last = eng.corrector(prob, y_pred, t, tol)
         if y_new is None:
             h *= 0.5
             if h < opts.step_min:
@@ -375,6 +382,7 @@ def segment(eng: Engine, topo, z, lam, lam_to, direction, t_init=None, lam_back=
         # -- accept ------------------------------------------------------------------
         y_old = y
         y, t, mon = y_new, t_new, mon_new
+        tol = prob.tolerance(y[:n], y[n])
         if not sol.consistent:
             eng.rows.pop()
             lam_bad = y[n]
