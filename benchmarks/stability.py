@@ -69,7 +69,7 @@ def main(argv=None):
     for kind, f, A in POINTS:
         track = Track.harmonic(Y25.amplitude_for_ratio(A, f), f)
         ss = steady.steady_state(Y25, track)
-        t_fl = _time(lambda: stability.floquet_of_trajectory(ss.trajectory, ss.t_section, ss.orbit_period), rep)
+        t_fl = _time(lambda: stability.floquet_of_trajectory(ss.detail.trajectory, ss.detail.t_section, ss.period), rep)
         t_ss = _time(lambda: steady.steady_state(Y25, track), rep)
         print(f"{kind + f' {f:g} Hz A={A:g}':28s} {t_fl * 1e3:10.3f} {t_ss * 1e3:10.2f} {t_fl / t_ss:7.1%}")
 
@@ -80,7 +80,7 @@ def main(argv=None):
         t0 = time.perf_counter()
         ss = steady.steady_state(Y25, track)
         dt = time.perf_counter() - t0
-        print(f"{f:5.2f} {A:4.1f} {dt * 1e3:8.1f} {ss.periods_run:8d} {ss.period_multiple:3d} {str(ss.stable):>6s}  "
+        print(f"{f:5.2f} {A:4.1f} {dt * 1e3:8.1f} {ss.detail.periods_run:8d} {ss.period_multiple:3d} {str(ss.stable):>6s}  "
               f"{ss.message[:70]}")
 
 

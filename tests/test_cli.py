@@ -20,9 +20,9 @@ def test_steady_json_has_the_documented_fields(capsys):
     assert code == 0, err
     d = json.loads(out)
     for key in ("rms_acc_m_s2", "peak_acc_m_s2", "rms_dq_N", "peak_dq_N", "stick_fraction",
-                "stick_intervals_per_period", "u1_amplitude_m", "A", "converged"):
+                "stick_intervals_per_period", "u1_amplitude_m", "A", "success"):
         assert key in d, key
-    assert d["converged"] is True
+    assert d["success"] is True
     # 566 um at 6 Hz is just above breakaway (A = 1.0046): two stick sequences per period
     assert d["stick_intervals_per_period"] == 2
     assert d["A"] == pytest.approx(1.0046, abs=5e-5)
@@ -316,9 +316,9 @@ def test_steady_peak_in_the_end_cell_of_a_piece(capsys, overrides, freq, amp, ke
     if overrides:
         model = model.with_(c=float(overrides[1]))
     ss = steady_state(model, Track.harmonic(float(amp), float(freq)))
-    traj = ss.trajectory
+    traj = ss.detail.trajectory
     attr = {"peak_dq_N": "dQ", "peak_acc_m_s2": "z_acc"}[key]
-    ref = dense_peak_abs(lambda t: getattr(traj.evaluate(t), attr), traj.seg_t1[:-1], ss.t_section, ss.period)
+    ref = dense_peak_abs(lambda t: getattr(traj.evaluate(t), attr), traj.seg_t1[:-1], ss.detail.t_section, ss.period)
     assert got == pytest.approx(ref, rel=1e-9)
 
 

@@ -153,7 +153,7 @@ def test_default_branch_matches_time_domain_at_every_point(freq):
         if b["A"][i] == 0.0:
             continue
         ss = _steady(Y25, float(b["amp_m"][i]), freq)
-        assert ss.converged
+        assert ss.success
         ctx = (freq, b["A"][i], b["topology"][i])
         if abs(b["A"][i] / A_star - 1) > 1e-8:  # away from the located change itself
             assert b["topology"][i] == _label(ss), ctx
@@ -230,7 +230,7 @@ def test_frequency_branch_with_enough_friction_stays_bounded_through_resonance()
     # the exact motion sticks at resonance: locked there (A(f0) = 0.89 < 1), the branch's
     # locked stretch covers f0, and the time domain agrees
     ss0 = _steady(Y25, amp, Y25.f0)
-    assert ss0.converged and ss0.locked
+    assert ss0.success and ss0.locked
     (brk,) = [s for s in b.special if s.kind == "breakaway"]
     assert brk.parameter > Y25.f0 * 1.01
     assert brk.A == pytest.approx(1.0, abs=1e-12)
@@ -240,7 +240,7 @@ def test_frequency_branch_with_enough_friction_stays_bounded_through_resonance()
     for i in range(len(b)):
         ss = _steady(Y25, amp, float(f[i]))
         ctx = (f[i], b["topology"][i])
-        assert ss.converged, ctx
+        assert ss.success, ctx
         located = any(abs(f[i] / s.parameter - 1) < 1e-8 for s in b.special)
         if not located:
             assert b["topology"][i] == _label(ss), ctx
@@ -289,7 +289,7 @@ def test_frequency_branch_through_resonance_in_stick_slip():
     amp = 2.3e-3
     assert _friction_over_resonant_forcing(Y25, amp) > math.pi / 4
     ss0 = _steady(Y25, amp, Y25.f0)
-    assert ss0.converged and _label(ss0) == "stick-slip(2)"
+    assert ss0.success and _label(ss0) == "stick-slip(2)"
     b = continue_frequency(Y25, amp, 2.99, 3.05)
     assert b.stop_reason == "end of range", b.message
     f = b["freq_hz"]
@@ -299,7 +299,7 @@ def test_frequency_branch_through_resonance_in_stick_slip():
     assert np.max(b["u1_amplitude_m"]) < 1e-3  # bounded (measured 0.79 mm)
     for i in range(0, len(b), 3):
         ss = _steady(Y25, amp, float(f[i]))
-        assert ss.converged and _label(ss) == "stick-slip(2)", f[i]
+        assert ss.success and _label(ss) == "stick-slip(2)", f[i]
         assert b["rms_acc_m_s2"][i] == pytest.approx(ss.rms_acc, rel=RTOL_RMS), f[i]
         assert b["rms_dq_N"][i] == pytest.approx(ss.rms_dq, rel=RTOL_RMS), f[i]
 
@@ -551,7 +551,7 @@ def test_default_branches_stay_stable_and_match_the_time_domain_multipliers(freq
     assert len(rows) >= 3
     for i in rows:
         ss = _steady(Y25, float(b["amp_m"][i]), freq)
-        assert ss.converged and ss.stable
+        assert ss.success and ss.stable
         assert _label(ss) == b["topology"][i]
         assert b["max_abs_multiplier"][i] == pytest.approx(ss.max_abs_multiplier, abs=ATOL_MULT)
         lam_b = np.sort_complex(b.floquet_multipliers[i])
@@ -628,7 +628,7 @@ def test_preset_symmetry_breaking_located_and_confirmed_by_the_time_domain(freq,
     mus = []
     for A in (sb.A * (1 - 1e-8), sb.A * (1 + 1e-8)):
         ss = steady_state(Y25, hbfric.Track.harmonic(Y25.amplitude_for_ratio(A, freq), freq), opts)
-        assert ss.converged and ss.floquet.symmetric
+        assert ss.success and ss.floquet.symmetric
         mu = ss.floquet.half_multipliers
         mus.append(float(np.real(mu[np.argmin(np.abs(mu + 1))])) + 1.0)
     assert mus[0] > 0 > mus[1]  # mu > -1 below (stable), < -1 above
@@ -733,7 +733,7 @@ def test_period_doubling_located_and_confirmed_by_the_time_domain(pd_run):
     side = []
     for f in (pd.parameter - 1e-8, pd.parameter + 1e-8):
         ss = steady_state(model, hbfric.Track.harmonic(0.25, f), opts, u0=u_s, v0=0.0, t0=t_s)
-        assert ss.converged and ss.period_multiple == 1 and not ss.floquet.symmetric
+        assert ss.success and ss.period_multiple == 1 and not ss.floquet.symmetric
         lam1 = ss.floquet_multipliers[np.argmin(np.abs(ss.floquet_multipliers + 1))]
         side.append(float(lam1.real) + 1.0)
     assert side[0] > 0 > side[1]  # lambda > -1 below (stable), < -1 above
@@ -780,7 +780,7 @@ def test_period2_branch_switched_saved_and_matching_the_exact_period2_attractor(
     for i in rows[::2][:3]:
         ss = steady_state(model, hbfric.Track.harmonic(0.25, f[i]), SteadyOptions(symmetric=False),
                           u0=u_s, v0=0.0, t0=t_s)
-        assert ss.converged and ss.period_multiple == 2, ss.message
+        assert ss.success and ss.period_multiple == 2, ss.message
         assert p2["rms_acc_m_s2"][i] == pytest.approx(ss.rms_acc, rel=1e-8)
         assert p2["peak_acc_m_s2"][i] == pytest.approx(ss.peak_acc, rel=1e-6)
         assert p2["u1_amplitude_m"][i] == pytest.approx(ss.u1_amplitude, rel=1e-7)

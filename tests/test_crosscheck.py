@@ -170,7 +170,7 @@ def test_crosscheck_branch_indices_and_validation(branch6):
 def ss_stick():
     """An exact stick-slip steady state (6 Hz, A = 1.2: two stick sequences)."""
     ss = steady_state(MODEL, Track.harmonic(MODEL.amplitude_for_ratio(1.2, 6.0), 6.0))
-    assert ss.converged and ss.stick_intervals_per_period == 2
+    assert ss.success and ss.stick_intervals_per_period == 2
     return ss
 
 
@@ -181,7 +181,7 @@ def _exact_values(ss) -> dict:
         "u1_amplitude_m": ss.u1_amplitude, "u1_phase_rad": float(np.angle(ss.u_harmonics[1])),
         "rms_acc_m_s2": ss.rms_acc, "peak_acc_m_s2": ss.peak_acc, "rms_dq_N": ss.rms_dq, "peak_dq_N": ss.peak_dq,
         "stick_fraction": ss.stick_fraction,
-        "event_phases_rad": list(np.mod(ss.omega * np.asarray(ss.transition_times), 2 * math.pi)),
+        "event_phases_rad": [e.phase for e in ss.events],
     }
 
 
@@ -561,7 +561,7 @@ def test_cli_malformed_scheduler_address_one_error_line(tmp_path, capsys, addres
 def test_compare_zero_length_sticks_are_reversals():
     # pure sliding (6 Hz, A = 2 > A* = 1.457): two reversals per period
     ss = steady_state(MODEL, Track.harmonic(MODEL.amplitude_for_ratio(2.0, 6.0), 6.0))
-    assert ss.converged and ss.stick_intervals_per_period == 0
+    assert ss.success and ss.stick_intervals_per_period == 0
     v = _exact_values(ss)
     assert len(v["event_phases_rad"]) == 2
     # the same motion reported as stick-slip with two sticks of zero length: each stick
@@ -634,7 +634,7 @@ def symmetric_hb_15():
     """The HB on the symmetric two-stick orbit at 1.5 Hz, A = 3 (seeded from the first
     periodic orbit the exact search finds, which is that symmetric one)."""
     first = steady_state(MODEL, TRACK_15, SteadyOptions(attractor=False))
-    assert first.converged and first.stick_intervals_per_period == 2
+    assert first.success and first.stick_intervals_per_period == 2
     topo, z = guess_from_steady_state(first)
     sol = solve_hb(MODEL, TRACK_15, HBOptions(harmonics=25), topology=topo, guess=z)
     assert sol.converged and sol.topology.label == "stick-slip(2)"
@@ -668,8 +668,8 @@ def test_symmetric_orbit_is_left_by_the_motion(symmetric_hb_15):
     """Independent of the monodromy: a run started 1e-9 z_l off the symmetric orbit
     leaves it, the distance growing per period by the HB's max |multiplier|."""
     sol, first = symmetric_hb_15
-    T = first.period
-    t0, u0 = first.t_section, float(first.trajectory.seg_u0[0])
+    T = first.excitation_period
+    t0, u0 = first.detail.t_section, float(first.detail.trajectory.seg_u0[0])
     run = simulate(MODEL, TRACK_15, 60 * T, u0=u0 + 1e-9 * MODEL.lock_zone, v0=0.0, t0=t0)
     e = run.evaluate(t0 + T * np.arange(61))
     dist = np.abs(e.u - u0) / MODEL.lock_zone
@@ -852,7 +852,7 @@ def test_stick_slip_coexists_with_the_locked_state_below_breakaway():
     track = Track.harmonic(MU3.amplitude_for_ratio(A, f), f)
     states = cc.exact_attractors(MU3, track, 5)
     assert states[0].locked and cc.classify_attractors(states) == "several attractors"
-    assert any(s.converged and not s.locked and s.stick_intervals_per_period == 2 for s in states)
+    assert any(s.success and not s.locked and s.stick_intervals_per_period == 2 for s in states)
     n_events = []
     for u0, v0 in [(0.0, 0.0)] + cc._spread_states(MU3, track, 4):
         run = simulate(MU3, track, 500 / f, u0=u0, v0=v0)
@@ -871,7 +871,7 @@ def test_period2_orbit_compared_at_its_base_frequency():
     model = preset("y25-empty").with_(mu_s=0.3, mu_k=0.1)
     track = Track.harmonic(model.amplitude_for_ratio(4.0, 1.2), 1.2)
     ss = steady_state(model, track)
-    assert ss.converged and ss.period_multiple == 2
+    assert ss.success and ss.period_multiple == 2
     sol = solve_hb(model, track, HBOptions(harmonics=50, period_multiple=2))
     pc = cc.compare(cc.hb_values(sol), ss, cc.Tolerances(), "hb")
     assert pc.flag == cc.VALID, pc.reasons

@@ -143,8 +143,7 @@ def test_stick_slip_matches_exact_at_H25(amp, freq):
     assert abs(sol.stick_fraction - ref.stick_fraction) < sf_tol
     # the stick intervals lie where the exact ones are: each DLFT interval midpoint
     # within 0.15 rad of an exact one (phase of omega t)
-    w = ref.omega
-    mids_ref = [((w * (a + b) / 2) % (2 * math.pi)) for a, b in ref.stick_intervals]
+    mids_ref = [((a + b) / 2) % (2 * math.pi) for a, b in ref.stick_intervals]  # phases (rad)
     for a, b in sol.stick_intervals:
         mid = (a + ((b - a) % (2 * math.pi)) / 2) % (2 * math.pi)
         d = min(abs((mid - m + math.pi) % (2 * math.pi) - math.pi) for m in mids_ref)
@@ -393,7 +392,7 @@ def test_floquet_multipliers_against_the_exact_orbit(amp, freq, tol):
     from hbfric import stability
 
     ss = _exact(amp, freq)
-    ref = stability.floquet_of_trajectory(ss.trajectory, ss.t_section, ss.period)
+    ref = stability.floquet_of_trajectory(ss.detail.trajectory, ss.detail.t_section, ss.period)
     sol = _dlft(amp, freq, 25)
     assert sol.converged and sol.floquet is not None
     d = float(np.max(np.abs(np.sort_complex(sol.floquet_multipliers) - np.sort_complex(ref.multipliers))))

@@ -97,7 +97,7 @@ def _track(freq, amp):
 @functools.lru_cache(maxsize=None)
 def _steady(freq, amp):
     ss = steady_state(Y25, _track(freq, amp))
-    assert ss.converged, ss.message
+    assert ss.success, ss.message
     return ss
 
 
@@ -120,8 +120,7 @@ def _circ(a, b):
 def _event_error(sol: HBSolution, ss) -> float:
     """Largest distance (rad) of an HB event to the exact transition of the same kind;
     also checks that both have the same events (kinds and count)."""
-    S = ss.summary()
-    ph, kinds = S["transition_phases_rad"], S["transition_kinds"]
+    ph, kinds = [e.phase for e in ss.events], [str(e.kind) for e in ss.events]
     assert sorted(sol.event_kind) == sorted(kinds), (sol.event_kind, kinds)
     worst = 0.0
     for tau, k in zip(sol.event_tau, sol.event_kind):
@@ -296,7 +295,7 @@ def test_stick_slip_tailed_matches_exact_steady_state(freq, amp):
         assert e[key] < tol, (key, e[key])
     assert max(e.values()) < 1e-3  # the issue's target
     # stuck displacements: the exact u during each stick interval
-    u_exact = ss.trajectory.evaluate(ss.stick_intervals[:, 0]).u
+    u_exact = ss.evaluate(ss.stick_intervals[:, 0] / ss.omega_base)["u"]
     np.testing.assert_allclose(np.sort(sol.stick_u), np.sort(u_exact), rtol=1e-6)
     # a stick interval is a stick: the reconstructed u stays at u_s, F within mu_s N
     w = sol.omega
@@ -478,7 +477,7 @@ def test_resonance_with_too_little_friction_is_reported_not_a_number():
         solve_hb(m, tr, HBOptions(harmonics=7))
     # and the exact time domain names the physics: no finite steady state
     ss = steady_state(m, tr)
-    assert ss.converged is False and ss.message.startswith("unbounded")
+    assert ss.success is False and ss.message.startswith("unbounded")
 
 
 @pytest.mark.parametrize("Omega", [0.95, 0.99, 1.001, 1.01, 1.05, 1.0001])
@@ -513,7 +512,7 @@ def _resonant_stick_slip(Omega):
     assert m.amplitude_ratio(amp, freq) > 1.0
     assert m.kinetic_friction / (m.M * (TWO_PI * freq) ** 2 * amp) > max_friction_ratio(1.0)
     ss = steady_state(m, _track(freq, amp))
-    assert ss.converged and ss.stick_intervals_per_period == 2
+    assert ss.success and ss.stick_intervals_per_period == 2
     topo, z = guess_from_steady_state(ss)
     sol = solve_hb(m, _track(freq, amp), HBOptions(harmonics=13), topology=topo, guess=z)
     return sol, ss
@@ -544,8 +543,7 @@ def test_pure_slip_where_the_motion_sticks_is_inconsistent():
     assert amp < no_stick_threshold_amplitude(m.M, m.k, m.mu_s, m.mu_k, m.N, freq)
     assert for_model(m, amp, freq) is None  # Den Hartog: no non-stop motion at all
     ss = _steady(freq, amp)
-    stick_starts = sorted(p for p, k in zip(ss.summary()["transition_phases_rad"], ss.transition_kinds)
-                          if k == "stick")
+    stick_starts = sorted(e.phase for e in ss.events if e.kind == "stick")
     tr = _track(freq, amp)
     dh841 = for_model(m, 841e-6, freq)  # pure slip at 841 um (no stick there)
     guesses = [np.round(stick_starts, 2), stick_starts, _den_hartog_guess(dh841, 0.0)]
@@ -721,11 +719,12 @@ def test_evaluate_has_the_true_jumps_at_a_stick_start():
     freq, amp = 6.0, 566e-6
     m = Y25
     ss = _steady(freq, amp)
-    traj = ss.trajectory
-    T = ss.period
+    traj, t_sec = ss.detail.trajectory, ss.detail.t_section
+    T = ss.excitation_period
     sol = _hb(freq, amp, 25)
     eps = 1e-6 * T
-    starts = [t for t, k in zip(ss.transition_times, ss.transition_kinds) if k == "stick"]
+    # the stick starts as times within the computed period [t_sec, t_sec + T)
+    starts = [t_sec + (e.phase / ss.omega - t_sec) % T for e in ss.events if e.kind == "stick"]
     assert len(starts) == 2
     for ts in starts:
         tt = np.array([ts - eps, ts + eps])
@@ -780,6 +779,9 @@ MISSING_NOW = {"transition_times_s", "transition_phases_rad", "transition_kinds"
 # the time domain's search budget has no counterpart in the HB; the stability keys
 # reach HBSolution.summary() with the HB's own Floquet multipliers
 MISSING_NOW |= {"periods_run", "period_multiple", "floquet_multipliers", "max_abs_multiplier", "stable"}
+# keys of the periodic-solution protocol (hbfric.solution) the HB summary does not carry yet
+PROTOCOL_ONLY = {"status", "success", "evaluations", "residual_norm", "solve_time_s"}
+MISSING_NOW |= PROTOCOL_ONLY
 
 
 @pytest.mark.parametrize("freq,amp", [(6.0, 1e-3), (6.0, 566e-6)])
@@ -805,7 +807,7 @@ def test_summary_has_the_time_domain_keys_that_exist_and_the_hb_keys(freq, amp):
 
 def test_summary_has_all_keys_of_the_time_domain_summary():
     S = _hb(6.0, 566e-6, 25).summary()
-    td_only = {"periods_run", "period_multiple", "floquet_multipliers", "max_abs_multiplier", "stable"}
+    td_only = {"periods_run", "period_multiple", "floquet_multipliers", "max_abs_multiplier", "stable"} | PROTOCOL_ONLY
     assert (STEADY_KEYS - td_only) | HB_EXTRA <= set(S), STEADY_KEYS - set(S)
 
 
@@ -1022,7 +1024,7 @@ def test_floquet_multipliers_match_the_exact_orbit(freq, amp, tol):
     from hbfric import stability
 
     ss = _steady(freq, amp)
-    ref = stability.floquet_of_trajectory(ss.trajectory, ss.t_section, ss.period)
+    ref = stability.floquet_of_trajectory(ss.detail.trajectory, ss.detail.t_section, ss.excitation_period)
     sol = _hb(freq, amp, 25)
     d = float(np.max(np.abs(np.sort_complex(sol.floquet_multipliers) - np.sort_complex(ref.multipliers))))
     print(freq, amp, d, sol.floquet_multipliers)
@@ -1096,8 +1098,9 @@ def test_period_one_orbit_solved_as_period_two_is_the_same_orbit():
     ss = _steady(6.0, 566e-6)
     from hbfric.timedomain import simulate
 
-    run = simulate(Y25, ss.track, 2.5 * ss.period, u0=ss.trajectory.seg_u0[0], t0=ss.t_section)
-    topo, z = guess_from_trajectory(run, ss.t_section, 2)
+    run = simulate(Y25, ss.track, 2.5 * ss.excitation_period, u0=ss.detail.trajectory.seg_u0[0],
+                   t0=ss.detail.t_section)
+    topo, z = guess_from_trajectory(run, ss.detail.t_section, 2)
     assert topo.n_stick == 4
     s2 = solve_hb(Y25, ss.track, HBOptions(harmonics=14, period_multiple=2), topology=topo, guess=z)
     s1 = _hb(6.0, 566e-6, 7)
@@ -1196,7 +1199,7 @@ def test_hb_with_equal_static_and_kinetic_friction_at_low_frequency():
     m = Y25.with_(mu_s=0.17, mu_k=0.17)
     tr = _track(0.6, 0.05)
     ss = steady_state(m, tr)
-    assert ss.converged and ss.stick_intervals_per_period == 2
+    assert ss.success and ss.stick_intervals_per_period == 2
     topo, z = guess_from_steady_state(ss)
     assert topo == Topology.two_stick() or topo.label == "stick-slip(2)"
     b = np.array([z[0], z[1], z[3], z[4]])
@@ -1210,7 +1213,7 @@ def test_hb_with_equal_static_and_kinetic_friction_at_low_frequency():
         assert _rel(getattr(sol, k), getattr(ss, k)) < 3e-7, k
     assert abs(sol.stick_fraction - ss.stick_fraction) < 3e-7
     starts = sorted(float(t) for t, k in zip(sol.event_tau, sol.event_kind) if k == "stick")
-    exact = sorted((ss.omega * a) % TWO_PI for a, _ in ss.stick_intervals)
+    exact = sorted(a % TWO_PI for a, _ in ss.stick_intervals)
     assert max(_circ(a, b) for a, b in zip(starts, exact)) < 1e-6
 
 

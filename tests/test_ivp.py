@@ -172,7 +172,7 @@ def test_steady_state_ivp_matches_shooting():
         tr = Track.harmonic(amp, f)
         a = steady_state(Y25, tr)
         b = steady_state_ivp(Y25, tr, tol=1e-10)
-        assert a.converged and b.converged
+        assert a.success and b.success
         assert abs(b.u_harmonics[1] - a.u_harmonics[1]) <= 1e-8 * abs(a.u_harmonics[1])
         assert b.rms_acc == pytest.approx(a.rms_acc, rel=1e-8)
         assert b.rms_dq == pytest.approx(a.rms_dq, rel=1e-8)
@@ -186,7 +186,7 @@ def test_steady_state_ivp_locked():
     f = 9.0
     amp = Y25.amplitude_for_ratio(0.9, f)
     b = steady_state_ivp(Y25, Track.harmonic(amp, f))
-    assert b.converged and b.stick_fraction == 1.0
+    assert b.success and b.stick_fraction == 1.0
     assert b.u1_amplitude == 0.0
     w = 2 * math.pi * f
     # quadrature of a pure sine: rounding only
@@ -195,7 +195,7 @@ def test_steady_state_ivp_locked():
 
 def test_steady_state_ivp_not_converged_is_reported():
     b = steady_state_ivp(Y25, Track.harmonic(841e-6, 6.0), tol=1e-14, max_periods=3)
-    assert not b.converged and b.periods == 3
+    assert not b.success and b.detail.periods_run == 3
     assert "not converged" in b.message
 
 

@@ -308,7 +308,7 @@ def test_hb_period_figure_draws_one_orbit_period_of_a_period2_solution(wagon, tm
     f = 1.2
     track = Track.harmonic(model.amplitude_for_ratio(4.0, f), f)
     exact = steady_state(model, track)
-    assert exact.converged and exact.period_multiple == 2
+    assert exact.success and exact.period_multiple == 2
     sol = solve_hb(model, track, HBOptions(harmonics=50, period_multiple=2))
     assert sol.converged and sol.period == pytest.approx(2 / f)
     fig = hb_period_figure(sol, exact=exact)

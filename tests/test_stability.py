@@ -45,9 +45,9 @@ def _orbit_mid_slip(model, track):
     """The attractor from rest and a time inside its longest slip phase (where the
     stroboscopic map is differentiable in both components)."""
     ss = steady_state(model, track)
-    assert ss.converged and ss.stable, ss.message
-    P = ss.orbit_period
-    tr = ss.trajectory
+    assert ss.success and ss.stable, ss.message
+    P = ss.period
+    tr = ss.detail.trajectory
     lengths = np.where(tr.seg_phase != 0, tr.seg_t1 - tr.seg_t0, 0.0)
     i = int(np.argmax(lengths))
     t0 = 0.5 * (tr.seg_t0[i] + tr.seg_t1[i])
@@ -102,11 +102,11 @@ def test_monodromy_matches_central_differences_of_the_solve_ivp_period_map(name)
 def test_the_section_does_not_change_the_multipliers():
     model, track = CASES["stick-slip 6 Hz 566 um"]
     ss = steady_state(model, track)
-    T = ss.period
-    long = simulate(model, track, 3 * T, u0=ss.trajectory.seg_u0[0], t0=ss.t_section)
-    ref = st.floquet_of_trajectory(ss.trajectory, ss.t_section, T).multipliers
+    T = ss.excitation_period
+    long = simulate(model, track, 3 * T, u0=ss.detail.trajectory.seg_u0[0], t0=ss.detail.t_section)
+    ref = st.floquet_of_trajectory(ss.detail.trajectory, ss.detail.t_section, T).multipliers
     for frac in (0.1, 0.37, 0.8):
-        fl = st.floquet_of_trajectory(long, ss.t_section + frac * T, T)
+        fl = st.floquet_of_trajectory(long, ss.detail.t_section + frac * T, T)
         np.testing.assert_allclose(np.sort_complex(fl.multipliers), np.sort_complex(ref), atol=1e-12)
 
 
@@ -135,7 +135,7 @@ def test_unstable_symmetric_orbit_breaks_symmetry():
     # below f0/2 at A = 3 the symmetric two-stick orbit closes but repels: its
     # half-period multiplier is below -1 (a symmetry-breaking instability)
     ss = steady_state(*CASES["asymmetric 1.5 Hz A=3"], SteadyOptions(attractor=False))
-    assert ss.converged and ss.symmetric and not ss.stable
+    assert ss.success and ss.detail.symmetric and not ss.stable
     mu = ss.floquet.half_multipliers
     assert mu[0].real < -1.0 and abs(mu[0].imag) < 1e-12
     assert ss.floquet.critical() is st.Bifurcation.SYMMETRY_BREAKING

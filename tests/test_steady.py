@@ -67,8 +67,8 @@ def _integrate(traj, fun, t0, t1, omega_max):
 
 def _works(ss):
     """(input work of the track inertia force, friction work, viscous work) per period."""
-    traj, m = ss.trajectory, ss.model
-    t0, T = ss.t_section, ss.period
+    traj, m = ss.detail.trajectory, ss.model
+    t0, T = ss.detail.t_section, ss.excitation_period
     wmax = max(m.omega0, ss.omega)
     w_in = _integrate(traj, lambda s: -m.M * s.eta_ddot * s.v, t0, t0 + T, wmax)
     w_f = _integrate(traj, lambda s: s.F * s.v, t0, t0 + T, wmax)
@@ -78,10 +78,10 @@ def _works(ss):
 
 def _reversal_up_time(ss):
     """Time in [0, T) of the reversal after which u' > 0 (the section itself counts)."""
-    traj, T = ss.trajectory, ss.period
+    traj, T = ss.detail.trajectory, ss.excitation_period
     times = [traj.seg_t0[0]] + list(traj.events.t)
     after = [traj.seg_phase[0]] + list(traj.events.phase_after)
-    up = [t for t, p in zip(times, after) if p == 1 and t < ss.t_section + T * (1 - 1e-12)]
+    up = [t for t, p in zip(times, after) if p == 1 and t < ss.detail.t_section + T * (1 - 1e-12)]
     assert len(up) == 1, "a non-stop orbit reverses upwards once per period"
     return up[0] % T
 
@@ -160,12 +160,12 @@ def test_den_hartog_pure_slip(freq, factor):
     # above the threshold the reversal hold force exceeds mu_s N: no stick is possible
     assert d.reversal_hold_force > Y25.static_friction
     ss = _steady(amp, freq)
-    assert ss.converged and not ss.locked
+    assert ss.success and not ss.locked
     assert ss.stick_intervals_per_period == 0 and ss.stick_fraction == 0.0
     # peak displacement = Den Hartog's amplitude U
     assert ss.peak_u == pytest.approx(d.U, rel=REL)
     # phase of the reversal (relative to the period)
-    assert abs(_circ(_reversal_up_time(ss) - d.t_reversal_up, ss.period)) <= REL * ss.period
+    assert abs(_circ(_reversal_up_time(ss) - d.t_reversal_up, ss.excitation_period)) <= REL * ss.excitation_period
     # first harmonics of u and of the friction force (complex: amplitude and phase)
     assert abs(ss.u_harmonics[1] - d.u_first_harmonic()) <= REL * abs(d.u_first_harmonic())
     assert abs(ss.F_harmonics[1] - d.F_first_harmonic()) <= REL * abs(d.F_first_harmonic())
@@ -201,7 +201,7 @@ def test_energy_balance(amp, freq, c):
     # the mechanical energy over a closed orbit is zero. While stuck u' = 0 adds
     # nothing. Relative tolerance 1e-9 of the input work (module docstring).
     ss = _steady(amp, freq, c)
-    assert ss.converged
+    assert ss.success
     w_in, w_f, w_c = _works(ss)
     assert w_in > 0 and w_f > 0
     if c > 0:
@@ -218,16 +218,16 @@ def test_half_period_antisymmetry(amp, freq, c):
     # t -> t + T/2 for a single harmonic. Absolute tolerance 1e-9 of the scale
     # (peak |u|, peak |u'|, mu_s N): converged fixed point to 1e-11.
     ss = _steady(amp, freq, c)
-    assert ss.converged
-    T = ss.period
-    t = ss.t_section + np.linspace(0.0, 0.5 * T, 1001)[1:-1]
-    a, b = ss.trajectory.evaluate(t), ss.trajectory.evaluate(t + 0.5 * T)
+    assert ss.success
+    T = ss.excitation_period
+    t = ss.detail.t_section + np.linspace(0.0, 0.5 * T, 1001)[1:-1]
+    a, b = ss.detail.trajectory.evaluate(t), ss.detail.trajectory.evaluate(t + 0.5 * T)
     assert np.max(np.abs(a.u + b.u)) <= REL * ss.peak_u
     vmax = np.max(np.abs(a.v))
     assert vmax > 0
     assert np.max(np.abs(a.v + b.v)) <= REL * vmax
     # F jumps at events: compare away from them
-    ev = np.concatenate([ss.trajectory.events.t, ss.trajectory.events.t - 0.5 * T])
+    ev = np.concatenate([ss.detail.trajectory.events.t, ss.detail.trajectory.events.t - 0.5 * T])
     far = np.min(np.abs(t[:, None] - ev[None, :]), axis=1) > 1e-9 * T if ev.size else np.ones(t.size, bool)
     assert np.max(np.abs(a.F[far] + b.F[far])) <= REL * Y25.static_friction
 
@@ -244,7 +244,7 @@ def test_locked_for_A_at_most_one(A, freq):
     m = Y25
     amp = m.amplitude_for_ratio(A, freq)
     ss = _steady(amp, freq)
-    assert ss.locked and ss.converged
+    assert ss.locked and ss.success
     assert ss.A == pytest.approx(A, rel=1e-12)
     assert ss.peak_u == 0.0
     assert ss.stick_fraction == 1.0
@@ -261,7 +261,7 @@ def test_jump_just_above_breakaway():
     # Measured: peak |u| = 19.99 um; assert > 10 um (an infinitesimal slip would fail).
     amp = Y25.amplitude_for_ratio(1.0 + 1e-9, 6.0)
     ss = _steady(amp, 6.0)
-    assert ss.converged and not ss.locked
+    assert ss.success and not ss.locked
     assert ss.stick_intervals_per_period == 2
     assert ss.peak_u > 10e-6
 
@@ -272,18 +272,18 @@ def test_jump_just_above_breakaway():
 def test_stick_slip_566um_two_stick_intervals_and_stick_law():
     m = Y25
     ss = _steady(566e-6, 6.0)
-    T = ss.period
-    assert ss.converged and not ss.locked
+    T = ss.excitation_period
+    assert ss.success and not ss.locked
     assert ss.A == pytest.approx(566e-6 / 563.4111e-6, rel=1e-6)  # eta0 / eta0(A = 1)
     assert ss.stick_intervals_per_period == 2
     assert 0.0 < ss.stick_fraction < 1.0
-    iv = np.sort(ss.stick_intervals, axis=0)
+    iv = np.sort(ss.stick_intervals, axis=0) / ss.omega  # phases -> times (s)
     # the two stick intervals are half a period apart and equally long (antisymmetry)
     assert _circ(iv[1, 0] - iv[0, 0] - 0.5 * T, T) == pytest.approx(0.0, abs=REL * T)
     assert (iv[1, 1] - iv[1, 0]) == pytest.approx(iv[0, 1] - iv[0, 0], rel=1e-8)
     assert ss.stick_fraction == pytest.approx(float(np.sum(iv[:, 1] - iv[:, 0])) / T, rel=1e-12)
     # the stick law of the model docstring, on the dense output
-    st = ss.trajectory.sample(n=4001, include_events=False)
+    st = ss.detail.trajectory.sample(n=4001, include_events=False)
     h = m.k * st.u + m.M * st.eta_ddot
     stuck = st.phase == 0
     assert stuck.any() and (~stuck).any()
@@ -308,7 +308,7 @@ def test_no_stick_threshold_matches_den_hartog(freq):
     # sharp to 0.1 %).
     thr = _threshold(freq)
     below, above = _steady(thr * 0.998, freq), _steady(thr * 1.002, freq)
-    assert below.converged and above.converged
+    assert below.success and above.success
     assert below.stick_intervals_per_period == 2
     assert above.stick_intervals_per_period == 0
 
@@ -334,12 +334,12 @@ def test_integer_multiple_component_accepted():
     # accepted, and the energy balance still closes (1e-9, module docstring).
     track = hbfric.Track((hbfric.Harmonic(900e-6, 6.0), hbfric.Harmonic(20e-6, 18.0)))
     ss = steady_state(Y25, track)
-    assert ss.converged
-    assert ss.period == pytest.approx(1 / 6.0, rel=1e-15)
+    assert ss.success
+    assert ss.excitation_period == pytest.approx(1 / 6.0, rel=1e-15)
     wmax = 2 * math.pi * 18.0
-    t0, T = ss.t_section, ss.period
-    w_in = _integrate(ss.trajectory, lambda s: -Y25.M * s.eta_ddot * s.v, t0, t0 + T, wmax)
-    w_f = _integrate(ss.trajectory, lambda s: s.F * s.v, t0, t0 + T, wmax)
+    t0, T = ss.detail.t_section, ss.excitation_period
+    w_in = _integrate(ss.detail.trajectory, lambda s: -Y25.M * s.eta_ddot * s.v, t0, t0 + T, wmax)
+    w_f = _integrate(ss.detail.trajectory, lambda s: s.F * s.v, t0, t0 + T, wmax)
     assert w_in == pytest.approx(w_f, rel=REL)
 
 
@@ -368,7 +368,7 @@ def test_non_convergence_is_reported():
     # say converged = False, with the residual reached above the tolerance.
     opts = SteadyOptions(tol=1e-300, max_newton=1, run_in_periods=4, max_run_in_periods=4)
     ss = steady_state(Y25, hbfric.Track.harmonic(566e-6, 6.0), opts)
-    assert not ss.converged
+    assert not ss.success
     assert not ss.residual <= opts.tol
     assert "not converged" in ss.message
 
@@ -383,4 +383,4 @@ def test_resonance_with_little_friction_is_not_a_steady_state():
     amp = P0 / (m.M * w * w)
     assert m.amplitude_ratio(amp, m.f0) > 1.0  # it does break away
     ss = steady_state(m, hbfric.Track.harmonic(amp, m.f0))
-    assert not ss.converged
+    assert not ss.success

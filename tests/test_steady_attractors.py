@@ -49,7 +49,7 @@ def _sticks_in(run, t0, P):
 def test_reproducers_return_the_orbit_reached_from_rest(model, amp, freq, sticks):
     track = Track.harmonic(amp, freq)
     ss = steady_state(model, track)
-    assert ss.converged and ss.stable and ss.period_multiple == 1, ss.message
+    assert ss.success and ss.stable and ss.period_multiple == 1, ss.message
     run, T = _long_run(model, track, 300)
     t0 = run.t_end - T
     assert ss.stick_intervals_per_period == sticks
@@ -59,14 +59,14 @@ def test_reproducers_return_the_orbit_reached_from_rest(model, amp, freq, sticks
     assert ss.u1_amplitude == pytest.approx(u1_run, rel=1e-6)
     # the symmetric orbit exists there too, but it is not what the motion does
     sym = steady_state(model, track, SteadyOptions(attractor=False))
-    if sym.symmetric:
+    if sym.detail.symmetric:
         assert not sym.stable
 
 
 def test_period_three_subharmonic():
     track = Track.harmonic(W31.amplitude_for_ratio(5.0, 0.5), 0.5)
     ss = steady_state(W31, track)
-    assert ss.converged and ss.stable and ss.period_multiple == 3, ss.message
+    assert ss.success and ss.stable and ss.period_multiple == 3, ss.message
     run, T = _long_run(W31, track, 300)
     e = run.evaluate(run.t_end - T * np.arange(4))
     zl, vs = W31.lock_zone, W31.lock_zone * 2 * math.pi / T
@@ -82,7 +82,7 @@ def test_period_three_subharmonic():
 def test_no_periodic_attractor_is_said_so():
     track = Track.harmonic(W31.amplitude_for_ratio(2.0, 0.9), 0.9)
     ss = steady_state(W31, track, SteadyOptions(max_run_in_periods=256))
-    assert not ss.converged and not ss.stable
+    assert not ss.success and not ss.stable
     assert ss.message.startswith("no periodic attractor within 256 periods")
     # independent: the run from rest repeats with no period up to 8 T
     run, T = _long_run(W31, track, 300)
@@ -105,11 +105,11 @@ def test_preset_near_half_the_natural_frequency_matches_long_runs(freq, A):
     track = Track.harmonic(Y25.amplitude_for_ratio(A, freq), freq)
     ss = steady_state(Y25, track)
     run, T = _long_run(Y25, track, 3000)
-    if ss.converged:
+    if ss.success:
         assert ss.stable
         k = ss.period_multiple
         assert _recurrence(run, T, k) < 1e-9
-        P = ss.orbit_period
+        P = ss.excitation_period
         u_run = _window_u_harmonic(run, run.t_end - P, P, k)
         assert ss.u1_amplitude == pytest.approx(u_run, rel=1e-6)
     else:
@@ -119,7 +119,7 @@ def test_preset_near_half_the_natural_frequency_matches_long_runs(freq, A):
 
 def test_unbounded_response_is_not_an_attractor():
     ss = steady_state(Y25, Track.harmonic(5e-3, 3.007))
-    assert not ss.converged and not ss.stable
+    assert not ss.success and not ss.stable
     assert ss.message.startswith("unbounded response")
 
 
@@ -133,8 +133,8 @@ def test_coexisting_locked_state_and_stick_slip_orbit_below_breakaway():
     orbit = next(a for a in found if not a.locked)
     assert orbit.stable
     # independent: a run from the start that reached the orbit stays on it
-    T = orbit.period
-    run = simulate(Y25, track, 200 * T, u0=orbit.trajectory.seg_u0[0] * 1.01, t0=orbit.t_section)
+    T = orbit.excitation_period
+    run = simulate(Y25, track, 200 * T, u0=orbit.detail.trajectory.seg_u0[0] * 1.01, t0=orbit.detail.t_section)
     assert not run.stopped and _sticks_in(run, run.t_end - T, T) in (2, 3)
 
 
@@ -163,7 +163,7 @@ def test_cli_steady_reports_stability_and_coexisting_attractors(capsys):
 
 def test_a_failing_switching_solver_is_a_failed_solve_not_a_crash(monkeypatch):
     # the switching loop raises SolverError on a Zeno cascade or its event budget;
-    # steady_state reports it as converged False with the reason
+    # steady_state reports it as a failed solve (status FAILED) with the reason
     from hbfric import steady as steady_mod
     from hbfric.errors import SolverError
 
@@ -178,7 +178,7 @@ def test_a_failing_switching_solver_is_a_failed_solve_not_a_crash(monkeypatch):
 
     monkeypatch.setattr(steady_mod, "simulate", failing)
     ss = steady_state(Y25, Track.harmonic(1e-3, 6.0))
-    assert not ss.converged and not ss.stable
+    assert not ss.success and not ss.stable
     assert "time-domain solver failed at t = 0.25 s" in ss.message and "same instant" in ss.message
 
 
@@ -203,16 +203,16 @@ def test_summaries_flag_wheel_unloading():
 def test_an_asymmetric_attractor_comes_with_its_mirror_image():
     # the track is symmetric, so -u(t + T/2) of the asymmetric 1.5 Hz attractor is one too
     track = Track.harmonic(0.027043735178734735, 1.5)
-    found = [a for a in find_attractors(Y25, track, n_starts=9) if a.converged]
+    found = [a for a in find_attractors(Y25, track, n_starts=9) if a.success]
     assert len(found) == 2 and all(a.stable and a.stick_intervals_per_period == 1 for a in found)
     from hbfric.steady import mirror_of
 
     assert mirror_of(found[1], found[0]) and not mirror_of(found[0], found[0])
     # independent: the mirror image of the run from rest, -u(t + T/2), matches the other attractor
     a, b = found
-    T = a.period
-    ea = a.trajectory.evaluate([a.t_section + 0.3 * T]).u[0]
-    eb = b.trajectory.evaluate([b.t_section + ((a.t_section + 0.8 * T - b.t_section) % T)]).u[0]
+    T = a.excitation_period
+    ea = a.detail.trajectory.evaluate([a.detail.t_section + 0.3 * T]).u[0]
+    eb = b.detail.trajectory.evaluate([b.detail.t_section + ((a.detail.t_section + 0.8 * T - b.detail.t_section) % T)]).u[0]
     assert ea == pytest.approx(-eb, rel=1e-7)
 
 
@@ -225,7 +225,7 @@ def test_cli_hb_warns_on_an_unstable_orbit(capsys, monkeypatch):
 
     track = Track.harmonic(0.027043735178734735, 1.5)
     sym = steady_state(Y25, track, SteadyOptions(attractor=False))
-    assert sym.symmetric and not sym.stable
+    assert sym.detail.symmetric and not sym.stable
     topo, z = hbm.guess_from_steady_state(sym)
     unstable = hbm.solve_hb(Y25, track, topology=topo, guess=z)
     assert unstable.converged and unstable.stable is False

@@ -188,7 +188,7 @@ def _wheel_unloading(out) -> None:
     q = out.get("dq_over_q0")
     flag = bool(q is not None and math.isfinite(q) and q >= 1.0)
     out["wheel_unloading"] = flag
-    if flag and out.get("converged", True):
+    if flag and out.get("success", out.get("converged", True)):
         print(f"hbfric: warning: dQ/Q0 = {q:.3g} >= 1: the wheel unloads completely, where the model's "
               "permanent wheel-rail contact no longer holds (check --amp is in metres)", file=sys.stderr)
 
@@ -330,7 +330,7 @@ def cmd_steady(args) -> int:
     out = ss.summary()
     out["model"] = model.as_dict()
     out["track"] = track.as_list()
-    if ss.converged:
+    if ss.success:
         _finite_summary(out, _RESULT_KEYS, "steady state")
     _wheel_unloading(out)
     if args.starts > 1:
@@ -338,16 +338,16 @@ def cmd_steady(args) -> int:
 
         from .steady import mirror_of
 
-        found = [a for a in find_attractors(model, track, options=opts, n_starts=args.starts) if a.converged]
+        found = [a for a in find_attractors(model, track, options=opts, n_starts=args.starts) if a.success]
         out["attractors"] = []
         for i, a in enumerate(found):
             d = a.summary()
             d["mirror_of"] = next((j + 1 for j in range(i) if mirror_of(a, found[j])), None)
             out["attractors"].append(d)
-    if args.plot and ss.converged:
+    if args.plot and ss.success:
         from .plotting import save, time_history_figure
 
-        save(time_history_figure(ss.trajectory, quantities=("u", "acc", "dq"),
+        save(time_history_figure(ss.detail.trajectory, quantities=("u", "acc", "dq"),
                                  title=f"steady state: {args.freq:g} Hz, η0 = {args.amp * 1e6:.1f} µm, A = {ss.A:.3f}"),
              args.plot, "--plot")
     if args.json:
@@ -355,14 +355,14 @@ def cmd_steady(args) -> int:
     else:
         for k in ("A", "rms_acc_m_s2", "peak_acc_m_s2", "rms_dq_N", "peak_dq_N", "dq_over_q0", "wheel_unloading",
                   "u1_amplitude_m", "stick_fraction", "stick_intervals_per_period", "period_multiple",
-                  "max_abs_multiplier", "stable", "converged"):
+                  "max_abs_multiplier", "stable", "success"):
             print(f"{k:28s} {out[k]}")
         for i, a in enumerate(out.get("attractors", [])):
             print(f"attractor {i + 1}: {'locked' if a['locked'] else str(a['stick_intervals_per_period']) + ' stick(s)'}"
                   f", period {a['period_multiple']} T, u1 = {a['u1_amplitude_m']:.6g} m, "
                   f"max |multiplier| = {a['max_abs_multiplier']:.4g}"
                   + (f" (the mirror image -u(t + T/2) of attractor {a['mirror_of']})" if a["mirror_of"] else ""))
-    if not ss.converged:
+    if not ss.success:
         print(f"hbfric: error: steady state not converged: {ss.message}", file=sys.stderr)
         return EXIT_SOLVE
     return 0

@@ -814,7 +814,7 @@ def _trace(eng: _Engine, lam, lam_to, direction, start=None, lam_back=None):
             from .steady import steady_state
 
             ss = steady_state(model, param.track(lam))
-            if not ss.converged:
+            if not ss.success:
                 if ss.message.startswith("unbounded"):
                     return STOP_UNBOUNDED, ss.message
                 return STOP_CORRECTOR, f"time-domain seed failed at {param.name} = {lam:.6g}: {ss.message}"
@@ -1435,7 +1435,7 @@ def _unbounded_ahead(eng, lam, direction):
             ss = steady_state(eng.model, eng.param.track(lam2))
         except Exception:  # noqa: BLE001 - a failed probe is no verdict
             continue
-        if not ss.converged and ss.message.startswith("unbounded"):
+        if not ss.success and ss.message.startswith("unbounded"):
             return f"at {eng.param.name} = {lam2:.6g}: {ss.message}"
     return None
 

@@ -98,7 +98,7 @@ def _td_topology(ss) -> str:
     """``locked``, ``slip``, ``stick-slip(n)`` (``n`` stick intervals per orbit period),
     with ``", period k"`` for a period-``k`` subharmonic; the failure verdict when the
     exact search found no steady state."""
-    if not ss.converged:
+    if not ss.success:
         return _failure_flag(ss)
     if ss.locked:
         return "locked"
@@ -112,7 +112,7 @@ def attractor_label(ss) -> str:
     """What the motion settles on, as one of :data:`ATTRACTOR_VALUES` (one initial state):
     ``locked``, ``stick-slip`` or ``slip`` (period ``T``), ``subharmonic k`` (period ``k T``,
     any topology), or the failure verdict."""
-    if not ss.converged:
+    if not ss.success:
         return _failure_flag(ss)
     k = int(getattr(ss, "period_multiple", 1))
     if k > 1:
@@ -154,7 +154,7 @@ def distinct_attractors(states) -> int:
     stops depends on the initial state)."""
     reps, locked = [], False
     for s in states:
-        if not s.converged:
+        if not s.success:
             continue
         if s.locked:
             locked = True
@@ -172,7 +172,7 @@ def classify_attractors(states) -> str:
     the one from rest."""
     states = list(states)
     periodic = distinct_attractors(states)
-    nonperiodic = any((not s.converged) and _failure_flag(s) == NO_ATTRACTOR for s in states)
+    nonperiodic = any((not s.success) and _failure_flag(s) == NO_ATTRACTOR for s in states)
     if periodic + int(nonperiodic) >= 2:
         return "several attractors"
     return attractor_label(states[0])
@@ -281,7 +281,7 @@ def compare(approx: dict, ss, tol: Tolerances, method: str) -> PointCheck:
         ``event_phases_rad`` (any may be ``nan``/missing when the approximation does not
         provide it); optionally ``period_multiple`` (default 1), ``symmetric``,
         ``stable`` and ``max_abs_multiplier`` of its orbit (missing/``None``: not judged).
-    ss : SteadyState or sequence of SteadyState
+    ss : PeriodicSolution or sequence of PeriodicSolution (shooting)
         The exact result reached from rest, or that one first followed by the
         coexisting attractors: the approximation is judged against the one it matches
         best (flag order valid, inaccurate, invalid; ties go to the earlier one).
@@ -314,10 +314,10 @@ def _compare_one(approx: dict, ss, tol: Tolerances, method: str) -> PointCheck:
     td_topo = _td_topology(ss)
     fl = getattr(ss, "floquet", None)
     td_extra = {"period_multiple": k, "symmetric": _exact_symmetric(ss),
-                "stable": bool(ss.stable) if ss.converged else None,
+                "stable": bool(ss.stable) if ss.success else None,
                 "max_abs_multiplier": float(fl.max_abs) if fl is not None else nan,
                 # dQ/Q0 >= 1: the wheel unloads; the model's permanent contact no longer holds
-                "wheel_unloading": bool(ss.dq_over_q0 >= 1.0) if ss.converged else None}
+                "wheel_unloading": bool(ss.dq_over_q0 >= 1.0) if ss.success else None}
     p = ss.track.primary
     numeric = ("u1_amplitude_m", "u1_phase_rad") + QUANTITIES[1:] + ("stick_fraction",)
     vals = {key: float(approx.get(key, nan)) for key in numeric}
@@ -326,7 +326,7 @@ def _compare_one(approx: dict, ss, tol: Tolerances, method: str) -> PointCheck:
     a_extra = {"period_multiple": int(ak) if ak is not None else 1, "symmetric": approx.get("symmetric"),
                "stable": approx.get("stable"), "max_abs_multiplier": float(am) if am is not None else nan}
     topo = str(approx.get("topology", "?"))
-    if not ss.converged:
+    if not ss.success:
         # no steady state to compare with: the verdict is the exact side's
         td = dict({key: nan for key in numeric}, **td_extra)
         diffs = {key: nan for key in QUANTITIES + ("u1_phase_rad", "stick_fraction", "events_rad")}
@@ -339,8 +339,7 @@ def _compare_one(approx: dict, ss, tol: Tolerances, method: str) -> PointCheck:
     }
     # a period-k orbit: events in rad of the base frequency, (omega / k) t over the orbit
     # period k T (the convention of a period-k harmonic balance's event phases)
-    td_events = (np.sort(np.mod(ss.omega / k * np.asarray(ss.transition_times), 2 * math.pi))
-                 if not ss.locked else np.zeros(0))
+    td_events = np.sort([e.phase for e in ss.events]) if not ss.locked else np.zeros(0)
     diffs, reasons = {}, []
     for key in QUANTITIES:
         diffs[key] = _rel(vals[key], td[key])
@@ -670,10 +669,10 @@ def exact_attractors(model: Oscillator, track: Track, n_starts: int = 1, options
     if n_starts == 1:
         return tuple(out)
     for s in find_attractors(model, track, _spread_states(model, track, int(n_starts) - 1), options):
-        if s.converged:
-            if not any(o.converged and _same_orbit(s, o) for o in out):
+        if s.success:
+            if not any(o.success and _same_orbit(s, o) for o in out):
                 out.append(s)
-        elif not any((not o.converged) and _failure_flag(o) == _failure_flag(s) for o in out):
+        elif not any((not o.success) and _failure_flag(o) == _failure_flag(s) for o in out):
             out.append(s)
     return tuple(out)
 
@@ -687,10 +686,10 @@ def _hb_guess(model, track, states):
     from .steady import SteadyOptions, steady_state
 
     for s in states:
-        if s.converged and s.period_multiple == 1:
+        if s.success and s.period_multiple == 1:
             return guess_from_steady_state(s)
     s = steady_state(model, track, SteadyOptions(attractor=False))
-    if s.converged and s.period_multiple == 1:
+    if s.success and s.period_multiple == 1:
         return guess_from_steady_state(s)
     return None
 
@@ -721,7 +720,7 @@ def _hb_point_values(model, track, states, harmonics, tail):
     from .validation import MAX_HARMONICS
 
     first = states[0]
-    if first.converged and first.period_multiple > 1:
+    if first.success and first.period_multiple > 1:
         k = int(first.period_multiple)
         topo, z = guess_from_steady_state(first)
         opts = HBOptions(harmonics=min(k * harmonics, MAX_HARMONICS), tail=tail, period_multiple=k)
@@ -929,7 +928,7 @@ def _sticks(model, freq_hz, amp_m) -> bool:
     from .steady import steady_state
 
     ss = steady_state(model, Track.harmonic(amp_m, freq_hz))
-    if not ss.converged:
+    if not ss.success:
         raise ValidationError("amp_m", amp_m, f"no exact steady state at {freq_hz} Hz: {ss.message}")
     return ss.locked or ss.stick_intervals_per_period > 0
 
@@ -977,12 +976,12 @@ def _map_point(job):
     ss = states[0]
     fl = ss.floquet
     row = {"freq_hz": f, "A": A, "amp_m": a, "td_topology": _td_topology(ss),
-           "td_stick_fraction": ss.stick_fraction if ss.converged else math.nan,
+           "td_stick_fraction": ss.stick_fraction if ss.success else math.nan,
            "attractor": classify_attractors(states), "n_attractors": distinct_attractors(states),
-           "td_period_multiple": ss.period_multiple if ss.converged else 0,
-           "td_symmetric": _exact_symmetric(ss) if ss.converged else None,
-           "td_max_abs_multiplier": float(fl.max_abs) if (ss.converged and fl is not None) else math.nan,
-           "td_wheel_unloading": bool(ss.dq_over_q0 >= 1.0) if ss.converged else None}
+           "td_period_multiple": ss.period_multiple if ss.success else 0,
+           "td_symmetric": _exact_symmetric(ss) if ss.success else None,
+           "td_max_abs_multiplier": float(fl.max_abs) if (ss.success and fl is not None) else math.nan,
+           "td_wheel_unloading": bool(ss.dq_over_q0 >= 1.0) if ss.success else None}
     for meth in methods:
         try:
             if meth == "describing":

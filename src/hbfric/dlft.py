@@ -630,7 +630,7 @@ def _unbounded_verdict(model, track, nd, G):
     from .steady import steady_state
 
     ss = steady_state(model, track)
-    if not ss.converged and ss.message.startswith("unbounded"):
+    if not ss.success and ss.message.startswith("unbounded"):
         return ss.message
     return None
 

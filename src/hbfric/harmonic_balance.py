@@ -789,7 +789,7 @@ def check_solution(topology: Topology, z, nd: _NonDim, H: int, tail: bool, sampl
 # ----------------------------------------------------------------------------------
 def guess_from_steady_state(ss) -> tuple[Topology, np.ndarray]:
     """Topology and event unknowns from an exact time-domain steady state
-    (:class:`hbfric.steady.SteadyState`), over its orbit period ``P = k T``
+    (a shooting :class:`hbfric.solution.PeriodicSolution`), over its orbit period ``P = k T``
     (``k = ss.period_multiple``; solve with ``HBOptions(period_multiple=k)``).
 
     Built from the trajectory's phases over the orbit period ``[t_s, t_s + P]``: pieces
@@ -807,13 +807,13 @@ def guess_from_steady_state(ss) -> tuple[Topology, np.ndarray]:
         slip direction throughout).
     """
     if ss.locked:
-        return Topology(()), np.array([ss.trajectory.seg_u0[0] / ss.model.lock_zone])
-    traj = ss.trajectory
+        return Topology(()), np.array([ss.detail.trajectory.seg_u0[0] / ss.model.lock_zone])
+    traj = ss.detail.trajectory
     zl = ss.model.lock_zone
     k_orbit = int(getattr(ss, "period_multiple", 1))
     w = ss.omega / k_orbit  # tau = (omega / k) t over the orbit period
-    T = k_orbit * ss.period
-    t_s = float(ss.t_section)
+    T = ss.period  # the orbit period k T
+    t_s = float(ss.detail.t_section)
     t_end = t_s + T
     # phases over one period, as (phase, start, end); the run-in is not part of it
     segs = []
@@ -1186,7 +1186,7 @@ def solve_hb(
         from .steady import steady_state
 
         ss = steady_state(model, track)
-        if not ss.converged:
+        if not ss.success:
             # no periodic motion to balance (or none found): say why, never balance a
             # topology read off a failed run
             reason = "unbounded" if ss.message.startswith("unbounded") else "no_convergence"

@@ -22,8 +22,8 @@ track component) so the step-wise sign test of the events does not jump over an
 excursion longer than a step; unlike the closed-form path there is no certificate.
 
 Public: :func:`simulate_ivp` -> :class:`IvpTrajectory` and :func:`steady_state_ivp`
--> :class:`IvpSteadyState` (periodic steady state by plain iteration of the period
-map to a stated tolerance).
+-> :class:`hbfric.solution.PeriodicSolution` (periodic steady state by plain iteration
+of the period map to a stated tolerance).
 """
 
 from __future__ import annotations
@@ -35,7 +35,7 @@ from typing import Callable
 import numpy as np
 from scipy.integrate import solve_ivp
 
-from . import metrics
+from .solution import PeriodicSolution, Status
 from .errors import SolverError, ValidationError
 from .model import Oscillator, Track
 from .model import _finite as _check_real  # one rule for finite reals
@@ -50,7 +50,11 @@ from .timedomain import (
     TrajectoryState,
 )
 
-__all__ = ["IvpTrajectory", "IvpSteadyState", "simulate_ivp", "steady_state_ivp"]
+__all__ = ["IvpTrajectory", "simulate_ivp", "steady_state_ivp"]
+
+#: the residual norm of :func:`steady_state_ivp`
+RESIDUAL_NORM_IVP = ("estimated distance to the fixed point of the stroboscopic map, "
+                     "|x_n - x_(n-1)| rho / (1 - rho) in the scale (z_l, z_l omega)")
 
 
 # ----------------------------------------------------------------------------------
@@ -420,53 +424,6 @@ def simulate_ivp(
 # ----------------------------------------------------------------------------------
 # periodic steady state by iteration
 # ----------------------------------------------------------------------------------
-@dataclass(frozen=True)
-class IvpSteadyState:
-    """Result of :func:`steady_state_ivp` (SI units).
-
-    Attributes
-    ----------
-    freq_hz, period : excitation frequency (Hz) and period ``T`` (s)
-    t_section : start of the reported period, ``n T`` (s)
-    trajectory : :class:`IvpTrajectory` over ``[t_section, t_section + T]``
-    u_harmonics : complex ``X_0..X_H`` of ``u`` (convention of :mod:`hbfric.metrics`,
-        absolute time, so directly comparable with :class:`hbfric.steady.SteadyState`)
-    u1_amplitude : ``|X_1|`` (m)
-    rms_acc, peak_acc : rms and peak of ``z''`` (m/s^2)
-    rms_dq, peak_dq : rms and peak of ``dQ`` (N)
-    stick_fraction : time stuck over ``T``
-    transition_times : event times in the reported period (s)
-    periods : periods simulated
-    residual : scaled change of the stroboscopic state over the last period,
-        ``|du| / z_l + |dv| / (z_l omega)``
-    error_estimate : ``residual * rho / (1 - rho)`` with ``rho`` the observed
-        contraction per period (the distance to the fixed point if the iteration
-        contracts geometrically); ``residual`` when ``rho`` is not measurable
-    converged : ``error_estimate <= tol``
-    n_rhs : right-hand-side evaluations, all periods
-    message : what happened
-    """
-
-    freq_hz: float
-    period: float
-    t_section: float
-    trajectory: IvpTrajectory
-    u_harmonics: np.ndarray
-    u1_amplitude: float
-    rms_acc: float
-    peak_acc: float
-    rms_dq: float
-    peak_dq: float
-    stick_fraction: float
-    transition_times: np.ndarray
-    periods: int
-    residual: float
-    error_estimate: float
-    converged: bool
-    n_rhs: int
-    message: str
-
-
 def steady_state_ivp(
     model: Oscillator,
     track: Track,
@@ -477,7 +434,7 @@ def steady_state_ivp(
     n_harmonics: int = 25,
     u0: float = 0.0,
     v0: float = 0.0,
-) -> IvpSteadyState:
+) -> PeriodicSolution:
     """Periodic steady state by running :func:`simulate_ivp` period after period.
 
     The stroboscopic state ``x_n = (u, u')(n T)`` is iterated from ``(u0, v0)`` at
@@ -495,7 +452,7 @@ def steady_state_ivp(
     tol : float
         Tolerance on the estimated scaled distance to the fixed point (> 0).
     max_periods : int
-        Give up (``converged = False``) after this many periods.
+        Give up (status ``NOT_CONVERGED``) after this many periods.
     rtol : float
         Passed to :func:`simulate_ivp`.
     n_harmonics : int
@@ -505,7 +462,12 @@ def steady_state_ivp(
 
     Returns
     -------
-    IvpSteadyState
+    PeriodicSolution
+        Method ``SHOOTING``, status ``CONVERGED`` or ``NOT_CONVERGED``; ``residual`` the
+        estimated scaled distance to the fixed point (:data:`RESIDUAL_NORM_IVP`);
+        ``evaluations`` the periods simulated; no Floquet analysis (``floquet`` None);
+        ``detail`` a :class:`hbfric.steady.ShootingDetail` over the last period, with
+        ``rhs_evaluations`` the slip ODE's right-hand-side evaluations of all periods.
     """
     if not isinstance(track, Track) or track.is_flat:
         raise ValidationError("track", track, "a periodic steady state needs a track irregularity")
@@ -521,6 +483,8 @@ def steady_state_ivp(
             raise ValidationError("freq_hz", cc.freq_hz, f"must be an integer multiple of {f1!r} Hz")
     T = 1.0 / f1
     omega = 2.0 * math.pi * f1
+    from .steady import solution_of_trajectory  # the metrics of an orbit period, as for the shooting path
+
     zl = model.lock_zone
     u, v = float(u0), float(v0)
     prev_change = None
@@ -548,38 +512,14 @@ def steady_state_ivp(
             converged = True
             break
     # ``traj`` is the last period simulated: [(n-1) T, n T]
-    t_sec = traj.t0
-    breakpoints = traj.seg_t1[:-1]
-    w_content = max([model.omega0] + [cc.omega for cc in track.components])
-    nodes, wts = metrics.quadrature_grid(breakpoints, t_sec, T, max(w_content, n_harmonics * omega))
-    st = traj.evaluate(nodes)
-    X = metrics.harmonics_from_samples(st.u, nodes, wts, omega, n_harmonics, T)
-    peak_acc, _ = metrics.peak_abs(lambda tt: traj.evaluate(tt).z_acc, breakpoints, t_sec, T, w_content)
-    peak_dq, _ = metrics.peak_abs(lambda tt: traj.evaluate(tt).dQ, breakpoints, t_sec, T, w_content)
-    lengths = traj.seg_t1 - traj.seg_t0
-    stick = float(np.sum(lengths[traj.seg_phase == STICK]) / T)
     msg = (
         f"converged after {n} periods (estimated error {err:.3g} <= {tol:.3g})"
         if converged
         else f"not converged after {n} periods (estimated error {err:.3g} > {tol:.3g})"
     )
-    return IvpSteadyState(
-        freq_hz=f1,
-        period=T,
-        t_section=t_sec,
-        trajectory=traj,
-        u_harmonics=X,
-        u1_amplitude=float(abs(X[1])),
-        rms_acc=metrics.rms(st.z_acc, wts, T),
-        peak_acc=peak_acc,
-        rms_dq=metrics.rms(st.dQ, wts, T),
-        peak_dq=peak_dq,
-        stick_fraction=stick,
-        transition_times=traj.events.t.copy(),
-        periods=n,
-        residual=change,
-        error_estimate=err,
-        converged=converged,
-        n_rhs=n_rhs,
-        message=msg,
-    )
+    locked = len(traj.events) == 0 and bool(np.all(traj.seg_phase == STICK))
+    return solution_of_trajectory(
+        model, track, T, 1, traj.t0, traj, n_harmonics,
+        status=Status.CONVERGED if converged else Status.NOT_CONVERGED, message=msg, residual=err,
+        residual_norm=RESIDUAL_NORM_IVP, iterations=0, evaluations=n, locked=locked, periods_run=n,
+        rhs_evaluations=n_rhs, section_is_event=False)

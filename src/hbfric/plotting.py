@@ -333,7 +333,7 @@ def hb_period_figure(sol, exact=None, title: str | None = None, n_samples: int =
     event instants in rad of the base frequency ``sol.omega_base = omega / k``), ``T``
     for the usual period-1 one.
 
-    With ``exact`` (a :class:`hbfric.steady.SteadyState`) the exact trajectory is drawn
+    With ``exact`` (a shooting :class:`hbfric.solution.PeriodicSolution`) the exact trajectory is drawn
     dashed over the HB curve, at the same phase of the track (``t = 0`` at
     ``omega t = 0``), repeated with its own orbit period when that is shorter, and under
     each quantity a panel shows the difference ``HB - exact`` in a unit chosen for its
@@ -357,15 +357,13 @@ def hb_period_figure(sol, exact=None, title: str | None = None, n_samples: int =
     dt_events = math.nan
     guard = 0.0
     if exact is not None:
-        tr = exact.trajectory
-        P = float(getattr(exact, "orbit_period", exact.period))  # the exact orbit's period (s)
-        te = exact.t_section + np.mod(t - exact.t_section, P)  # same phase of the track
-        e = tr.evaluate(np.clip(te, tr.t0, tr.t_end))
-        ex = {"u": e.u, "z_acc": e.z_acc, "dQ": e.dQ}
+        tr, t_sec = exact.detail.trajectory, exact.detail.t_section
+        P = float(exact.period)  # the exact orbit's period (s)
+        ex = exact.evaluate(t)  # same phase of the track
         # z'' and dQ jump at every event: where the two event instants differ by dt, the
         # difference is a jump-sized spike of width dt; those samples are left out of the
         # difference and the event mismatch is reported instead
-        in_period = tr.seg_t1[(tr.seg_t1 >= exact.t_section) & (tr.seg_t1 < exact.t_section + P)]
+        in_period = tr.seg_t1[(tr.seg_t1 >= t_sec) & (tr.seg_t1 < t_sec + P)]
         reps = max(1, int(round(T / P)))
         ev_x = np.mod(np.concatenate([in_period + j * P for j in range(reps)]), T)
         if ev_t.size and ev_x.size:

@@ -27,8 +27,8 @@ an unstable orbit is noted and the run-in goes on (doubling, up to
 ``max_run_in_periods``). Every result carries its multipliers. The locked state (no
 event over a whole period) is recognised and returned as such (neutrally stable:
 multiplier 1). When no periodic attractor appears within the budget the result says
-so (``converged`` False, ``"no periodic attractor within N periods"``); an unbounded
-response at resonance likewise (``"unbounded response"``). :func:`find_attractors`
+so (status ``NO_ATTRACTOR``, ``"no periodic attractor within N periods"``); an unbounded
+response at resonance likewise (``UNBOUNDED``, ``"unbounded response"``). :func:`find_attractors`
 starts from several initial states and returns the distinct attractors.
 """
 
@@ -44,6 +44,7 @@ from . import stability
 from .errors import SolverError, ValidationError
 from .validation import check_fields
 from .model import Oscillator, Track
+from .solution import Event, EventKind, Method, PeriodicSolution, Status, Topology
 from .stability import Floquet
 from .timedomain import EV_BREAKAWAY, EV_REVERSAL, EV_STICK, STICK, SolverOptions, Trajectory, simulate
 
@@ -110,132 +111,59 @@ class SteadyOptions:
 
 
 @dataclass(frozen=True)
-class SteadyState:
-    """Result of :func:`steady_state`. SI units; times within one orbit period.
+class ShootingDetail:
+    """What only a time-domain solution has (the :attr:`PeriodicSolution.detail` of
+    :func:`steady_state` and :func:`hbfric.ivp.steady_state_ivp`).
 
     Attributes
     ----------
-    model, track : inputs
-    freq_hz, period, omega : excitation frequency (Hz), its period ``T`` (s), ``2 pi / T``
-    period_multiple : ``k``: the orbit repeats after ``k T`` (1, or a period-``k`` subharmonic)
-    A : non-dimensional amplitude ``M omega^2 eta0 / (mu_s N)`` of the primary harmonic
-    t_section : start of the reported orbit period (s), a slip end (or the start of a
-        locked period)
-    trajectory : :class:`~hbfric.timedomain.Trajectory` over ``[t_section, t_section + k T]``
-    u_harmonics, F_harmonics, acc_harmonics, dq_harmonics : complex arrays ``X_0..X_H``
-        (convention of :mod:`hbfric.metrics` with the orbit's base frequency
-        ``omega / k``: ``X_n`` is at ``n omega / k``) of ``u`` (m), ``F`` (N),
-        ``z''`` (m/s^2), ``dQ`` (N)
-    u1_amplitude : amplitude of ``u`` at the excitation frequency, ``|X_k|`` (m)
-    rms_acc, peak_acc : rms and peak of ``z''`` (m/s^2)
-    rms_dq, peak_dq : rms and peak of ``dQ`` (N)
-    dq_over_q0 : ``peak_dq / Q0``
-    peak_u : ``max |u|`` (m)
-    stick_fraction : time stuck / T
-    stick_intervals : ``(n, 2)`` array of ``[start, end]`` of each stick interval (s)
-    transition_times, transition_kinds : the events of the period, from the section
-        (s; ``omega t mod 2 pi`` gives the phase) and their kinds
-    locked : True when the motion never slips (suspension locked)
-    converged : bool: a periodic orbit that the motion settles on was found (with
-        ``SteadyOptions.attractor`` False: any periodic orbit)
-    residual : final scaled residual; iterations : Newton iterations
-    symmetric : whether the half-period symmetric map gave the solution
-    floquet : :class:`~hbfric.stability.Floquet` of the orbit (``None`` when not converged)
-    stable : asymptotically stable (or the neutral locked state); ``False`` when not converged
-    periods_run : periods simulated in the search
-    message : what happened
+    trajectory : Trajectory or IvpTrajectory
+        The motion over one orbit period ``[t_section, t_section + P]``.
+    t_section : float
+        Start of that period (s): a slip end (or the start of a locked period).
+    period : float
+        The orbit period ``P = k T`` (s).
+    symmetric : bool
+        The half-period symmetric map gave the orbit.
+    periods_run : int
+        Periods of run-in simulated in the search.
+    rhs_evaluations : int
+        Right-hand-side evaluations of the slip ODE (``solve_ivp`` path only).
     """
 
-    model: Oscillator
-    track: Track
-    freq_hz: float
-    period: float
-    omega: float
-    A: float
+    trajectory: object
     t_section: float
-    trajectory: Trajectory
-    u_harmonics: np.ndarray
-    F_harmonics: np.ndarray
-    acc_harmonics: np.ndarray
-    dq_harmonics: np.ndarray
-    u1_amplitude: float
-    rms_acc: float
-    peak_acc: float
-    rms_dq: float
-    peak_dq: float
-    dq_over_q0: float
-    peak_u: float
-    stick_fraction: float
-    stick_intervals: np.ndarray
-    transition_times: np.ndarray
-    transition_kinds: tuple
-    locked: bool
-    converged: bool
-    residual: float
-    iterations: int
-    symmetric: bool
-    message: str
-    period_multiple: int = 1
-    floquet: Floquet | None = None
+    period: float
+    symmetric: bool = False
     periods_run: int = 0
+    rhs_evaluations: int = 0
 
-    @property
-    def stable(self) -> bool:
-        return bool(self.floquet is not None and self.floquet.stable and self.converged)
+    def evaluate(self, t) -> dict:
+        """The orbit at any times ``t`` (s), by its periodic extension: the state at
+        ``t_section + ((t - t_section) mod P)``.
 
-    @property
-    def floquet_multipliers(self) -> np.ndarray:
-        return self.floquet.multipliers if self.floquet is not None else np.zeros(0, complex)
+        Returns
+        -------
+        dict of ndarray
+            ``t, u, v, F, z_acc, dQ, phase`` (SI; ``phase`` 0 stick, +-1 slip).
+        """
+        t = np.atleast_1d(np.asarray(t, dtype=float))
+        te = self.t_section + np.mod(t - self.t_section, self.period)
+        st = self.trajectory.evaluate(np.clip(te, self.trajectory.t0, self.trajectory.t_end))
+        return {"t": t, "u": st.u, "v": st.v, "F": st.F, "z_acc": st.z_acc, "dQ": st.dQ, "phase": st.phase}
 
-    @property
-    def max_abs_multiplier(self) -> float:
-        return float(self.floquet.max_abs) if self.floquet is not None else math.nan
 
-    @property
-    def orbit_period(self) -> float:
-        """``k T`` (s)."""
-        return self.period_multiple * self.period
+#: the residual norm of the shooting map (the convergence test of :func:`steady_state`)
+RESIDUAL_NORM = "|t' - t_e - k T| / T + |u' - u_e| / z_l (scaled period-map residual)"
 
-    @property
-    def stick_intervals_per_period(self) -> int:
-        return int(len(self.stick_intervals))
 
-    @property
-    def n_harmonics(self) -> int:
-        return len(self.u_harmonics) - 1
+class _Counter:
+    """Residual evaluations of a search (each map evaluation or run-in period counts one)."""
 
-    def summary(self) -> dict:
-        """The scalar results as a JSON-ready dict (SI units in the key names)."""
-        return {
-            "freq_hz": self.freq_hz,
-            "amp_m": self.track.primary.amp_m if self.track.primary else 0.0,
-            "A": self.A,
-            "rms_acc_m_s2": self.rms_acc,
-            "peak_acc_m_s2": self.peak_acc,
-            "rms_dq_N": self.rms_dq,
-            "peak_dq_N": self.peak_dq,
-            "dq_over_q0": self.dq_over_q0,
-            # dQ/Q0 >= 1: the wheel unloads; the model's permanent contact no longer holds
-            "wheel_unloading": bool(self.dq_over_q0 >= 1.0) if math.isfinite(self.dq_over_q0) else None,
-            "peak_u_m": self.peak_u,
-            "u1_amplitude_m": self.u1_amplitude,
-            "u1_phase_rad": float(np.angle(self.u_harmonics[self.period_multiple])),
-            "stick_fraction": self.stick_fraction,
-            "stick_intervals_per_period": self.stick_intervals_per_period,
-            "transition_times_s": [float(x) for x in self.transition_times],
-            "transition_phases_rad": [float((self.omega * x) % (2 * math.pi)) for x in self.transition_times],
-            "transition_kinds": list(self.transition_kinds),
-            "locked": self.locked,
-            "period_multiple": self.period_multiple,
-            "floquet_multipliers": [[float(z.real), float(z.imag)] for z in self.floquet_multipliers],
-            "max_abs_multiplier": self.max_abs_multiplier if self.floquet is not None else None,
-            "stable": self.stable,
-            "converged": self.converged,
-            "residual": self.residual,
-            "iterations": self.iterations,
-            "periods_run": self.periods_run,
-            "message": self.message,
-        }
+    __slots__ = ("n",)
+
+    def __init__(self):
+        self.n = 0
 
 
 def _period_of(track: Track) -> float:
@@ -266,8 +194,9 @@ class _Map:
     """The event map ``(t_e, u_e) -> (t', u')`` over ``span`` periods, with sign ``sym``
     (``-1``: the half-period map of a symmetric orbit), and its exact Jacobian."""
 
-    def __init__(self, model, track, T, span, sym, opts):
+    def __init__(self, model, track, T, span, sym, opts, counter: _Counter | None = None):
         self.model, self.track, self.T = model, track, T
+        self.counter = counter if counter is not None else _Counter()
         self.span, self.sym, self.opts = span, sym, opts
         self.zl = model.lock_zone
         self.linear = stability.LinearPart(model, track)
@@ -277,6 +206,7 @@ class _Map:
         ``jacobian``, its Jacobian in the scaled unknowns ``(t_e / T, u_e / z_l)``;
         ``(None, None)`` when no slip end follows."""
         te, ue = float(x[0]), float(x[1])
+        self.counter.n += 1
         target = te + self.span * self.T
         traj = simulate(self.model, self.track, (self.span + 0.25) * self.T, u0=ue, v0=0.0, t0=te,
                         options=self.opts)
@@ -371,13 +301,13 @@ class _Orbit:
     settled: bool = False  # taken from a run-in that repeats itself (no Newton)
 
 
-def _solve_orbit(x0, model, track, T, k, sym, opts):
+def _solve_orbit(x0, model, track, T, k, sym, opts, counter: _Counter | None = None):
     """Newton on the period-``k`` map (``sym``: the half-period symmetric map, k = 1)
     from the section guess ``x0``; the orbit verified over its whole period and its
     multipliers computed. Returns ``(orbit, why)``: ``orbit`` is ``None`` when Newton
     fails or the orbit does not close, and ``why`` then says so."""
     span, sgn = (0.5, -1.0) if sym else (float(k), 1.0)
-    fmap = _Map(model, track, T, span, sgn, opts.solver)
+    fmap = _Map(model, track, T, span, sgn, opts.solver, counter)
     x, res, it, ok = _newton(fmap, x0, opts.tol, opts.max_newton)
     if not ok:
         return None, f"Newton on the period-{k} map did not converge: residual {res:.3g} after {it} iterations"
@@ -493,7 +423,7 @@ def _settled(run: Trajectory, T: float, opts, model):
 
 
 def steady_state(model: Oscillator, track: Track, options: SteadyOptions | None = None, *,
-                 u0: float = 0.0, v0: float = 0.0, t0: float = 0.0) -> SteadyState:
+                 u0: float = 0.0, v0: float = 0.0, t0: float = 0.0) -> PeriodicSolution:
     """The periodic steady state the stick/slip motion settles on under a periodic track.
 
     Parameters
@@ -507,12 +437,13 @@ def steady_state(model: Oscillator, track: Track, options: SteadyOptions | None 
 
     Returns
     -------
-    SteadyState
+    PeriodicSolution
         The attractor reached from the initial state (period ``T`` or a period-``k T``
-        subharmonic), with its Floquet multipliers. ``converged`` False (and
-        ``message`` saying why, e.g. ``"no periodic attractor within N periods"`` or
-        ``"unbounded response"``) otherwise; its metrics are then those of the last
-        simulated period.
+        subharmonic), with its Floquet multipliers; method ``SHOOTING``, status
+        ``CONVERGED`` and ``detail`` a :class:`ShootingDetail`. Otherwise status
+        ``NO_ATTRACTOR``, ``UNBOUNDED``, ``NOT_CONVERGED`` or ``FAILED`` (the switching
+        itself failed) and ``message`` saying why; its metrics are then those of the
+        last simulated period.
 
     Notes
     -----
@@ -542,13 +473,14 @@ def steady_state(model: Oscillator, track: Track, options: SteadyOptions | None 
         reached = getattr(exc, "reached", None) or {}
         t_fail = float(reached.get("t", t0))
         traj = simulate(model, track, T, u0=u0, v0=v0, t0=t0, options=opts.solver)
-        return _reduce(model, track, T, 1, t0, traj, opts, False, math.inf, 0, False,
-                       f"the time-domain solver failed at t = {t_fail:.6g} s: {exc}", False, None, 0)
+        return _reduce(model, track, T, 1, t0, traj, opts, Status.FAILED, math.inf, 0, False,
+                       f"the time-domain solver failed at t = {t_fail:.6g} s: {exc}", False, None, 0, 0)
 
 
-def _search(model, track, T, opts, u0, v0, t0) -> SteadyState:
+def _search(model, track, T, opts, u0, v0, t0) -> PeriodicSolution:
     use_sym = (len(track.components) == 1) if opts.symmetric is None else bool(opts.symmetric)
     zl = model.lock_zone
+    cnt = _Counter()
     unstable: list[_Orbit] = []
     candidates: list[_Orbit] = []
     at_rest = u0 == 0.0 and v0 == 0.0
@@ -556,10 +488,10 @@ def _search(model, track, T, opts, u0, v0, t0) -> SteadyState:
     if x_dh is not None:
         # a non-stop orbit exists in closed form: Newton starts on it; it is accepted
         # only once the run-in from the initial state is seen to approach it
-        orb, _ = _solve_orbit(x_dh, model, track, T, 1, True, opts)
+        orb, _ = _solve_orbit(x_dh, model, track, T, 1, True, opts, cnt)
         if orb is not None:
             if not opts.attractor:
-                return _result(model, track, T, opts, orb, "converged (half-period symmetric map)", 0)
+                return _result(model, track, T, opts, orb, "converged (half-period symmetric map)", 0, cnt)
             (candidates if orb.floquet.stable else unstable).append(orb)
     t_cur, u_cur, v_cur = t0, u0, v0
     n_run, total = opts.run_in_periods, 0
@@ -570,22 +502,23 @@ def _search(model, track, T, opts, u0, v0, t0) -> SteadyState:
         n_run = min(n_run, opts.max_run_in_periods - total)
         run = simulate(model, track, n_run * T, u0=u_cur, v0=v_cur, t0=t_cur, options=opts.solver)
         total += n_run
+        cnt.n += n_run
         last = run.events.t > run.t_end - T
         if not np.any(last) and run.seg_phase[-1] == STICK:
             # no event over the last whole period and stuck: the locked steady state
             traj = simulate(model, track, T, u0=run.final_u, v0=0.0, t0=run.t_end - T, options=opts.solver)
-            return _reduce(model, track, T, 1, run.t_end - T, traj, opts, True, 0.0, 0, False,
+            return _reduce(model, track, T, 1, run.t_end - T, traj, opts, Status.CONVERGED, 0.0, 0, False,
                            "locked: the suspension does not slip (A <= 1 or enough static friction)", True,
-                           stability.floquet_of_trajectory(traj, run.t_end - T, T), total)
+                           stability.floquet_of_trajectory(traj, run.t_end - T, T), total, cnt.n)
         peaks += _period_peaks(run, T)
         growth = _growth(peaks, T)
         if growth is not None:
-            return _failure(model, track, T, opts, run, growth, total)
+            return _failure(model, track, T, opts, run, growth, total, cnt)
         approaching = False
         for orb in candidates:
             d = _distances(run, orb, T, zl, max(1, int((run.t_end - run.t0) / (orb.k * T) + 1e-9)))
             if _reached(run, orb, T, zl, opts.reach_tol, d):
-                return _result(model, track, T, opts, orb, _converged_message(orb, total), total)
+                return _result(model, track, T, opts, orb, _converged_message(orb, total), total, cnt)
             approaching = approaching or bool(d[0] < 0.75 * d[-1])
         ts, us = _slip_ends(run)
         if len(ts) and not approaching:
@@ -599,21 +532,21 @@ def _search(model, track, T, opts, u0, v0, t0) -> SteadyState:
                 ks = [1] + [k for k in ks if k != 1]
             tries = ([(1, True)] if use_sym and 1 in ks else []) + [(k, False) for k in ks]
             for k, sym in tries:
-                orb, why = _solve_orbit(x0, model, track, T, k, sym, opts)
+                orb, why = _solve_orbit(x0, model, track, T, k, sym, opts, cnt)
                 if orb is None and k == 1 and not sym:
                     orb = _settled(run, T, opts, model)
                 if orb is None:
                     last_failure = why or last_failure
                     continue
                 if not opts.attractor:
-                    return _result(model, track, T, opts, orb, _converged_message(orb, total), total)
+                    return _result(model, track, T, opts, orb, _converged_message(orb, total), total, cnt)
                 if not orb.floquet.stable:
                     unstable.append(orb)
                     if sym:
                         use_sym = False  # the symmetric family is not the attractor here
                     continue
                 if _reached(run, orb, T, zl, opts.reach_tol):
-                    return _result(model, track, T, opts, orb, _converged_message(orb, total), total)
+                    return _result(model, track, T, opts, orb, _converged_message(orb, total), total, cnt)
                 # stable but not (yet) seen reached: watch it over the next run-ins,
                 # and look for the orbit the run may be heading to instead
                 if not any(_same_section(orb, c, T, zl) for c in candidates):
@@ -627,7 +560,7 @@ def _search(model, track, T, opts, u0, v0, t0) -> SteadyState:
         u = unstable[-1]
         message += (f" (an unstable period-{u.k} orbit exists: max |Floquet multiplier| "
                     f"{u.floquet.max_abs:.4g})")
-    return _failure(model, track, T, opts, run, message, total)
+    return _failure(model, track, T, opts, run, message, total, cnt)
 
 
 def _same_section(a: _Orbit, b: _Orbit, T: float, zl: float) -> bool:
@@ -649,24 +582,30 @@ def _converged_message(orb: _Orbit, total: int) -> str:
     return f"converged ({how}); stable, reached from the initial state after {total} periods"
 
 
-def _result(model, track, T, opts, orb: _Orbit, message: str, total: int) -> SteadyState:
+def _result(model, track, T, opts, orb: _Orbit, message: str, total: int, cnt: _Counter) -> PeriodicSolution:
     if not opts.attractor:
         message = (f"periodic orbit ({'stable' if orb.floquet.stable else 'UNSTABLE'}, max |Floquet multiplier| "
                    f"{orb.floquet.max_abs:.4g}); attractor search off")
-    return _reduce(model, track, T, orb.k, orb.t_section, orb.trajectory, opts, True, orb.residual,
-                   orb.iterations, orb.symmetric, message, False, orb.floquet, total)
+    return _reduce(model, track, T, orb.k, orb.t_section, orb.trajectory, opts, Status.CONVERGED, orb.residual,
+                   orb.iterations, orb.symmetric, message, False, orb.floquet, total, cnt.n)
 
 
-def _failure(model, track, T, opts, run, message, total) -> SteadyState:
+def _failure(model, track, T, opts, run, message, total, cnt: _Counter) -> PeriodicSolution:
     """The run-in's last period as the (unconverged) answer."""
     ts, us = _slip_ends(run)
     t_sec = ts[-1] - T if len(ts) else run.t_end - T
     t_sec = max(t_sec, run.t0)
     e = run.evaluate([t_sec])
     traj = simulate(model, track, T, u0=float(e.u[0]), v0=float(e.v[0]), t0=t_sec, options=opts.solver)
-    if not message.startswith(("unbounded", "no periodic attractor")):
+    if message.startswith("unbounded"):
+        status = Status.UNBOUNDED
+    elif message.startswith("no periodic attractor"):
+        status = Status.NO_ATTRACTOR
+    else:
+        status = Status.NOT_CONVERGED
         message = f"not converged within {total} periods of run-in: {message}"
-    return _reduce(model, track, T, 1, t_sec, traj, opts, False, math.inf, 0, False, message, False, None, total)
+    return _reduce(model, track, T, 1, t_sec, traj, opts, status, math.inf, 0, False, message, False, None, total,
+                   cnt.n)
 
 
 def find_attractors(model: Oscillator, track: Track, initial_states=None, options: SteadyOptions | None = None,
@@ -685,13 +624,13 @@ def find_attractors(model: Oscillator, track: Track, initial_states=None, option
 
     Returns
     -------
-    list of SteadyState
+    list of PeriodicSolution
         One per distinct attractor (two orbits are the same when their period multiple,
         mean, first two excitation harmonics of ``u``, rms ``z''`` and stick fraction
         agree to 1e-6 relative; all locked states count as one, the continuum of stuck
         states; an asymmetric orbit and its mirror image are two attractors,
         :func:`mirror_of` tells them), in the order first found; then the failed
-        searches (``converged`` False), one per distinct message.
+        searches (``success`` False), one per distinct message.
     """
     opts = options or SteadyOptions()
     if initial_states is None:
@@ -712,7 +651,7 @@ def find_attractors(model: Oscillator, track: Track, initial_states=None, option
         except (TypeError, ValueError, IndexError):
             raise ValidationError(f"initial_states[{i}]", st, "must be a pair (u0 in m, v0 in m/s)") from None
         ss = steady_state(model, track, opts, u0=u0, v0=v0)
-        if not ss.converged:
+        if not ss.success:
             failed.setdefault(ss.message.split(" (")[0], ss)
             continue
         if not any(_same_orbit(ss, o) for o in found):
@@ -720,7 +659,7 @@ def find_attractors(model: Oscillator, track: Track, initial_states=None, option
     return found + list(failed.values())
 
 
-def mirror_of(a: SteadyState, b: SteadyState, rtol: float = 1e-6) -> bool:
+def mirror_of(a: PeriodicSolution, b: PeriodicSolution, rtol: float = 1e-6) -> bool:
     """Whether ``a`` is the mirror image ``-u(t + T/2)`` of ``b`` (a single-harmonic
     track is symmetric, so an asymmetric attractor comes with its mirror image, a second
     attractor of the same metrics): harmonic ``n`` of ``u`` changes by ``(-1)^(n+1)``."""
@@ -732,7 +671,7 @@ def mirror_of(a: SteadyState, b: SteadyState, rtol: float = 1e-6) -> bool:
                 and not np.all(np.abs(a.u_harmonics[:3] - b.u_harmonics[:3]) <= scale))
 
 
-def _same_orbit(a: SteadyState, b: SteadyState, rtol: float = 1e-6) -> bool:
+def _same_orbit(a: PeriodicSolution, b: PeriodicSolution, rtol: float = 1e-6) -> bool:
     if a.period_multiple != b.period_multiple or a.locked != b.locked:
         return False
     if a.locked:
@@ -819,10 +758,41 @@ def _growth(peaks, T: float):
     return None
 
 
-def _reduce(model, track, T, k, t_sec, traj, opts, conv, res, iters, was_sym, message, locked, floquet,
-            periods_run) -> SteadyState:
-    """The result from one orbit period ``P = k T`` of ``traj`` starting at ``t_sec``."""
-    H = opts.n_harmonics
+_KINDS = {EV_STICK: EventKind.STICK, EV_REVERSAL: EventKind.REVERSAL, EV_BREAKAWAY: EventKind.BREAKAWAY}
+
+
+def _topology_of(traj, t_sec: float, P: float, locked: bool) -> Topology:
+    """The stick/slip sequence of the segments over ``[t_sec, t_sec + P]``."""
+    if locked:
+        return Topology(())
+    inside = (traj.seg_t1 > traj.seg_t0) & (traj.seg_t0 < t_sec + P * (1 - 1e-12))
+    phases = traj.seg_phase[inside] if np.any(inside) else traj.seg_phase
+    try:
+        return Topology.from_phases(phases)
+    except ValidationError:
+        # an unconverged run that slips one way only over its last period has no
+        # periodic slip sequence
+        return Topology(())
+
+
+def solution_of_trajectory(model, track, T, k, t_sec, traj, n_harmonics: int, *, status: Status, message: str,
+                           residual: float, residual_norm: str = RESIDUAL_NORM, iterations: int = 0,
+                           evaluations: int = 0, locked: bool = False, floquet=None, symmetric: bool = False,
+                           periods_run: int = 0, rhs_evaluations: int = 0,
+                           section_is_event: bool = True) -> PeriodicSolution:
+    """The :class:`PeriodicSolution` of one orbit period ``P = k T`` of ``traj`` from ``t_sec``.
+
+    The metrics are exact integrals of the piecewise motion over the period (piecewise
+    Gauss-Legendre rules on the segments, :mod:`hbfric.metrics`)::
+
+        rms_acc = sqrt((1/P) int_P z''^2 dt),   dQ = m eta'' + M z'',
+        X_n = (2/P) int_P x e^{-i n (2 pi / P) t} dt;
+
+    the events are the slip ends and breakaways of the period (the section itself
+    included when ``section_is_event``: a slip end) as phases ``omega_base t mod 2 pi`` of absolute time, and the
+    stick intervals ``[start, start + duration]`` in the same phases.
+    """
+    H = int(n_harmonics)
     P = k * T
     omega_b = 2.0 * math.pi / P  # the orbit's base frequency
     w_content = max([model.omega0] + [c.omega for c in track.components])
@@ -851,49 +821,56 @@ def _reduce(model, track, T, k, t_sec, traj, opts, conv, res, iters, was_sym, me
         # a stick interval cut by the section: count it once
         ints = np.vstack([[ints[-1, 0], ints[0, 1] + P], ints[1:-1]])
     ints = ints[(ints[:, 1] - ints[:, 0]) > 0] if len(ints) else ints
+    start = np.mod(omega_b * ints[:, 0], 2.0 * math.pi) if len(ints) else np.zeros(0)
+    stick_phases = np.column_stack([start, start + omega_b * (ints[:, 1] - ints[:, 0])]) if len(ints) \
+        else np.zeros((0, 2))
     ev = traj.events
     inside = ev.t < t_sec + P * (1 - 1e-9)  # the slip end closing the period is the section itself
-    tr_t, tr_k = ev.t[inside], tuple(k for k, i in zip(ev.kind, inside) if i)
-    if not locked:
+    tr_t = list(ev.t[inside])
+    tr_k = [k_ for k_, i in zip(ev.kind, inside) if i]
+    if section_is_event and not locked:
         # the section itself is a slip end: it opens the list
-        tr_t = np.concatenate(([t_sec], tr_t))
-        tr_k = ("stick" if traj.seg_phase[0] == STICK else "reversal",) + tr_k
-    A = model.amplitude_ratio(track.primary.amp_m, track.primary.freq_hz)
-    return SteadyState(
+        tr_t = [t_sec] + tr_t
+        tr_k = [EV_STICK if traj.seg_phase[0] == STICK else EV_REVERSAL] + tr_k
+    events = tuple(Event(omega_b * t_, _KINDS[k_]) for t_, k_ in zip(tr_t, tr_k))
+    return PeriodicSolution(
         model=model,
         track=track,
-        freq_hz=1.0 / T,
-        period=T,
-        omega=2.0 * math.pi / T,
-        A=A,
-        t_section=t_sec,
-        trajectory=traj,
+        method=Method.SHOOTING,
+        status=status,
+        message=message,
+        period_multiple=int(k),
+        topology=_topology_of(traj, t_sec, P, locked),
+        events=events,
+        stick_intervals=stick_phases,
+        stick_fraction=1.0 if locked else stick_fraction,
         u_harmonics=X["u"],
         F_harmonics=X["F"],
         acc_harmonics=X["z_acc"],
         dq_harmonics=X["dQ"],
         u1_amplitude=float(abs(X["u"][k])) if k <= H else math.nan,
+        peak_u=peak_u,
         rms_acc=rms_acc,
         peak_acc=peak_acc,
         rms_dq=rms_dq,
         peak_dq=peak_dq,
         dq_over_q0=peak_dq / model.Q0,
-        peak_u=peak_u,
-        stick_fraction=1.0 if locked else stick_fraction,
-        stick_intervals=ints,
-        transition_times=tr_t,
-        transition_kinds=tr_k,
-        locked=locked,
-        converged=conv,
-        residual=float(res),
-        iterations=int(iters),
-        symmetric=was_sym,
-        message=message,
-        period_multiple=int(k),
+        residual=float(residual),
+        residual_norm=residual_norm,
+        iterations=int(iterations),
+        evaluations=int(evaluations),
         floquet=floquet,
-        periods_run=int(periods_run),
+        detail=ShootingDetail(traj, float(t_sec), float(P), bool(symmetric), int(periods_run),
+                              int(rhs_evaluations)),
     )
 
 
-__all__ = ["SteadyOptions", "SteadyState", "steady_state", "find_attractors", "mirror_of", "SolverError",
-           "EV_BREAKAWAY"]
+def _reduce(model, track, T, k, t_sec, traj, opts, status, res, iters, was_sym, message, locked, floquet,
+            periods_run, evaluations) -> PeriodicSolution:
+    return solution_of_trajectory(model, track, T, k, t_sec, traj, opts.n_harmonics, status=status,
+                                  message=message, residual=res, iterations=iters, evaluations=evaluations,
+                                  locked=locked, floquet=floquet, symmetric=was_sym, periods_run=periods_run)
+
+
+__all__ = ["SteadyOptions", "ShootingDetail", "steady_state", "find_attractors", "mirror_of", "SolverError",
+           "EV_BREAKAWAY", "solution_of_trajectory"]

@@ -169,9 +169,9 @@ def test_claim3_lock_zone_needs_small_dither():
 # --------------------------------------------------------------------------------
 def test_claim4_566um_two_stick_slip_sequences_per_period():
     ss = _steady(566e-6, 6.0)
-    assert ss.converged and not ss.locked
+    assert ss.success and not ss.locked
     assert ss.stick_intervals_per_period == 2
-    kinds = list(ss.transition_kinds)
+    kinds = [str(e.kind) for e in ss.events]
     assert sorted(kinds) == ["breakaway", "breakaway", "stick", "stick"]
     # model numbers (for the README): stick fraction 0.588
     assert ss.stick_fraction == pytest.approx(0.5877, abs=5e-4)
@@ -180,10 +180,10 @@ def test_claim4_566um_two_stick_slip_sequences_per_period():
 def test_claim4_566um_sudden_jumps_of_acceleration_and_contact_force():
     m = Y25
     ss = _steady(566e-6, 6.0)
-    tr = ss.trajectory
+    tr = ss.detail.trajectory
     dF_break = (m.mu_s - m.mu_k) * m.N  # 310 N
     for t, kd in zip(tr.events.t, tr.events.kind):
-        eps = 1e-9 * ss.period
+        eps = 1e-9 * ss.excitation_period
         if t + eps > tr.t_end:
             continue  # the slip end closing the period is the section, checked at the start
         s = tr.evaluate(np.array([t - eps, t + eps]))
@@ -213,17 +213,18 @@ def test_claim4_566um_peaks_versus_rigid_ride():
     assert ss.peak_dq == pytest.approx(2357.3, abs=0.05)
     assert ss.dq_over_q0 == pytest.approx(0.0808, abs=5e-5)
     assert ss.peak_acc < w2e and ss.peak_dq < (m.M + m.m) * w2e
-    tb = [t for t, kd in zip(ss.trajectory.events.t, ss.trajectory.events.kind) if kd == "breakaway"]
-    before = ss.trajectory.evaluate(np.array(tb) - 1e-12)
+    tr = ss.detail.trajectory
+    tb = [t for t, kd in zip(tr.events.t, tr.events.kind) if kd == "breakaway"]
+    before = tr.evaluate(np.array(tb) - 1e-12)
     np.testing.assert_allclose(np.abs(before.z_acc), ss.peak_acc, rtol=1e-9)
 
 
 def test_claim5_841um_stick_sequences_disappear():
     for amp in (841e-6, 840e-6):  # the text's and the caption's amplitude
         ss = _steady(amp, 6.0)
-        assert ss.converged and not ss.locked
+        assert ss.success and not ss.locked
         assert ss.stick_intervals_per_period == 0 and ss.stick_fraction == 0.0
-        assert all(kd == "reversal" for kd in ss.transition_kinds)
+        assert all(e.kind == "reversal" for e in ss.events)
     # consistent with the closed-form no-stick threshold 820.8 um (tests/den_hartog.py)
     m = Y25
     thr = no_stick_threshold_amplitude(m.M, m.k, m.mu_s, m.mu_k, m.N, 6.0)
@@ -250,7 +251,7 @@ def test_claim6_contact_force_higher_at_9hz(A):
     # holds for rms and peak at every A tested (measured e.g. A = 3: rms 2030 vs
     # 1912 N, peak 2550 vs 2153 N)
     s6, s9 = _at(A, 6.0), _at(A, 9.0)
-    assert s6.converged and s9.converged
+    assert s6.success and s9.success
     assert s9.rms_dq > s6.rms_dq
     assert s9.peak_dq > s6.peak_dq
 
