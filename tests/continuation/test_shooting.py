@@ -12,7 +12,7 @@ import pytest
 
 import hbfric
 from hbfric.continuation import AmplitudeLens, FrequencyLens, continue_amplitude
-from hbfric.continuation.shooting import ShootingProblem, continue_shooting
+from hbfric.continuation.shooting import ShootingProblem, continue_shooting, section_of
 from hbfric.steady import steady_state
 
 from den_hartog import for_model
@@ -35,7 +35,7 @@ def test_shooting_branch_matches_the_exact_steady_state(branch):
     assert set(b["topology"]) == {"stick-slip(2)", "slip"}  # through the no-stick threshold
     for i in (0, len(b) // 2, len(b) - 1):
         ss = steady_state(Y25, hbfric.Track.harmonic(float(b["amp_m"][i]), 6.0))
-        assert ss.converged
+        assert ss.success
         assert b["rms_acc_m_s2"][i] == pytest.approx(ss.rms_acc, rel=1e-9)
         assert b["rms_dq_N"][i] == pytest.approx(ss.rms_dq, rel=1e-9)
         assert b["u1_amplitude_m"][i] == pytest.approx(ss.u1_amplitude, rel=1e-9)
@@ -90,10 +90,7 @@ def test_exact_jacobian_against_central_differences(lens_kind, lam):
     base = hbfric.Track.harmonic(Y25.amplitude_for_ratio(1.5, 6.0), 6.0)
     lens = AmplitudeLens(Y25, base) if lens_kind == "A" else FrequencyLens(Y25, base)
     prob = ShootingProblem(Y25, lens, 1.0)
-    ss = steady_state(Y25, lens.track(lam))
-    om = lens.track(lam).primary.omega
-    z = np.array([om * ss.t_section, float(ss.trajectory.evaluate([ss.t_section]).u[0]) / Y25.lock_zone])
-    z, ok = prob.correct(z, lam)
+    z, ok = section_of(prob, steady_state(Y25, lens.track(lam)), lam)
     assert ok
     # perturb off the orbit so that R != 0 and the Jacobian is read in general position
     z = z + np.array([1e-3, 1e-3])

@@ -32,10 +32,10 @@ import time
 
 import numpy as np
 
-from .. import metrics, stability, steady
+from .. import stability, steady
 from ..errors import SolverError, ValidationError
 from ..model import Oscillator
-from ..solution import Event, EventKind, Method, PeriodicSolution, Phase, Status, Topology
+from ..solution import PeriodicSolution, Status
 from ..timedomain import SolverOptions, simulate
 from . import algorithm
 from .branch import Branch, SpecialPoint, row_of
@@ -47,6 +47,9 @@ __all__ = ["ShootingProblem", "continue_shooting"]
 
 TWO_PI = 2.0 * math.pi
 _SLIP_ENDS = ("stick", "reversal")
+
+#: what the residual of the shooting branch measures
+RESIDUAL_NORM = "max-norm of [omega (t' - t_e) - 2 pi k, (u' - u_e) / z_l]"
 
 #: the relative step of the central difference ``dR/dlambda`` (of the parameter's range)
 LAMBDA_STEP = 1e-6
@@ -180,62 +183,38 @@ class ShootingProblem:
 
     # -------------------------------------------------------------- record
     def record(self, z, lam, iterations: int = 0, residual: float = 0.0) -> PeriodicSolution:
-        """The orbit through the section ``z`` as a :class:`PeriodicSolution`: the
-        metrics are exact per-segment quadratures of the closed-form motion over one
-        period, the multipliers from the exact monodromy."""
+        """The orbit through the section ``z`` as a :class:`PeriodicSolution`
+        (:func:`hbfric.steady.solution_of_trajectory`: exact per-segment quadratures of
+        the closed-form motion over one period), with the multipliers of the exact
+        monodromy."""
         t0 = time.perf_counter()
         track = self.lens.track(lam)
         omega = track.primary.omega
-        P = TWO_PI * self.k / omega
+        T = TWO_PI / omega
+        P = self.k * T
         te, ue = float(z[0]) / omega, float(z[1]) * self.zl
         traj = simulate(self.model, track, P, u0=ue, v0=0.0, t0=te, options=self.solver)
-        H = self.harmonics
-        wb = omega / self.k
-        w_content = max([self.model.omega0] + [c.omega for c in track.components])
-        breaks = traj.seg_t1[:-1]
-        nodes, wts = metrics.quadrature_grid(breaks, te, P, max(w_content, H * wb))
-        st = traj.evaluate(nodes)
-        Xu, XF, Xa, Xq = metrics.harmonics_from_samples(np.vstack([st.u, st.F, st.z_acc, st.dQ]), nodes, wts, wb,
-                                                        H, P)
-
-        def signals(t):
-            e = traj.evaluate(t)
-            return np.vstack([e.z_acc, e.dQ, e.u])
-
-        (pk_a, pk_q, pk_u), _ = metrics.peaks_abs(signals, breaks, te, P, w_content)
-        stick = traj.seg_phase == 0
-        lengths = traj.seg_t1 - traj.seg_t0
-        ints = []
-        for a, b in zip(traj.seg_t0[stick], traj.seg_t1[stick]):
-            ints.append([(wb * a) % TWO_PI, (wb * a) % TWO_PI + wb * (b - a)])
-        ev = traj.events
-        inside = ev.t < te + P * (1 - 1e-9)
-        events = [Event(wb * t, EventKind(k)) for t, k, i in zip(ev.t, ev.kind, inside) if i]
-        # the section opens the period: its slip end is the event closing the last one
-        last = [k for k, t in zip(ev.kind, ev.t) if k in _SLIP_ENDS]
-        if last:
-            events.append(Event(wb * te, EventKind(last[-1])))
-        # merge the stick cut by the section
-        if len(ints) >= 2 and abs(traj.seg_t0[stick][0] - te) < 1e-12 * P and \
-                abs(traj.seg_t1[stick][-1] - (te + P)) < 1e-12 * P:
-            first, lastint = ints[0], ints[-1]
-            ints = [[lastint[0], lastint[1] + (first[1] - first[0])]] + ints[1:-1]
-        fl = stability.floquet_from_segments(self.model, track, stability.segments_of_trajectory(traj, te, P),
-                                             period=P)
-        topo = Topology.from_phases([Phase(int(p)) for p in traj.seg_phase])
+        fl = stability.floquet_of_trajectory(traj, te, P)
+        sol = steady.solution_of_trajectory(
+            self.model, track, T, self.k, te, traj, self.harmonics, status=Status.CONVERGED,
+            message="continued by shooting", residual=float(residual), residual_norm=RESIDUAL_NORM,
+            iterations=int(iterations), evaluations=int(iterations), floquet=fl)
         self.timers.metrics += time.perf_counter() - t0
-        sol = PeriodicSolution(
-            model=self.model, track=track, method=Method.SHOOTING, status=Status.CONVERGED,
-            message="continued by shooting", period_multiple=self.k, topology=topo, events=tuple(events),
-            stick_intervals=np.array(ints, float).reshape(-1, 2), stick_fraction=float(np.sum(lengths[stick]) / P),
-            u_harmonics=Xu, F_harmonics=XF, acc_harmonics=Xa, dq_harmonics=Xq,
-            u1_amplitude=float(abs(Xu[self.k])), peak_u=float(pk_u), rms_acc=metrics.rms(st.z_acc, wts, P),
-            peak_acc=float(pk_a), rms_dq=metrics.rms(st.dQ, wts, P), peak_dq=float(pk_q),
-            dq_over_q0=float(pk_q) / self.model.Q0, residual=float(residual),
-            residual_norm="max-norm of [omega (t' - t_e) - 2 pi k, (u' - u_e) / z_l]", iterations=int(iterations),
-            evaluations=int(iterations), floquet=fl, solve_time_s=time.perf_counter() - t0, detail=traj,
-        )
         return sol
+
+
+def section_of(prob: ShootingProblem, ss: PeriodicSolution, lam: float):
+    """The section ``z`` of an exact steady state (a time-domain solution with its
+    :class:`~hbfric.steady.ShootingDetail`), corrected by the problem's Newton at
+    ``lambda``; returns ``(z, converged)``. Raises SolverError when the state does not
+    move or is not of period 1."""
+    if not ss.success or ss.locked or int(ss.period_multiple) != 1:
+        raise SolverError(f"no moving period-1 steady state to start the shooting branch at {prob.lens.name} = "
+                          f"{lam:.6g}: {ss.message}")
+    d = ss.detail
+    omega = prob.lens.track(lam).primary.omega
+    u_sec = float(d.trajectory.evaluate([d.t_section]).u[0])
+    return prob.correct([omega * d.t_section, u_sec / prob.model.lock_zone], lam)
 
 
 def continue_shooting(model: Oscillator, lens: ParameterLens, lam_from: float, lam_to: float,
@@ -251,13 +230,7 @@ def continue_shooting(model: Oscillator, lens: ParameterLens, lam_from: float, l
     t_start = time.perf_counter()
     timers = Timers()
     prob = ShootingProblem(model, lens, lam_to - lam_from, opts.hb.tol, opts.hb.harmonics, timers=timers)
-    ss = steady.steady_state(model, lens.track(lam_from))
-    if not ss.converged or ss.locked or int(ss.period_multiple) != 1:
-        raise SolverError(f"no moving period-1 steady state to start the shooting branch at {lens.name} = "
-                          f"{lam_from:.6g}: {ss.message}")
-    omega = lens.track(lam_from).primary.omega
-    u_sec = float(ss.trajectory.evaluate([ss.t_section]).u[0])
-    z0, ok = prob.correct([omega * ss.t_section, u_sec / model.lock_zone], lam_from)
+    z0, ok = section_of(prob, steady.steady_state(model, lens.track(lam_from)), lam_from)
     if not ok:
         raise SolverError(f"the shooting Newton does not converge at {lens.name} = {lam_from:.6g}")
     rows = []

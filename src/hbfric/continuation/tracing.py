@@ -180,7 +180,7 @@ def trace(eng: Engine, lam, lam_to, direction, start=None, lam_back=None):
                 lam = lam_lock * (1 + 1e-9 * direction) if lam_lock != 0 else 1e-9 * direction
                 continue
             ss = steady.steady_state(model, lens.track(lam))
-            if not ss.converged:
+            if not ss.success:
                 if ss.message.startswith("unbounded"):
                     return STOP_UNBOUNDED, ss.message
                 return STOP_CORRECTOR, f"time-domain seed failed at {lens.name} = {lam:.6g}: {ss.message}"
@@ -233,7 +233,7 @@ def unbounded_ahead(eng, lam, direction):
             ss = steady.steady_state(eng.model, eng.lens.track(lam2))
         except Exception:  # noqa: BLE001 - a failed probe is no verdict
             continue
-        if not ss.converged and ss.message.startswith("unbounded"):
+        if not ss.success and ss.message.startswith("unbounded"):
             return f"at {eng.lens.name} = {lam2:.6g}: {ss.message}"
     return None
 
