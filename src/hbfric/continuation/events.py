@@ -16,7 +16,10 @@ from __future__ import annotations
 
 import numpy as np
 
-from ..harmonic_balance import REVERSAL, STICK_EVENT, Topology
+from ..harmonic_balance import Topology
+from ..solution import EventKind
+
+REVERSAL, STICK_EVENT = EventKind.REVERSAL, EventKind.STICK
 
 __all__ = ["bisect_consistency", "locate_monitor", "switch_event"]
 

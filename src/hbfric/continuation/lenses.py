@@ -18,7 +18,6 @@ A speed lens (``f = v / wavelength`` for a fixed track geometry) is a
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass
 
 import numpy as np

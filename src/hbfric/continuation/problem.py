@@ -34,7 +34,7 @@ import numpy as np
 from .. import harmonic_balance as hbm
 from .. import stability
 from ..errors import ValidationError
-from ..harmonic_balance import REVERSAL, STICK_EVENT, HBOptions, Topology
+from ..harmonic_balance import STICK_EVENT, HBOptions, Topology
 from ..model import Oscillator
 from ..solution import Event, EventKind, Method, PeriodicSolution, Status
 from ..solution import Topology as SolutionTopology

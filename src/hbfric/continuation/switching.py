@@ -26,10 +26,13 @@ import time
 import numpy as np
 
 from .. import stability
-from ..harmonic_balance import STICK_EVENT, Topology
+from ..harmonic_balance import Topology
+from ..solution import EventKind
 from ..validation import MAX_HARMONICS
 from .problem import MAX_PERIOD_MULTIPLE
 from .tracing import STOP_CORRECTOR, Engine, branch_of, trace
+
+STICK_EVENT = EventKind.STICK
 
 __all__ = ["MAX_SWITCHED", "MAX_SWITCH_DEPTH", "doubled", "switch_period_doubling", "switch_symmetry_breaking"]
 

@@ -21,8 +21,9 @@ import time
 import numpy as np
 
 from .. import steady
-from ..harmonic_balance import REVERSAL, STICK_EVENT, Topology
+from ..harmonic_balance import Topology
 from ..model import Oscillator
+from ..solution import EventKind
 from . import algorithm
 from .bifurcations import check_crossings, mark_stability_jumps
 from .branch import Branch, SpecialPoint, rest_row, row_of
@@ -30,6 +31,8 @@ from .events import bisect_consistency, locate_monitor, switch_event
 from .lenses import ParameterLens, lock_end
 from .options import ContinuationOptions
 from .problem import EventHBProblem, Timers, seed_from_steady_state
+
+REVERSAL, STICK_EVENT = EventKind.REVERSAL, EventKind.STICK
 
 STOP_END = "end of range"
 STOP_MIN_STEP = "minimum step"
