@@ -10,14 +10,14 @@ For a pure-slip point (6 Hz, eta0 = 1 mm) and a stick-slip point (6 Hz, 566 um) 
   (``HBOptions(jit=True)``; skip with ``--no-jit``),
 * ``dlft``: AFT with the dynamic Lagrangian (``hbfric.dlft.solve_dlft``, default
   ``DLFTOptions`` but ``harmonics``; skipped when it cannot be imported); its
-  ``newton/ms`` is ``DLFTSolution.solve_time_s`` (MINPACK hybr with the casadi Jacobian)
+  ``newton/ms`` is ``PeriodicSolution.solve_time_s`` (MINPACK hybr with the casadi Jacobian)
   and ``it`` counts residual evaluations,
 
 it reports
 
 * ``build/s``: casadi graph build of the structure (``harmonic_balance.build_time``,
   first call; later solves reuse the cached graph);
-* ``newton/ms``: the Newton solve only (``HBSolution.solve_time_s``), median over
+* ``newton/ms``: the Newton solve only (``PeriodicSolution.solve_time_s``), median over
   ``--repeats`` solves from the same guess after one untimed warm-up;
 * ``it``: Newton iterations from the guess of the exact steady state at the same point
   (what ``solve_hb`` does by default) and, ``it_nb``/``nb/ms``, from the guess of the
@@ -55,6 +55,7 @@ import numpy as np
 import hbfric
 from hbfric import harmonic_balance as hbm
 from hbfric.harmonic_balance import HBOptions, guess_from_steady_state, solve_hb
+from hbfric.solution import Status
 from hbfric.steady import steady_state
 
 POINTS = (("pure slip", 6.0, 1e-3), ("stick-slip", 6.0, 566e-6))
@@ -92,6 +93,11 @@ def _errors(sol, ss):
     }
 
 
+def _balanced(sol) -> bool:
+    """Newton (or the DLFT's solver) converged, consistent or not."""
+    return sol.status in (Status.CONVERGED, Status.INCONSISTENT)
+
+
 def run_events(model, name, f, amp, H, tail, ss, ss_nb, repeats, jit=False):
     track = hbfric.Track.harmonic(amp, f)
     opts = HBOptions(harmonics=H, tail=tail, jit=jit)
@@ -122,7 +128,7 @@ def run_events(model, name, f, amp, H, tail, ss, ss_nb, repeats, jit=False):
         "build_s": build, "newton_ms": 1e3 * statistics.median(newton),
         "call_ms": 1e3 * statistics.median(wall),
         "metrics_ms": 1e3 * (statistics.median(wall) - statistics.median(newton)),
-        "iterations": sol.iterations, "converged": sol.converged, "consistent": sol.consistent,
+        "iterations": sol.iterations, "converged": _balanced(sol), "consistent": sol.consistent,
         "residual": sol.residual,
     }
     if topo_nb == topo:
@@ -130,10 +136,10 @@ def run_events(model, name, f, amp, H, tail, ss, ss_nb, repeats, jit=False):
         for _ in range(max(3, repeats // 2)):
             snb = solve(z_nb)
             nbt.append(snb.solve_time_s)
-        row.update(it_nb=snb.iterations, nb_ms=1e3 * statistics.median(nbt), nb_converged=snb.converged)
+        row.update(it_nb=snb.iterations, nb_ms=1e3 * statistics.median(nbt), nb_converged=_balanced(snb))
     else:
         row.update(it_nb=None, nb_ms=None, nb_converged=None)
-    row.update(_errors(sol, ss) if sol.converged else {"e_u1": np.nan, "e_rms_acc": np.nan, "e_rms_dq": np.nan,
+    row.update(_errors(sol, ss) if _balanced(sol) else {"e_u1": np.nan, "e_rms_acc": np.nan, "e_rms_dq": np.nan,
                                                        "e_stick": np.nan})
     return row
 
@@ -144,7 +150,7 @@ def run_dlft(solve_dlft, model, name, f, amp, H, ss, ss_nb, repeats):
     track = hbfric.Track.harmonic(amp, f)
     opts = DLFTOptions(harmonics=H)
     sol = solve_dlft(model, track, opts, guess=ss)  # first call: builds the graph (untimed warm-up)
-    build = sol.build_time_s
+    build = sol.detail.build_time_s
     times, wall = [], []
     for _ in range(repeats):
         t = time.perf_counter()
@@ -154,13 +160,13 @@ def run_dlft(solve_dlft, model, name, f, amp, H, ss, ss_nb, repeats):
     newton = statistics.median(times)
     nb = [solve_dlft(model, track, opts, guess=ss_nb) for _ in range(max(1, repeats // 2))]
     row = {
-        "point": name, "variant": "dlft", "H": H, "topology": sol.topology,
+        "point": name, "variant": "dlft", "H": H, "topology": sol.topology.label,
         "build_s": build, "newton_ms": 1e3 * newton,
         "call_ms": 1e3 * statistics.median(wall), "metrics_ms": 1e3 * (statistics.median(wall) - newton),
-        "iterations": sol.iterations, "converged": sol.converged, "consistent": sol.converged and sol.periodic,
+        "iterations": sol.iterations, "converged": _balanced(sol), "consistent": sol.success,
         "residual": sol.residual,
         "it_nb": nb[-1].iterations, "nb_ms": 1e3 * statistics.median([x.solve_time_s for x in nb]),
-        "nb_converged": nb[-1].converged,
+        "nb_converged": _balanced(nb[-1]),
     }
     row.update(_errors(sol, ss))
     return row
@@ -227,7 +233,7 @@ def report(rows, td, why, repeats, td_repeats):
               f"{_fmt(tdms / r['newton_ms'], '.3g', 9)} {_fmt(tdms / r['call_ms'], '.2g', 7)} "
               f"{_fmt(None if r.get('stability_share') is None else 100 * r['stability_share'], '.0f', 5)}{flag}")
     print("-" * len(hdr))
-    print("newton/ms: Newton solve only (HBSolution.solve_time_s) from the exact steady state's guess;")
+    print("newton/ms: Newton solve only (PeriodicSolution.solve_time_s) from the exact steady state's guess;")
     print("it_nb, nb/ms: iterations and Newton time from the guess of the steady state at 1.02 eta0;")
     print("metr/ms: rest of the solve_hb call (consistency check, reconstruction, rms/peaks, harmonics, Floquet);")
     print("stab%: share of the solve_hb call spent on the Floquet multipliers (stability.floquet_of_hb);")

@@ -66,7 +66,7 @@ def main(argv=None):
                     cells.append("REF" if exc.reason == "resonance" else exc.reason[:5])
                     continue
                 topo = sol.topology.label
-                if not (sol.converged and sol.consistent):
+                if not sol.success:
                     cells.append("FAIL")
                     continue
                 e = errors(sol, ss)

@@ -94,7 +94,7 @@ def test_hb_json_has_steady_keys_plus_hb_keys(capsys, tmp_path):
     assert code == 0, err
     d = json.loads(out)
     for key in ("rms_acc_m_s2", "peak_acc_m_s2", "rms_dq_N", "peak_dq_N", "stick_fraction",
-                "stick_intervals_per_period", "u1_amplitude_m", "A", "converged",
+                "stick_intervals_per_period", "u1_amplitude_m", "A", "success",
                 "harmonics", "method", "topology", "residual", "iterations"):
         assert key in d, key
     assert d["method"] == "events" and d["topology"] == "stick-slip(2)" and d["harmonics"] == 25
@@ -341,7 +341,7 @@ def test_hb_at_subharmonic_resonance_exits_3_with_a_working_suggestion(capsys):
     code, out, err = run(capsys, "steady", "--freq", f_new, "--amp", "0.02", "--json", "-")
     assert code == 0, err
     st = json.loads(out)
-    assert hb["converged"] and hb["consistent"]
+    assert hb["success"] and hb["consistent"]
     for k in ("u1_amplitude_m", "rms_acc_m_s2", "peak_acc_m_s2", "peak_dq_N"):
         assert hb[k] == pytest.approx(st[k], rel=1e-7), k
 
@@ -372,6 +372,6 @@ def test_hb_with_equal_static_and_kinetic_friction_solves_like_steady(capsys):
     code, out, err = run(capsys, "steady", *args)
     assert code == 0, err
     st = json.loads(out)
-    assert hb["converged"] and hb["consistent"] and hb["topology"] == "stick-slip(2)"
+    assert hb["success"] and hb["consistent"] and hb["topology"] == "stick-slip(2)"
     for k in ("u1_amplitude_m", "rms_acc_m_s2", "peak_acc_m_s2", "peak_dq_N", "stick_fraction"):
         assert hb[k] == pytest.approx(st[k], rel=3e-7), k

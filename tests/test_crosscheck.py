@@ -637,7 +637,7 @@ def symmetric_hb_15():
     assert first.converged and first.stick_intervals_per_period == 2
     topo, z = guess_from_steady_state(first)
     sol = solve_hb(MODEL, TRACK_15, HBOptions(harmonics=25), topology=topo, guess=z)
-    assert sol.converged and sol.topology.label == "stick-slip(2)"
+    assert sol.success and sol.topology.label == "stick-slip(2)"
     return sol, first
 
 

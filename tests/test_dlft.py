@@ -51,7 +51,8 @@ import numpy as np
 import pytest
 
 import hbfric
-from hbfric.dlft import DLFTOptions, DLFTSolution, default_epsilon, default_samples, solve_dlft
+from hbfric.dlft import DLFTOptions, default_epsilon, default_samples, solve_dlft
+from hbfric.solution import PeriodicSolution, Status
 from hbfric.steady import steady_state
 
 Y25 = hbfric.preset("y25-empty")
@@ -88,14 +89,14 @@ SLIP_TOL_H25 = {
 @pytest.mark.parametrize("amp", [1e-3, 2e-3])
 def test_pure_sliding_matches_exact_at_H25(amp):
     ref, sol = _exact(amp, 6.0), _dlft(amp, 6.0, 25)
-    assert sol.converged and sol.residual <= 1e-9, sol.message
+    assert sol.success and sol.residual <= 1e-9, sol.message
     assert ref.stick_fraction == 0.0
     for key, tol in SLIP_TOL_H25[amp].items():
         assert abs(_rel(sol, ref, key)) < tol, (key, _rel(sol, ref, key))
     # the DLFT renders each reversal as a ~1-sample stick while the force sweeps from
     # +-r to -+1 (measured stick fraction 0.0105 / 0.0047): not a stick interval
     assert sol.stick_fraction < 0.015
-    assert sol.topology == "slip"
+    assert sol.topology.label == "slip"
     # complex first harmonic (amplitude and phase; measured |dX1|/|X1| = 1.4e-3 at 2 mm)
     dX = abs(sol.u_harmonics[1] - ref.u_harmonics[1]) / abs(ref.u_harmonics[1])
     assert dX < 1.5 * SLIP_TOL_H25[amp]["u1_amplitude"], dX
@@ -106,7 +107,7 @@ def test_pure_sliding_converges_in_H(amp):
     ref = _exact(amp, 6.0)
     Hs = (7, 15, 25, 50)
     sols = [_dlft(amp, 6.0, H) for H in Hs]
-    assert all(s.converged for s in sols), [s.message for s in sols]
+    assert all(s.success for s in sols), [s.message for s in sols]
     e_u1 = [abs(_rel(s, ref, "u1_amplitude")) for s in sols]
     # u1 error falls monotonically (measured 3.2e-2 .. 5.6e-3 at 1 mm, 4.7e-3 .. 3.3e-4 at 2 mm)
     assert all(a > b for a, b in zip(e_u1, e_u1[1:])), e_u1
@@ -133,10 +134,10 @@ STICK_TOL_H25 = {
 @pytest.mark.parametrize("amp,freq", list(STICK_TOL_H25))
 def test_stick_slip_matches_exact_at_H25(amp, freq):
     ref, sol = _exact(amp, freq), _dlft(amp, freq, 25)
-    assert sol.converged and sol.residual <= 1e-9, sol.message
-    assert sol.periodic
+    assert sol.success and sol.residual <= 1e-9, sol.message
+    assert sol.detail.periodic
     assert ref.stick_intervals_per_period == 2
-    assert sol.topology == "stick-slip(2)" and sol.stick_intervals_per_period == 2
+    assert sol.topology.label == "stick-slip(2)" and sol.stick_intervals_per_period == 2
     tols, sf_tol = STICK_TOL_H25[(amp, freq)]
     for key, tol in tols.items():
         assert abs(_rel(sol, ref, key)) < tol, (key, _rel(sol, ref, key))
@@ -158,12 +159,12 @@ def test_stick_slip_improves_with_H_at_fixed_eps(amp, freq):
     # at 566 um); at H = 50 the default eps rises (see the module docstring)
     ref = _exact(amp, freq)
     lo, hi = _dlft(amp, freq, 7, epsilon=100.0), _dlft(amp, freq, 25, epsilon=100.0)
-    assert lo.converged and hi.converged
+    assert lo.success and hi.success
     assert abs(_rel(hi, ref, "u1_amplitude")) < abs(_rel(lo, ref, "u1_amplitude")) / 2.5
     assert abs(hi.stick_fraction - ref.stick_fraction) <= abs(lo.stick_fraction - ref.stick_fraction) + 1e-3
     # every metric within 3 % at H = 50 (default eps; measured worst 2.2e-2, peak dQ at 566 um)
     top = _dlft(amp, freq, 50)
-    assert top.converged, top.message
+    assert top.success, top.message
     for key in KEYS[1:]:
         assert abs(_rel(top, ref, key)) < 3e-2, key
 
@@ -173,7 +174,7 @@ def test_converges_in_samples():
     # 1.7e-3 (256), 3e-4 (512), 1e-4 (1024): settles like ~1/N^2 past 256
     amp, freq = 300e-6, 9.0
     u1 = {N: _dlft(amp, freq, 25, samples=N).u1_amplitude for N in (128, 512, 2048)}
-    assert all(_dlft(amp, freq, 25, samples=N).converged for N in u1)
+    assert all(_dlft(amp, freq, 25, samples=N).success for N in u1)
     assert abs(u1[512] / u1[2048] - 1) < 1e-3
     assert abs(u1[512] / u1[2048] - 1) < abs(u1[128] / u1[2048] - 1)
 
@@ -184,7 +185,7 @@ def test_subsample_breakaway_sharpens_peaks():
     ref = _exact(566e-6, 6.0)
     sub = _dlft(566e-6, 6.0, 25, samples=256)
     plain = _dlft(566e-6, 6.0, 25, samples=256, subsample=False)
-    assert sub.converged and plain.converged
+    assert sub.success and plain.success
     assert abs(_rel(sub, ref, "peak_acc")) < 5e-3
     assert abs(_rel(sub, ref, "peak_acc")) < abs(_rel(plain, ref, "peak_acc")) / 3
 
@@ -215,7 +216,7 @@ def test_harmonics_are_consistent_with_the_balance():
 def test_locked_state_for_A_at_most_one(A):
     amp = Y25.amplitude_for_ratio(A, 6.0)
     sol = solve_dlft(Y25, hbfric.Track.harmonic(amp, 6.0), DLFTOptions(harmonics=7))
-    assert sol.converged and sol.topology == "locked" and sol.stick_fraction == 1.0
+    assert sol.success and sol.topology.label == "locked" and sol.stick_fraction == 1.0
     assert sol.summary()["locked"] is True
     assert np.all(sol.u_harmonics == 0) and sol.peak_u == 0.0
     # rigid ride: z'' = eta'', F = -M eta'' (amplitude A mu_s N), dQ = (M + m) eta''
@@ -233,7 +234,7 @@ def test_locked_state_for_A_at_most_one(A):
 
 def test_just_above_breakaway_is_not_locked():
     sol = _dlft(566e-6, 6.0, 25)
-    assert sol.A > 1 and sol.topology != "locked" and sol.stick_fraction < 1
+    assert sol.A > 1 and sol.topology.label != "locked" and sol.stick_fraction < 1
 
 
 # ----------------------------------------------------------------------------------
@@ -254,22 +255,22 @@ def test_summary_has_the_keys_of_the_event_hb():
     sol = _dlft(2e-3, 6.0, 7)
     s = sol.summary()
     assert set(s) == set(hb.summary())
-    assert s["method"] == "dlft" and s["harmonics"] == 7 and s["converged"] is True
+    assert s["method"] == "dlft" and s["harmonics"] == 7 and s["success"] is True
     assert s["u1_amplitude_m"] == sol.u1_amplitude
     stick = _dlft(300e-6, 9.0, 25).summary()
-    assert stick["topology"] == "stick-slip(2)" and stick["event_kinds"] == ["stick", "breakaway"] * 2
+    assert stick["topology"] == "stick-slip(2)" and sorted(stick["event_kinds"]) == ["breakaway"] * 2 + ["stick"] * 2
 
 
 def test_guess_forms_and_continuation():
     base = _dlft(300e-6, 9.0, 25)
     tr = hbfric.Track.harmonic(300e-6, 9.0)
-    for g in (base, base.u_harmonics, base.z):
+    for g in (base, base.u_harmonics, base.detail.z):
         sol = solve_dlft(Y25, tr, DLFTOptions(harmonics=25), guess=g)
-        assert sol.converged and sol.iterations <= 10  # residual evaluations (measured 5)
+        assert sol.success and sol.evaluations <= 10  # residual evaluations (measured 5)
         assert sol.u1_amplitude == pytest.approx(base.u1_amplitude, rel=1e-9)
     # a time-domain steady state is a guess too
     sol = solve_dlft(Y25, tr, DLFTOptions(harmonics=25), guess=_exact(300e-6, 9.0))
-    assert sol.converged
+    assert sol.success
     assert sol.u1_amplitude == pytest.approx(base.u1_amplitude, rel=1e-6)
 
 
@@ -278,12 +279,12 @@ def test_displacement_formulation():
     # measured u1 error +2.2e-3 at H = 25) ...
     ref = _exact(2e-3, 6.0)
     sol = _dlft(2e-3, 6.0, 25, epsilon=1e5, formulation="displacement")
-    assert sol.converged, sol.message
+    assert sol.success, sol.message
     assert abs(_rel(sol, ref, "u1_amplitude")) < 4e-3
     # ... and, whatever it reaches in stick-slip, a failure is reported, never hidden
     st = _dlft(300e-6, 9.0, 7, epsilon=1e3, formulation="displacement")
-    assert st.converged == (st.residual <= st.options.tol)
-    if not st.converged:
+    assert (st.status in (Status.CONVERGED, Status.INCONSISTENT)) == (st.residual <= st.detail.options.tol)
+    if st.status is Status.NOT_CONVERGED:
         assert "not converged" in st.message
 
 
@@ -292,18 +293,19 @@ def test_non_convergence_is_reported():
     # solve must fail -- and say so (measured: residual 1.9, ladder failed)
     amp = Y25.amplitude_for_ratio(3.0, Y25.f0)
     sol = solve_dlft(Y25, hbfric.Track.harmonic(amp, Y25.f0), DLFTOptions(harmonics=7))
-    assert isinstance(sol, DLFTSolution)
-    assert not sol.converged and sol.residual > sol.options.tol
+    assert isinstance(sol, PeriodicSolution)
+    # (the DLFT's resonance verdict names it UNBOUNDED, Den Hartog's bound)
+    assert sol.status in (Status.NOT_CONVERGED, Status.UNBOUNDED) and sol.residual > sol.detail.options.tol
     assert "not converged" in sol.message
     s = sol.summary()
-    assert s["converged"] is False and s["consistent"] is False
+    assert s["success"] is False and s["consistent"] is False
 
 
 def test_multi_harmonic_track():
     # a primary plus a component at 3x: orders up to H are balanced; result is finite
     tr = hbfric.Track((hbfric.Harmonic(2e-3, 6.0), hbfric.Harmonic(50e-6, 18.0)))
     sol = solve_dlft(Y25, tr, DLFTOptions(harmonics=15))
-    assert sol.converged, sol.message
+    assert sol.success, sol.message
     assert abs(sol.u_harmonics[3]) > 0
 
 
@@ -367,7 +369,7 @@ def test_default_start_converges_over_a_grid_of_points():
     # threshold); stick fraction within 0.1 (measured worst 0.082, 6 Hz / 566 um)
     for f, a in ROBUST_POINTS:
         sol = solve_dlft(Y25, hbfric.Track.harmonic(a, f), DLFTOptions(harmonics=15))
-        assert sol.converged, (f, a, sol.message)
+        assert sol.success, (f, a, sol.message)
         ref = _exact(a, float(f))
         expect = f"stick-slip({ref.stick_intervals_per_period})" if ref.stick_fraction > 0 else "slip"
         # near the stick/no-stick boundary the label is not reliable: at 9 Hz / 350 um
@@ -375,7 +377,7 @@ def test_default_start_converges_over_a_grid_of_points():
         # 2.0 % of the period, at the label threshold; label checked where the exact
         # stick fraction is 0 or > 0.15
         if ref.stick_fraction == 0 or ref.stick_fraction > 0.15:
-            assert sol.topology == expect, (f, a, sol.topology, expect)
+            assert sol.topology.label == expect, (f, a, sol.topology, expect)
         assert abs(sol.stick_fraction - ref.stick_fraction) < 0.1, (f, a)
 
 
@@ -395,7 +397,7 @@ def test_floquet_multipliers_against_the_exact_orbit(amp, freq, tol):
     ss = _exact(amp, freq)
     ref = stability.floquet_of_trajectory(ss.trajectory, ss.t_section, ss.period)
     sol = _dlft(amp, freq, 25)
-    assert sol.converged and sol.floquet is not None
+    assert sol.success and sol.floquet is not None
     d = float(np.max(np.abs(np.sort_complex(sol.floquet_multipliers) - np.sort_complex(ref.multipliers))))
     assert d < tol, d
     assert sol.stable is ref.stable is True
@@ -408,14 +410,14 @@ def test_segments_follow_the_stick_slip_pattern():
     from hbfric.dlft import segments_of_dlft
 
     sol = _dlft(300e-6, 9.0, 25)
-    segs = segments_of_dlft(sol)
+    segs = segments_of_dlft(sol.detail)
     assert [s.phase for s in segs].count(0) == 2 and len(segs) == 4
     T = 1 / 9.0
     assert math.isclose(segs[-1].t1 - segs[0].t0, T, rel_tol=1e-12)
     assert all(a.t1 == b.t0 for a, b in zip(segs, segs[1:]))
     stuck = sum(s.t1 - s.t0 for s in segs if s.phase == 0) / T
     assert abs(stuck - sol.stick_fraction) < 0.02  # the reversals' short stuck runs are not sticks
-    slip = [s.phase for s in _dlft(2e-3, 6.0, 25).floquet and segments_of_dlft(_dlft(2e-3, 6.0, 25))]
+    slip = [s.phase for s in _dlft(2e-3, 6.0, 25).floquet and segments_of_dlft(_dlft(2e-3, 6.0, 25).detail)]
     assert sorted(slip) == [-1, 1]
 
 
@@ -423,7 +425,7 @@ def test_locked_and_not_converged_stability():
     locked = solve_dlft(Y25, hbfric.Track.harmonic(Y25.amplitude_for_ratio(0.5, 6.0), 6.0), DLFTOptions(harmonics=7))
     assert locked.stable is True and locked.floquet.neutral
     bad = solve_dlft(Y25, hbfric.Track.harmonic(566e-6, 6.0), DLFTOptions(harmonics=7, max_iter=1))
-    if not bad.converged:
+    if not bad.success:
         assert bad.floquet is None and bad.stable is None and bad.summary()["floquet_multipliers"] == []
 
 
@@ -435,8 +437,27 @@ def test_dlft_near_resonance_with_too_little_friction_is_not_converged():
     tr = hbfric.Track.harmonic(5e-3, 3.0071)
     assert Y25.kinetic_friction < 0.25 * math.pi * Y25.M * tr.primary.omega ** 2 * 5e-3
     sol = solve_dlft(Y25, tr, DLFTOptions(harmonics=7))
-    assert not sol.converged and "unbounded response" in sol.message
+    assert sol.status is Status.UNBOUNDED and "unbounded response" in sol.message
     assert sol.summary()["consistent"] is False
     # away from the resonance the same forcing is bounded and the verdict is not applied
     ok = solve_dlft(Y25, hbfric.Track.harmonic(5e-3, 1.1 * Y25.f0), DLFTOptions(harmonics=7))
-    assert ok.converged and "unbounded" not in ok.message
+    assert ok.success and "unbounded" not in ok.message
+
+
+def test_cli_dlft_plot_writes_the_figure(tmp_path, capsys):
+    # the DLFT solution evaluates its orbit (detail.evaluate), so 'hb --method dlft --plot'
+    # draws it like the event HB's
+    from hbfric.cli import main
+
+    png = tmp_path / "dlft.png"
+    assert main(["hb", "--freq", "6", "--amp", "1e-3", "--method", "dlft", "--harmonics", "7",
+                 "--plot", str(png)]) == 0
+    assert png.read_bytes()[:4] == b"\x89PNG"
+    sol = _dlft(1e-3, 6.0, 7)
+    e = sol.evaluate(np.linspace(0.0, 1 / 6.0, 50))
+    # the reconstruction's u is the balance's series: its first harmonic is u_harmonics[1]
+    t = np.linspace(0.0, 1 / 6.0, 512, endpoint=False)
+    u = sol.evaluate(t)["u"]
+    X1 = 2.0 * np.mean(u * np.exp(-1j * 2 * math.pi * 6.0 * t))
+    assert abs(X1 - sol.u_harmonics[1]) < 1e-12 * abs(sol.u_harmonics[1]) + 1e-15
+    assert np.all(np.abs(np.abs(e["F"][e["phase"] != 0]) - Y25.kinetic_friction) < 1e-9 * Y25.kinetic_friction)

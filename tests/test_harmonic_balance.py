@@ -11,7 +11,7 @@ References
   checks it against Den Hartog to 1e-9).
 * The stick law of the model (``READING-NOTES.md``): while stuck ``z'' = eta''`` and
   ``F = -(k u_s + M eta'')`` with ``|F| <= mu_s N``; locked for ``A <= 1``.
-* The documented API: ``HBOptions``, ``solve_hb``, ``HBSolution``, ``check_solution``.
+* The documented API: ``HBOptions``, ``solve_hb`` (a ``PeriodicSolution``), ``check_solution``.
 
 Measured accuracy (Y25 empty wagon; relative error vs the exact steady state; run
 ``python -m pytest tests/test_harmonic_balance.py`` -- the numbers below were measured
@@ -61,7 +61,6 @@ import pytest
 import hbfric
 from hbfric.harmonic_balance import (
     HBOptions,
-    HBSolution,
     Topology,
     check_solution,
     guess_from_steady_state,
@@ -71,6 +70,7 @@ from hbfric.harmonic_balance import (
 from hbfric.errors import SolverError, ValidationError
 from hbfric.steady import steady_state
 from hbfric import harmonic_balance as hbm
+from hbfric.solution import PeriodicSolution, Status
 
 from den_hartog import for_model, max_friction_ratio, no_stick_threshold_amplitude
 
@@ -108,6 +108,11 @@ def _hb(freq, amp, H, tail=True):
     return solve_hb(Y25, _track(freq, amp), HBOptions(harmonics=H, tail=tail), topology=topo, guess=z)
 
 
+def _balanced(sol) -> bool:
+    """Newton converged (the solution consistent with its topology or not)."""
+    return sol.status in (Status.CONVERGED, Status.INCONSISTENT)
+
+
 def _rel(a, b):
     return abs(a - b) / abs(b)
 
@@ -117,20 +122,20 @@ def _circ(a, b):
     return abs((a - b + math.pi) % TWO_PI - math.pi)
 
 
-def _event_error(sol: HBSolution, ss) -> float:
+def _event_error(sol: PeriodicSolution, ss) -> float:
     """Largest distance (rad) of an HB event to the exact transition of the same kind;
     also checks that both have the same events (kinds and count)."""
     S = ss.summary()
     ph, kinds = S["transition_phases_rad"], S["transition_kinds"]
-    assert sorted(sol.event_kind) == sorted(kinds), (sol.event_kind, kinds)
+    assert sorted(sol.detail.event_kind) == sorted(kinds), (sol.detail.event_kind, kinds)
     worst = 0.0
-    for tau, k in zip(sol.event_tau, sol.event_kind):
+    for tau, k in zip(sol.detail.event_tau, sol.detail.event_kind):
         assert 0.0 <= tau < TWO_PI
         worst = max(worst, min(_circ(tau, p) for p, kk in zip(ph, kinds) if kk == k))
     return worst
 
 
-def _errors(sol: HBSolution, ss) -> dict:
+def _errors(sol: PeriodicSolution, ss) -> dict:
     """Errors of an HB solution against the exact steady state."""
     return {
         "u1": _rel(sol.u_harmonics[1], ss.u_harmonics[1]),  # amplitude and phase
@@ -182,14 +187,14 @@ def test_pure_slip_matches_den_hartog(freq, amp):
     # start 0.3 rad off Den Hartog's reversals: Newton has to do the work
     sol = solve_hb(m, _track(freq, amp), HBOptions(harmonics=25), topology=Topology.pure_slip(),
                    guess=_den_hartog_guess(dh, 0.3))
-    assert sol.converged and sol.consistent, (sol.message, sol.violations)
-    assert sol.iterations >= 2 and sol.residual <= sol.options.tol
-    assert sol.topology.label == "slip" and sol.event_kind == ("reversal", "reversal")
-    assert sol.stick_fraction == 0.0 and sol.stick_u.size == 0
+    assert sol.success, (sol.message, sol.violations)
+    assert sol.iterations >= 2 and sol.residual <= sol.detail.options.tol
+    assert sol.topology.label == "slip" and sol.detail.event_kind == ("reversal", "reversal")
+    assert sol.stick_fraction == 0.0 and sol.detail.stick_u.size == 0
     tol = TOL_SLIP_TAILED
     assert _rel(sol.peak_u, dh.U) < tol
     # reversal phases: after the event at omega t_r (minimum of u) the slip is upwards
-    for (kind, s_after), tau in zip(sol.topology.events, sol.event_tau):
+    for (kind, s_after), tau in zip(sol.topology.events, sol.detail.event_tau):
         t_ref = dh.t_reversal_up if s_after > 0 else dh.t_reversal_down
         assert _circ(tau, t_ref * dh.omega) < tol
     assert _rel(sol.u_harmonics[1], dh.u_first_harmonic()) < tol
@@ -204,7 +209,7 @@ def test_pure_slip_tailed_matches_exact_steady_state_at_every_H(freq, amp):
     ss = _steady(freq, amp)
     for H in H_LIST:
         sol = _hb(freq, amp, H)
-        assert sol.converged and sol.consistent, (H, sol.message, sol.violations)
+        assert sol.success, (H, sol.message, sol.violations)
         e = _errors(sol, ss)
         assert max(e.values()) < TOL_SLIP_TAILED, (H, e)
         # the issue's target (1e-5 at H = 25) holds with a wide margin at every H
@@ -216,8 +221,8 @@ def test_default_solve_takes_topology_and_guess_from_the_time_domain():
         auto = solve_hb(Y25, _track(freq, amp), HBOptions(harmonics=25))
         ref = _hb(freq, amp, 25)
         assert auto.topology == ref.topology
-        assert auto.converged and auto.consistent
-        np.testing.assert_allclose(auto.event_tau, ref.event_tau, rtol=0, atol=1e-10)
+        assert auto.success
+        np.testing.assert_allclose(auto.detail.event_tau, ref.detail.event_tau, rtol=0, atol=1e-10)
         assert _rel(auto.rms_acc, ref.rms_acc) < 1e-10
 
 
@@ -288,22 +293,22 @@ def test_stick_slip_tailed_matches_exact_steady_state(freq, amp):
     ss = _steady(freq, amp)
     assert ss.stick_intervals_per_period == 2
     sol = _hb(freq, amp, 25)
-    assert sol.converged and sol.consistent, (sol.message, sol.violations)
+    assert sol.success, (sol.message, sol.violations)
     assert sol.topology.label == "stick-slip(2)" and sol.stick_intervals_per_period == 2
-    assert sol.event_kind.count("stick") == 2 and sol.event_kind.count("breakaway") == 2
+    assert sol.detail.event_kind.count("stick") == 2 and sol.detail.event_kind.count("breakaway") == 2
     e = _errors(sol, ss)
     for key, tol in TOL_STICK_H25.items():
         assert e[key] < tol, (key, e[key])
     assert max(e.values()) < 1e-3  # the issue's target
     # stuck displacements: the exact u during each stick interval
     u_exact = ss.trajectory.evaluate(ss.stick_intervals[:, 0]).u
-    np.testing.assert_allclose(np.sort(sol.stick_u), np.sort(u_exact), rtol=1e-6)
+    np.testing.assert_allclose(np.sort(sol.detail.stick_u), np.sort(u_exact), rtol=1e-6)
     # a stick interval is a stick: the reconstructed u stays at u_s, F within mu_s N
     w = sol.omega
-    for i, k in enumerate(sol.event_kind):
+    for i, k in enumerate(sol.detail.event_kind):
         if k != "stick":
             continue
-        ta, tb = sol.event_tau[i], sol.event_tau[(i + 1) % len(sol.event_tau)]
+        ta, tb = sol.detail.event_tau[i], sol.detail.event_tau[(i + 1) % len(sol.detail.event_tau)]
         tb = tb + TWO_PI if tb < ta else tb
         tt = np.linspace(ta, tb, 101)[1:-1] / w
         ev = sol.evaluate(tt)
@@ -343,8 +348,8 @@ def test_stick_slip_newton_from_a_perturbed_guess(freq, amp):
         g[j + 1] -= 0.05  # breakaway earlier
         g[j + 2] *= 1.1  # stuck displacement off by 10 %
     sol = solve_hb(Y25, _track(freq, amp), HBOptions(harmonics=13), topology=topo, guess=g)
-    assert sol.converged and sol.consistent and sol.iterations >= 2
-    np.testing.assert_allclose(sol.z, ref.z, rtol=0, atol=1e-9)
+    assert sol.success and sol.iterations >= 2
+    np.testing.assert_allclose(sol.detail.z, ref.detail.z, rtol=0, atol=1e-9)
 
 
 def test_one_stick_and_one_reversal_per_period():
@@ -358,8 +363,8 @@ def test_one_stick_and_one_reversal_per_period():
     assert topo.label == "stick-slip(1)" and sorted(k for k, _ in topo.events) == ["reversal", "stick"]
     sol = solve_hb(Y25, tr, HBOptions(harmonics=25), topology=topo, guess=z)
     plain = solve_hb(Y25, tr, HBOptions(harmonics=25, tail=False), topology=topo, guess=z)
-    assert sol.converged and sol.consistent and plain.converged and plain.consistent
-    assert sorted(sol.event_kind) == ["breakaway", "reversal", "stick"]
+    assert sol.success and plain.success
+    assert sorted(sol.detail.event_kind) == ["breakaway", "reversal", "stick"]
     e, ep = _errors(sol, ss), _errors(plain, ss)
     assert e["u1"] < 1e-6 and e["rms_acc"] < 3e-7 and e["peak_dq"] < 3e-7, e
     assert e["stick_fraction"] < 3e-7 and e["events"] < 1e-6, e
@@ -380,7 +385,7 @@ def test_viscous_damping_in_parallel(zeta):
         ss = steady_state(m, tr)
         topo, z = guess_from_steady_state(ss)
         sol = solve_hb(m, tr, HBOptions(harmonics=25), topology=topo, guess=z)
-        assert sol.converged and sol.consistent and sol.topology == topo
+        assert sol.success and sol.topology == topo
         e = _errors(sol, ss)
         for key in ("u1", "rms_acc", "peak_dq"):
             assert e[key] < tol[key], (freq, amp, key, e[key])
@@ -396,7 +401,7 @@ def test_track_with_a_second_harmonic():
     for H in (7, 25):
         sol = solve_hb(Y25, tr, HBOptions(harmonics=H), topology=topo, guess=z)
         plain = solve_hb(Y25, tr, HBOptions(harmonics=H, tail=False), topology=topo, guess=z)
-        assert sol.converged and sol.consistent
+        assert sol.success
         e = _errors(sol, ss)
         assert max(e[k] for k in ("u1", "rms_acc", "peak_acc", "rms_dq", "peak_dq", "events")) < TOL_SLIP_TAILED, e
         assert _errors(plain, ss)["u1"] > 1e-3
@@ -410,18 +415,18 @@ def test_locked_state_for_A_at_most_one(freq, A):
     m = Y25
     amp = m.amplitude_for_ratio(A, freq)
     sol = solve_hb(m, _track(freq, amp), HBOptions(harmonics=7))
-    assert sol.converged and sol.consistent, (sol.message, sol.violations)
+    assert sol.success, (sol.message, sol.violations)
     assert sol.topology.locked and sol.topology.label == "locked"
     assert math.isclose(sol.A, A, rel_tol=1e-12)
     assert sol.stick_fraction == 1.0 and sol.stick_intervals_per_period == 1
-    assert sol.event_tau.size == 0 and sol.stick_u.size == 1
+    assert sol.detail.event_tau.size == 0 and sol.detail.stick_u.size == 1
     w = TWO_PI * freq
     t = np.linspace(0.0, 1.0 / freq, 97)
     ev = sol.evaluate(t)
     edd = sol.track.eta_ddot(t)
     # u constant, no sliding; the wagon rides rigidly on the wheel: z'' = eta''
     assert np.ptp(ev["u"]) == 0.0 and np.all(ev["v"] == 0.0) and np.all(ev["phase"] == 0)
-    np.testing.assert_allclose(ev["u"], sol.stick_u[0], rtol=0, atol=0)
+    np.testing.assert_allclose(ev["u"], sol.detail.stick_u[0], rtol=0, atol=0)
     np.testing.assert_allclose(ev["z_acc"], edd, rtol=0, atol=1e-12 * w * w * amp)
     # the friction force balances spring and inertia and stays within static friction
     np.testing.assert_allclose(ev["F"], -(m.k * ev["u"] + m.M * edd), rtol=1e-12, atol=1e-9)
@@ -433,7 +438,7 @@ def test_locked_state_for_A_at_most_one(freq, A):
     assert math.isclose(sol.peak_dq, (m.m + m.M) * w * w * amp, rel_tol=1e-10)
     assert math.isclose(sol.rms_dq, (m.m + m.M) * w * w * amp / math.sqrt(2), rel_tol=1e-10)
     assert sol.u1_amplitude == 0.0
-    assert abs(sol.u_harmonics[0] - sol.stick_u[0]) == 0.0
+    assert abs(sol.u_harmonics[0] - sol.detail.stick_u[0]) == 0.0
     # the time domain agrees: locked, same rms
     ss = _steady(freq, amp)
     assert ss.locked and math.isclose(ss.rms_acc, sol.rms_acc, rel_tol=1e-9)
@@ -454,7 +459,7 @@ def test_locked_topology_above_breakaway_is_inconsistent():
     assert not sol.consistent and sol.violations
     # ... while |x_s| + A < 1 is a valid locked state
     sol = solve_hb(m, tr, HBOptions(harmonics=7), topology=Topology(()), guess=[0.2])
-    assert sol.consistent and math.isclose(sol.stick_u[0], 0.2 * m.lock_zone, rel_tol=1e-12)
+    assert sol.consistent and math.isclose(sol.detail.stick_u[0], 0.2 * m.lock_zone, rel_tol=1e-12)
 
 
 # --------------------------------------------------------------------------------
@@ -495,11 +500,11 @@ def test_near_resonance_with_too_little_friction_follows_den_hartog(Omega):
     if Omega == 1.0001:
         # measured: "no descent (residual stuck at 2.7e-12)" -- the absolute tol 1e-12
         # is below rounding for x ~ 1e4 z_l; a clear report, not a number
-        assert sol.converged or sol.message.startswith("not converged")
-        if not sol.converged:
+        assert _balanced(sol) or sol.message.startswith("not converged")
+        if not _balanced(sol):
             assert math.isnan(sol.peak_u)
             return
-    assert sol.converged and sol.consistent, sol.message
+    assert sol.success, sol.message
     assert _rel(sol.peak_u, dh.U) < TOL_SLIP_TAILED  # measured <= 5e-13
     assert _rel(sol.u_harmonics[1], dh.u_first_harmonic()) < TOL_SLIP_TAILED
 
@@ -522,7 +527,7 @@ def _resonant_stick_slip(Omega):
 def test_near_resonance_with_enough_friction_is_bounded_and_accurate():
     # Omega = 1.001; measured at H = 13: X_1(u) 1.1e-7, others smaller
     sol, ss = _resonant_stick_slip(1.001)
-    assert sol.converged and sol.consistent, sol.message
+    assert sol.success, sol.message
     e = _errors(sol, ss)
     assert e["u1"] < 2e-6 and e["rms_acc"] < 1e-6 and e["events"] < 2e-6, e
 
@@ -555,11 +560,11 @@ def test_pure_slip_where_the_motion_sticks_is_inconsistent():
             sol = solve_hb(m, tr, HBOptions(harmonics=13, tail=tail), topology=Topology.pure_slip(), guess=g)
             # whatever Newton does, the answer is never a consistent pure slip
             assert sol.consistent is False, (g, tail)
-            if sol.converged:
+            if _balanced(sol):
                 # a (degenerate) solution of the balance: the check names the failure
                 assert any("would stick" in v for v in sol.violations), sol.violations
                 # the public check gives the same verdict
-                assert check_solution(sol.topology, sol.z, nondimensional(m, tr), 13, tail) == sol.violations
+                assert check_solution(sol.topology, sol.detail.z, nondimensional(m, tr), 13, tail) == sol.violations
                 n_flagged += 1
             else:
                 assert sol.message.startswith("not converged") and not sol.violations
@@ -568,7 +573,7 @@ def test_pure_slip_where_the_motion_sticks_is_inconsistent():
     assert n_flagged >= 1
     # the same check passes the true stick-slip solution
     good = _hb(freq, amp, 13)
-    assert check_solution(good.topology, good.z, nondimensional(m, tr), 13, True) == ()
+    assert check_solution(good.topology, good.detail.z, nondimensional(m, tr), 13, True) == ()
 
 
 def test_pure_slip_balance_that_exists_but_would_stick_is_flagged():
@@ -586,7 +591,7 @@ def test_pure_slip_balance_that_exists_but_would_stick_is_flagged():
     assert ss.stick_intervals_per_period == 2 and ss.stick_fraction > 0.01
     sol = solve_hb(m, _track(freq, amp), HBOptions(harmonics=13), topology=Topology.pure_slip(),
                    guess=_den_hartog_guess(dh, 0.2))
-    assert sol.converged and not sol.consistent
+    assert _balanced(sol) and not sol.consistent
     assert _rel(sol.peak_u, dh.U) < TOL_SLIP_TAILED  # it is Den Hartog's motion ...
     stuck = [v for v in sol.violations if "would stick" in v]
     assert len(stuck) == 2  # ... and both reversals are flagged, with the hold force
@@ -608,7 +613,7 @@ def test_two_stick_where_the_motion_never_sticks_is_rejected():
     for tail in (True, False):
         sol = solve_hb(m, _track(freq, amp), HBOptions(harmonics=13, tail=tail), topology=Topology.two_stick(), guess=g)
         assert sol.consistent is False
-        if sol.converged:
+        if _balanced(sol):
             assert sol.violations and any("stick interval" in v for v in sol.violations), sol.violations
         else:
             assert sol.message.startswith("not converged")
@@ -627,7 +632,7 @@ def test_events_out_of_order_are_a_reported_violation():
     sol = solve_hb(m, _track(freq, amp), HBOptions(harmonics=13), topology=Topology.two_stick(),
                    guess=[td, td, U, tu, tu, -U])
     assert sol.consistent is False
-    if sol.converged:
+    if _balanced(sol):
         assert any(v.startswith("events out of order") for v in sol.violations), sol.violations
         assert math.isnan(sol.rms_acc)  # no reconstruction of a meaningless solution
     else:
@@ -743,10 +748,10 @@ def test_evaluate_has_the_true_jumps_at_a_stick_start():
     # z'' goes from -(k u_s + s mu_k N)/M (slipping in direction s) to eta''
     for tail in (True, False):
         s = _hb(freq, amp, 25, tail)
-        for i, k in enumerate(s.event_kind):
+        for i, k in enumerate(s.detail.event_kind):
             if k != "stick":
                 continue
-            t = s.event_tau[i] / s.omega
+            t = s.detail.event_tau[i] / s.omega
             e = s.evaluate([t - eps, t + eps])
             us = e["u"][1]
             sdir = e["phase"][0]
@@ -774,12 +779,12 @@ def test_evaluate_pure_slip_force_is_the_kinetic_square_wave():
 
 
 STEADY_KEYS = set(_steady(6.0, 1e-3).summary())
-HB_EXTRA = {"harmonics", "method", "topology", "residual", "iterations", "converged"}
-# keys of the time-domain summary that HBSolution.summary() lacks (bug, see the xfail)
-MISSING_NOW = {"transition_times_s", "transition_phases_rad", "transition_kinds", "locked"}
-# the time domain's search budget has no counterpart in the HB; the stability keys
-# reach HBSolution.summary() with the HB's own Floquet multipliers
-MISSING_NOW |= {"periods_run", "period_multiple", "floquet_multipliers", "max_abs_multiplier", "stable"}
+HB_EXTRA = {"harmonics", "method", "topology", "residual", "residual_norm", "iterations", "evaluations", "status",
+            "success"}
+# keys a time-domain summary may carry that the periodic-solution protocol names otherwise
+# (status/success, event phases and kinds) or that have no counterpart in the balance
+# (the time domain's search budget)
+NOT_IN_PROTOCOL = {"converged", "transition_times_s", "transition_phases_rad", "transition_kinds", "periods_run"}
 
 
 @pytest.mark.parametrize("freq,amp", [(6.0, 1e-3), (6.0, 566e-6)])
@@ -788,9 +793,10 @@ def test_summary_has_the_time_domain_keys_that_exist_and_the_hb_keys(freq, amp):
     S = sol.summary()
     json.dumps(S)  # JSON-ready
     assert HB_EXTRA <= set(S)
-    assert STEADY_KEYS - MISSING_NOW <= set(S), STEADY_KEYS - set(S)
+    assert STEADY_KEYS - NOT_IN_PROTOCOL <= set(S), STEADY_KEYS - set(S)
     assert S["harmonics"] == 25 and S["method"] == "events" and S["topology"] == sol.topology.label
-    assert S["converged"] is True and S["iterations"] == sol.iterations and S["residual"] == sol.residual
+    assert S["success"] is True and S["status"] == "converged"
+    assert S["iterations"] == sol.iterations and S["residual"] == sol.residual
     # values agree with the exact steady state's summary (tolerances of the tests above)
     T = _steady(freq, amp).summary()
     for key in ("rms_acc_m_s2", "peak_acc_m_s2", "rms_dq_N", "peak_dq_N", "u1_amplitude_m", "peak_u_m"):
@@ -803,10 +809,12 @@ def test_summary_has_the_time_domain_keys_that_exist_and_the_hb_keys(freq, amp):
     assert S["freq_hz"] == T["freq_hz"] and S["amp_m"] == T["amp_m"] and S["A"] == T["A"]
 
 
-def test_summary_has_all_keys_of_the_time_domain_summary():
-    S = _hb(6.0, 566e-6, 25).summary()
-    td_only = {"periods_run", "period_multiple", "floquet_multipliers", "max_abs_multiplier", "stable"}
-    assert (STEADY_KEYS - td_only) | HB_EXTRA <= set(S), STEADY_KEYS - set(S)
+def test_summary_is_the_protocol_summary():
+    sol = _hb(6.0, 566e-6, 25)
+    S = sol.summary()
+    assert S == PeriodicSolution.summary(sol)
+    assert S["event_kinds"] == [str(e.kind) for e in sol.events]
+    assert S["event_phases_rad"] == sorted(S["event_phases_rad"])
 
 
 # --------------------------------------------------------------------------------
@@ -819,9 +827,9 @@ def test_jit_gives_the_same_solution(tmp_path, monkeypatch):
     tr = _track(6.0, 1e-3)
     a = solve_hb(Y25, tr, HBOptions(harmonics=13))
     b = solve_hb(Y25, tr, HBOptions(harmonics=13, jit=True))
-    assert b.converged and b.consistent
+    assert b.success
     # same expressions, compiled: identical to rounding
-    np.testing.assert_allclose(b.z, a.z, rtol=0, atol=1e-13)
+    np.testing.assert_allclose(b.detail.z, a.detail.z, rtol=0, atol=1e-13)
     assert b.rms_acc == pytest.approx(a.rms_acc, rel=1e-12)
 
 
@@ -918,10 +926,10 @@ def _attractor_errors(sol, model, freq, A, k, mirror=False):
     Xu, rms, ph, kinds, fq = _exact_metrics(traj, t_sec, P, k)
     if mirror:
         ph = np.mod(ph + math.pi / k, TWO_PI)  # the mirror image half a track period later
-    assert sol.converged and sol.consistent, (sol.message, sol.violations)
-    assert sorted(sol.event_kind) == sorted(kinds)
+    assert sol.success, (sol.message, sol.violations)
+    assert sorted(sol.detail.event_kind) == sorted(kinds)
     ev = max(min(_circ(t, p) for p, kk in zip(ph, kinds) if kk == kind)
-             for t, kind in zip(sol.event_tau, sol.event_kind))
+             for t, kind in zip(sol.detail.event_tau, sol.detail.event_kind))
     lam = np.sort_complex(sol.floquet_multipliers)
     return {
         # the mirror image has the same |X_k|; with k = 1 the same X_1 (-u(t - T/2))
@@ -966,7 +974,7 @@ def test_one_stick_one_reversal_topology_and_its_mirror():
     assert a.topology == Topology((("stick", -1), ("reversal", 1)))
     assert b.topology == Topology((("stick", 1), ("reversal", -1)))
     # mirror: u_b(t) = -u_a(t - T/2) -> X_n(b) = (-1)^(n+1) X_n(a)
-    n = np.arange(a.options.harmonics + 1)
+    n = np.arange(a.detail.options.harmonics + 1)
     np.testing.assert_allclose(b.u_harmonics, (-1.0) ** (n + 1) * a.u_harmonics, rtol=0,
                                atol=1e-12 * np.max(np.abs(a.u_harmonics)))
     np.testing.assert_allclose(b.floquet_multipliers, a.floquet_multipliers, atol=1e-10)
@@ -1003,13 +1011,15 @@ def test_period_three_attractor():
     sol = _hb_on_attractor(MU3, 0.5, 5.0, 3, 24)
     e = _attractor_errors(sol, MU3, 0.5, 5.0, 3)
     print(e)
-    assert sol.topology.n_stick == 10 and len(sol.event_tau) == 20
+    assert sol.topology.n_stick == 10 and len(sol.detail.event_tau) == 20
     assert e["u_k"] < 3e-5 and e["rms_acc"] < 1.5e-7 and e["multipliers"] < 4e-4, e
     assert sol.stable and e["stable_td"]
     assert math.isclose(sol.period, 3 / 0.5, rel_tol=1e-15)
     S = sol.summary()
     assert S["period_multiple"] == 3
-    np.testing.assert_allclose(S["transition_times_s"], np.asarray(sol.event_tau) / (TWO_PI * 0.5 / 3), rtol=1e-15)
+    np.testing.assert_allclose(S["event_phases_rad"], np.sort(sol.detail.event_tau), rtol=1e-15)
+    np.testing.assert_allclose([e.time(sol.omega_base) for e in sol.events],
+                               np.sort(sol.detail.event_tau) / (TWO_PI * 0.5 / 3), rtol=1e-15)
 
 
 # Floquet multipliers of the classical points against the exact steady state's orbit.
@@ -1046,7 +1056,7 @@ def test_not_converged_has_no_floquet():
     topo, z = guess_from_steady_state(_steady(freq, amp))
     sol = solve_hb(Y25, _track(freq, amp), HBOptions(harmonics=25, max_iter=1), topology=topo,
                    guess=np.asarray(z) + 0.05)
-    assert not sol.converged
+    assert not _balanced(sol)
     assert sol.floquet is None and sol.stable is None and math.isnan(sol.max_abs_multiplier)
     S = sol.summary()
     assert S["stable"] is None and S["floquet_multipliers"] == []
@@ -1078,7 +1088,7 @@ def test_default_guess_of_a_period_two_attractor_comes_from_the_steady_state():
     track = hbfric.Track.harmonic(MU3.amplitude_for_ratio(4.0, 1.2), 1.2)
     sol = solve_hb(MU3, track, HBOptions(harmonics=16, period_multiple=2))
     ref = _hb_on_attractor(MU3, 1.2, 4.0, 2, 16)
-    assert sol.converged and sol.consistent and sol.period_multiple == 2
+    assert sol.success and sol.period_multiple == 2
     assert sol.u1_amplitude == pytest.approx(ref.u1_amplitude, rel=1e-12)
     assert sol.rms_acc == pytest.approx(ref.rms_acc, rel=1e-12)
     with pytest.raises(ValidationError) as ei:  # the period-1 balance needs its own guess here
@@ -1101,7 +1111,7 @@ def test_period_one_orbit_solved_as_period_two_is_the_same_orbit():
     assert topo.n_stick == 4
     s2 = solve_hb(Y25, ss.track, HBOptions(harmonics=14, period_multiple=2), topology=topo, guess=z)
     s1 = _hb(6.0, 566e-6, 7)
-    assert s2.converged and s2.consistent
+    assert s2.success
     assert np.max(np.abs(s2.u_harmonics[1::2])) < 1e-9 * s2.u1_amplitude
     np.testing.assert_allclose(s2.u_harmonics[0::2], s1.u_harmonics, rtol=0, atol=1e-9 * s1.u1_amplitude)
     assert s2.rms_acc == pytest.approx(s1.rms_acc, rel=1e-9)
@@ -1122,9 +1132,9 @@ def test_hb_peak_in_the_end_cell_of_a_piece():
 
     tr = _track(2.9, 5e-3)
     sol = solve_hb(Y25, tr, HBOptions(harmonics=25))
-    assert sol.converged and sol.consistent and sol.topology.label == "slip"
+    assert sol.success and sol.topology.label == "slip"
     T = TWO_PI / sol.omega
-    bps = np.sort(np.asarray(sol.event_tau) % TWO_PI) / sol.omega
+    bps = np.sort(np.asarray(sol.detail.event_tau) % TWO_PI) / sol.omega
     for attr, got in (("dQ", sol.peak_dq), ("z_acc", sol.peak_acc), ("u", sol.peak_u)):
         ref = dense_peak_abs(lambda t: sol.evaluate(t)[attr], bps, 0.0, T, n_total=100_000)
         assert got == pytest.approx(ref, rel=1e-9), attr
@@ -1146,7 +1156,7 @@ def test_hb_near_subharmonic_resonance_converges(n, amp, d):
     # H = 25): <= 1.8e-8 for these points and distances; 1e-7 leaves 5x.
     freq = Y25.f0 / n * (1.0 + d)
     sol = solve_hb(Y25, _track(freq, amp), HBOptions(harmonics=25))
-    assert sol.converged and sol.consistent, sol.message
+    assert sol.success, sol.message
     ss = steady_state(Y25, _track(freq, amp))
     e = _errors(sol, ss)
     for k in ("u1", "rms_acc", "peak_acc", "rms_dq", "peak_dq", "peak_u"):
@@ -1168,7 +1178,7 @@ def test_hb_at_subharmonic_resonance_refuses_with_a_suggestion_that_works(n, amp
         assert abs(f_new * n / Y25.f0 - 1.0) == pytest.approx(1e-6, rel=1e-4)
         sol = solve_hb(Y25, _track(f_new, amp))
         ss = steady_state(Y25, _track(f_new, amp))
-        assert sol.converged and sol.consistent, sol.message
+        assert sol.success, sol.message
         e = _errors(sol, ss)
         assert max(e[k] for k in ("u1", "rms_acc", "peak_acc", "rms_dq", "peak_dq", "peak_u")) < 1e-7, e
 
@@ -1178,7 +1188,7 @@ def test_hb_at_subharmonic_resonance_locked_state_is_solved():
     tr = _track(Y25.f0 / 2, 5e-3)
     assert Y25.amplitude_ratio(5e-3, Y25.f0 / 2) < 1.0
     sol = solve_hb(Y25, tr)
-    assert sol.converged and sol.consistent and sol.topology.locked
+    assert sol.success and sol.topology.locked
     assert _rel(sol.peak_acc, steady_state(Y25, tr).peak_acc) < 1e-12
 
 
@@ -1202,14 +1212,14 @@ def test_hb_with_equal_static_and_kinetic_friction_at_low_frequency():
     b = np.array([z[0], z[1], z[3], z[4]])
     assert np.all(np.diff(b) > 0) and b[-1] - b[0] < TWO_PI
     sol = solve_hb(m, tr, HBOptions(harmonics=25))
-    assert sol.converged and sol.consistent, (sol.message, sol.violations)
+    assert sol.success, (sol.message, sol.violations)
     # (not _errors: the steady state's own transition list still holds the zero-length
     # reversals, so its event comparison does not apply; the stick intervals do)
     assert _rel(sol.u_harmonics[1], ss.u_harmonics[1]) < 3e-7
     for k in ("rms_acc", "peak_acc", "rms_dq", "peak_dq", "peak_u"):
         assert _rel(getattr(sol, k), getattr(ss, k)) < 3e-7, k
     assert abs(sol.stick_fraction - ss.stick_fraction) < 3e-7
-    starts = sorted(float(t) for t, k in zip(sol.event_tau, sol.event_kind) if k == "stick")
+    starts = sorted(float(t) for t, k in zip(sol.detail.event_tau, sol.detail.event_kind) if k == "stick")
     exact = sorted((ss.omega * a) % TWO_PI for a, _ in ss.stick_intervals)
     assert max(_circ(a, b) for a, b in zip(starts, exact)) < 1e-6
 
@@ -1223,7 +1233,7 @@ def test_guess_whose_events_span_more_than_a_period_is_a_failed_solve():
     why (converged False), not a ValidationError from the friction pieces."""
     sol = solve_hb(Y25, _track(6.0, 1e-3), HBOptions(), topology=Topology.two_stick(),
                    guess=[0.0, 8.0, 0.5, 3.0, 9.5, -0.5])
-    assert not sol.converged and not sol.consistent
+    assert sol.status is Status.NOT_CONVERGED and not sol.consistent
     assert "span more than one period" in sol.message
     from hbfric.harmonic_balance import rounding_scale
 

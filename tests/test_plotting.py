@@ -310,7 +310,7 @@ def test_hb_period_figure_draws_one_orbit_period_of_a_period2_solution(wagon, tm
     exact = steady_state(model, track)
     assert exact.converged and exact.period_multiple == 2
     sol = solve_hb(model, track, HBOptions(harmonics=50, period_multiple=2))
-    assert sol.converged and sol.period == pytest.approx(2 / f)
+    assert sol.success and sol.period == pytest.approx(2 / f)
     fig = hb_period_figure(sol, exact=exact)
     ax_u = fig.axes[0]
     assert ax_u.get_xlim() == pytest.approx((0.0, 2 / f))

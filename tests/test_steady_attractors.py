@@ -228,7 +228,7 @@ def test_cli_hb_warns_on_an_unstable_orbit(capsys, monkeypatch):
     assert sym.symmetric and not sym.stable
     topo, z = hbm.guess_from_steady_state(sym)
     unstable = hbm.solve_hb(Y25, track, topology=topo, guess=z)
-    assert unstable.converged and unstable.stable is False
+    assert unstable.success and unstable.stable is False
     assert main(["hb", "--freq", "1.5", "--amp", "0.027043735178734735"]) == 0
     out, err = capsys.readouterr()
     assert "stable                       True" in out and "unstable" not in err  # the attractor from rest

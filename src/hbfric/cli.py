@@ -188,7 +188,8 @@ def _wheel_unloading(out) -> None:
     q = out.get("dq_over_q0")
     flag = bool(q is not None and math.isfinite(q) and q >= 1.0)
     out["wheel_unloading"] = flag
-    if flag and out.get("converged", True):
+    solved = out.get("converged", out.get("status", "converged") in ("converged", "inconsistent"))
+    if flag and solved:
         print(f"hbfric: warning: dQ/Q0 = {q:.3g} >= 1: the wheel unloads completely, where the model's "
               "permanent wheel-rail contact no longer holds (check --amp is in metres)", file=sys.stderr)
 
@@ -385,13 +386,16 @@ def cmd_hb(args) -> int:
         from .dlft import DLFTOptions, solve_dlft
 
         sol = solve_dlft(model, track, DLFTOptions(harmonics=args.harmonics))
+    from .solution import Status
+
     out = sol.summary()
     out["model"] = model.as_dict()
     out["track"] = track.as_list()
-    if sol.converged:
+    balanced = sol.status in (Status.CONVERGED, Status.INCONSISTENT)
+    if balanced:
         _finite_summary(out, _RESULT_KEYS, "harmonic balance")
     _wheel_unloading(out)
-    if args.plot and sol.converged and hasattr(sol, "evaluate"):
+    if args.plot and balanced:
         from .plotting import hb_period_figure, save
         from .steady import steady_state
 
@@ -401,14 +405,14 @@ def cmd_hb(args) -> int:
     else:
         for k in ("A", "topology", "rms_acc_m_s2", "peak_acc_m_s2", "rms_dq_N", "peak_dq_N", "dq_over_q0",
                   "wheel_unloading", "u1_amplitude_m", "stick_fraction", "period_multiple", "max_abs_multiplier",
-                  "stable", "residual", "iterations", "converged"):
+                  "stable", "residual", "iterations", "status"):
             print(f"{k:28s} {out.get(k)}")
-    if not sol.converged:
+    if not balanced:
         why = sol.message[len("not converged: "):] if sol.message.startswith("not converged: ") else sol.message
         print(f"hbfric: error: harmonic balance not converged: {why}", file=sys.stderr)
         return EXIT_SOLVE
-    if not out.get("consistent", True):
-        print(f"hbfric: warning: the solution violates its topology: {'; '.join(out['violations'])}", file=sys.stderr)
+    if not sol.consistent:
+        print(f"hbfric: warning: the solution violates its topology: {'; '.join(sol.violations)}", file=sys.stderr)
     if out.get("stable") is False:
         print(f"hbfric: warning: this periodic orbit is unstable (max |Floquet multiplier| "
               f"{out.get('max_abs_multiplier'):.4g} > 1): the motion does not settle on it", file=sys.stderr)

@@ -720,11 +720,11 @@ class _Engine:
             "u1_amplitude_m": sol.u1_amplitude, "u1_phase_rad": float(np.angle(sol.u_harmonics[sol.period_multiple])),
             "peak_u_m": sol.peak_u, "topology": topo.label, "n_stick": topo.n_stick if not topo.locked else 0,
             "residual": float(residual), "iterations": int(it), "step": float(step),
-            "consistent": bool(sol.consistent), "_events": sol.event_tau, "_kinds": sol.event_kind,
+            "consistent": bool(sol.consistent), "_events": sol.detail.event_tau, "_kinds": sol.detail.event_kind,
             "_uh": sol.u_harmonics, "_violations": sol.violations,
         })
-        if sol.converged and not any(v.startswith("events out of order") for v in sol.violations):
-            fl = getattr(sol, "floquet", None) or self.floquet(topo, np.array(z, float), lam, ev=sol._ev,
+        if not any(v.startswith("events out of order") for v in sol.violations):
+            fl = getattr(sol, "floquet", None) or self.floquet(topo, np.array(z, float), lam, ev=sol.detail.evaluator,
                                                                symmetric=self.symmetric)
         else:
             fl = None

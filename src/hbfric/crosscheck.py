@@ -413,11 +413,13 @@ def _compare_one(approx: dict, ss, tol: Tolerances, method: str) -> PointCheck:
 # the approximations, as dicts of comparable values
 # ----------------------------------------------------------------------------------
 def hb_values(sol) -> dict:
-    """Comparable values of an :class:`~hbfric.harmonic_balance.HBSolution` (or a DLFT one),
+    """Comparable values of a harmonic-balance :class:`~hbfric.solution.PeriodicSolution` (events or DLFT),
     with the stability of its orbit: the solution's own ``stable`` when it has one, else
     the exact monodromy at its events (:func:`hbfric.stability.floquet_of_hb`)."""
+    from .solution import Status
+
     d = sol.summary()
-    if not d.get("converged", False):
+    if sol.status not in (Status.CONVERGED, Status.INCONSISTENT):
         d["topology"] = "not converged"
         return d
     d.update(orbit_stability(sol))
@@ -488,8 +490,8 @@ def slip_only_values(model: Oscillator, track: Track, harmonics: int = 25, tail:
     consistency check is switched off: it reports what that assumption computes."""
     from . import harmonic_balance as hbm
     from .describing import describing_response
-
     from .errors import SolverError
+    from .solution import Status
 
     p = track.primary
     try:
@@ -505,7 +507,7 @@ def slip_only_values(model: Oscillator, track: Track, harmonics: int = 25, tail:
     opts = hbm.HBOptions(harmonics=harmonics, tail=tail, check_consistency=False)
     sol = hbm.solve_hb(model, track, opts, topology=hbm.Topology.pure_slip(), guess=z0)
     d = hb_values(sol)
-    d["stick_fraction"] = 0.0 if sol.converged else math.nan
+    d["stick_fraction"] = 0.0 if sol.status is not Status.NOT_CONVERGED else math.nan
     return d
 
 
@@ -849,12 +851,14 @@ def _reseeded_stability(model, track, seed, values, harmonics, tail) -> dict:
     monodromy needs the event unknowns, which a branch file does not keep); nothing
     when the re-solve does not land on the branch's point (u1 within 1e-6)."""
     from .harmonic_balance import HBOptions, solve_hb
+    from .solution import Status
 
     try:
         sol = solve_hb(model, track, HBOptions(harmonics=harmonics, tail=tail), topology=seed[0], guess=seed[1])
     except (ValidationError, ValueError, ArithmeticError):
         return {}
-    if not sol.converged or not abs(sol.u1_amplitude - values.get("u1_amplitude_m", math.nan)) <= \
+    balanced = sol.status in (Status.CONVERGED, Status.INCONSISTENT)
+    if not balanced or not abs(sol.u1_amplitude - values.get("u1_amplitude_m", math.nan)) <= \
             1e-6 * max(abs(values.get("u1_amplitude_m", 0.0)), model.lock_zone):
         return {}
     st = orbit_stability(sol)

@@ -65,7 +65,7 @@ SX step function with ``if_else`` switching, folded over the samples by
 The nonsmooth system is solved by MINPACK's Powell hybrid method
 (``scipy.optimize.root(method="hybr")``) with that Jacobian: a plain damped Newton with
 a residual line search stalls on the switching kinks in stick-slip, the trust-region
-dogleg does not (measured). ``converged`` means ``max |R| <= tol``, checked here.
+dogleg does not (measured). ``Status.CONVERGED`` means ``max |R| <= tol``, checked here.
 Globalisation, measured on 15 Y25 points (3..12 Hz, pure sliding and stick-slip): a
 failed solve is retried with ``4 eps`` and continued back to ``eps``; if that fails, a
 ladder of harmonic counts ``1, 3, 7, 15, 25, 50, ..., H`` is climbed, each rung's solution
@@ -130,16 +130,15 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from . import stability
+from . import fourier, stability
 from .errors import ValidationError
 from .validation import DLFT_MAX_HARMONICS, check_fields
 from .harmonic_balance import nondimensional
 from .model import Oscillator, Track
-
-TWO_PI = 2.0 * math.pi
+from .solution import TWO_PI, Event, EventKind, Method, Phase, PeriodicSolution, Status, Topology
 FORMULATIONS = ("velocity", "displacement")
 
-__all__ = ["DLFTOptions", "DLFTSolution", "solve_dlft", "default_samples", "default_epsilon", "build_time"]
+__all__ = ["DLFTDetail", "DLFTOptions", "DLFTSamples", "solve_dlft", "default_samples", "default_epsilon", "build_time"]
 
 
 # ----------------------------------------------------------------------------------
@@ -370,127 +369,113 @@ class DLFTOptions:
         return default_samples(self.harmonics) if self.samples is None else self.samples
 
 
+#: what :attr:`PeriodicSolution.residual` of the DLFT measures
+RESIDUAL_NORM = "max-norm of the harmonic balance R(z) = L z + Lambda(z) - G (non-dimensional, units of mu_s N)"
+
+
 @dataclass(frozen=True)
-class DLFTSolution(stability.StabilityFields):
-    """A DLFT harmonic-balance periodic steady state (SI units unless stated).
+class DLFTSamples:
+    """The time samples of a DLFT solution over one period (non-dimensional).
+
+    Attributes
+    ----------
+    tau : ndarray
+        Sample phases ``2 pi m / N`` (rad).
+    x, v : ndarray
+        ``x = u / z_l`` and ``x' = dx/dtau`` of the series at the samples.
+    f, f_alt, frac : ndarray
+        The corrected friction force at each sample (units of ``mu_s N``), the other force
+        of a cell split by a breakaway and the fraction of the cell at it (the cell
+        average is ``f + frac (f_alt - f)``).
+    stick : ndarray
+        Stick weight of each cell (0..1).
+    g : ndarray
+        The forcing ``g`` at the samples.
+    """
+
+    tau: np.ndarray
+    x: np.ndarray
+    v: np.ndarray
+    f: np.ndarray
+    f_alt: np.ndarray
+    frac: np.ndarray
+    stick: np.ndarray
+    g: np.ndarray
+
+    @property
+    def force(self) -> np.ndarray:
+        """Cell-averaged force ``f + frac (f_alt - f)`` (units of ``mu_s N``)."""
+        return self.f + self.frac * (self.f_alt - self.f)
+
+
+@dataclass(frozen=True)
+class DLFTDetail:
+    """The DLFT's own data of a solution (:attr:`PeriodicSolution.detail`).
 
     Attributes
     ----------
     model, track, options : the inputs
     z : ndarray
-        The unknowns, non-dimensional real layout ``[X_0, a_1, b_1, ...]`` of ``u / z_l``.
-    u_harmonics, F_harmonics, acc_harmonics, dq_harmonics : complex arrays ``X_0..X_H``
-        of ``u`` (m), ``F`` (N), ``z''`` (m/s^2), ``dQ`` (N), convention of
-        :mod:`hbfric.metrics` (time ``t = tau / omega``). ``F`` is the DFT of the
-        corrected force; ``z''`` and ``dQ`` follow from the balance.
-    u1_amplitude : ``|X_1|`` of ``u`` (m)
-    rms_acc, peak_acc, rms_dq, peak_dq, dq_over_q0, peak_u : from the time samples
-        (force sampled and cell-averaged; ``u`` from the series, its peak on a grid 8x
-        finer)
-    stick_fraction : stuck share of the period from the samples (sub-sample
-        interpolated at the transitions)
-    stick_intervals : ``(k, 2)`` start and end phases (rad of ``tau``) of the stick runs
-        longer than the label threshold (see :attr:`topology`)
-    topology : ``"locked"``, ``"slip"`` or ``"stick-slip(k)"``: the count ``k`` of stick
-        runs lasting at least ``max(2 samples, 2 % of the period)``; shorter runs are
-        the DLFT's rendering of a reversal (the force sweeps from ``+-r`` to ``-+1``;
-        measured 0.2..1.1 % of the period per reversal at H = 7..50), so a genuine stick
-        shorter than 2 % of the period is labelled ``"slip"`` (its time still counts in
-        ``stick_fraction``)
-    A : non-dimensional amplitude of the primary harmonic
-    converged : ``max |R| <= tol``; residual : that max-norm; iterations : residual
-        evaluations of the solver; periodic : the correction's end state repeated
-        between the last two sweeps
-    message : what happened; solve_time_s : wall time of the solve (graph build
-        excluded, see ``build_time_s``)
+        The unknowns, non-dimensional real layout ``[X_0, a_1, b_1, ...]`` of ``u / z_l``
+        (:func:`hbfric.fourier.to_real`).
+    nondim : the non-dimensional parameters of the point
+    samples : DLFTSamples
+    stick_runs : ndarray, shape (n, 2)
+        ``[start, end]`` phases (rad) of the stick runs long enough to be sticks
+        (:func:`_stick_runs`); shorter stuck runs are the DLFT's rendering of a reversal.
+    periodic : bool
+        The stick/slip correction's end state repeated between its last two sweeps.
+    build_time_s : float
+        casadi graph build time of the solve (s; 0 when cached).
     """
 
     model: Oscillator
     track: Track
-    options: DLFTOptions
+    options: "DLFTOptions"
     z: np.ndarray
-    u_harmonics: np.ndarray
-    F_harmonics: np.ndarray
-    acc_harmonics: np.ndarray
-    dq_harmonics: np.ndarray
-    u1_amplitude: float
-    rms_acc: float
-    peak_acc: float
-    rms_dq: float
-    peak_dq: float
-    dq_over_q0: float
-    peak_u: float
-    stick_fraction: float
-    stick_intervals: np.ndarray
-    topology: str
-    A: float
-    converged: bool
-    residual: float
-    iterations: int
-    periodic: bool
-    message: str
-    solve_time_s: float
+    nondim: object
+    samples: DLFTSamples = field(repr=False)
+    stick_runs: np.ndarray = field(repr=False)
+    periodic: bool = True
     build_time_s: float = 0.0
-    samples: dict = field(default_factory=dict, repr=False)
-    floquet: object = None
 
     @property
-    def freq_hz(self) -> float:
-        return self.track.primary.freq_hz
+    def locked(self) -> bool:
+        return bool(np.all(self.samples.stick > 0.5))
 
-    @property
-    def omega(self) -> float:
-        return self.track.primary.omega
+    def x_at(self, tau, derivative: int = 0) -> np.ndarray:
+        """The series ``d^m x / dtau^m`` at phases ``tau`` (rad), ``m = derivative``."""
+        return fourier.evaluate(fourier.from_real(self.z), 1.0, np.atleast_1d(tau), derivative)
 
-    @property
-    def stick_intervals_per_period(self) -> int:
-        return 1 if self.topology == "locked" else int(len(self.stick_intervals))
+    def evaluate(self, t):
+        """The orbit at times ``t`` (s): ``u`` and ``u'`` from the series, ``F`` the
+        cell-averaged force of the sample cell containing ``t`` (held over the cell),
+        ``z'' = -(k u + c u' + F)/M`` and ``dQ = m eta'' + M z''``; ``phase`` 0 in a stuck
+        cell (stick weight > 1/2), else the sign of the force.
 
-    def summary(self) -> dict:
-        """The scalar results as a JSON-ready dict: the keys of
-        :meth:`hbfric.harmonic_balance.HBSolution.summary`, ``"method": "dlft"``."""
-        ev_tau, ev_kind = [], []
-        for a, b in self.stick_intervals:
-            ev_tau += [float(a), float(b)]
-            ev_kind += ["stick", "breakaway"]
-        violations = [] if self.periodic else ["the stick/slip correction did not repeat over the last two sweeps"]
-        return {
-            "freq_hz": self.freq_hz,
-            "amp_m": self.track.primary.amp_m,
-            "A": self.A,
-            "harmonics": self.options.harmonics,
-            "period_multiple": 1,
-            "method": "dlft",
-            "tail": False,
-            "topology": self.topology,
-            "rms_acc_m_s2": self.rms_acc,
-            "peak_acc_m_s2": self.peak_acc,
-            "rms_dq_N": self.rms_dq,
-            "peak_dq_N": self.peak_dq,
-            "dq_over_q0": self.dq_over_q0,
-            # dQ/Q0 >= 1: the wheel unloads; the model's permanent contact no longer holds
-            "wheel_unloading": bool(self.dq_over_q0 >= 1.0) if math.isfinite(self.dq_over_q0) else None,
-            "peak_u_m": self.peak_u,
-            "u1_amplitude_m": self.u1_amplitude,
-            "u1_phase_rad": float(np.angle(self.u_harmonics[1])) if len(self.u_harmonics) > 1 else 0.0,
-            "stick_fraction": self.stick_fraction,
-            "stick_intervals_per_period": self.stick_intervals_per_period,
-            "event_phases_rad": ev_tau,
-            "transition_times_s": [x / self.omega for x in ev_tau],
-            "transition_phases_rad": list(ev_tau),
-            "transition_kinds": list(ev_kind),
-            "locked": self.topology == "locked",
-            "event_kinds": ev_kind,
-            "residual": self.residual,
-            "iterations": self.iterations,
-            "converged": self.converged,
-            "consistent": bool(self.converged and self.periodic),
-            "violations": violations,
-            "message": self.message,
-            "floquet_multipliers": [[float(z.real), float(z.imag)] for z in self.floquet_multipliers],
-            "max_abs_multiplier": self.max_abs_multiplier,
-            "stable": self.stable,
-        }
+        Returns
+        -------
+        dict of arrays: ``t, u, v, F, z_acc, dQ, phase``.
+        """
+        t = np.atleast_1d(np.asarray(t, dtype=float))
+        m = self.model
+        w = self.track.primary.omega
+        tau = w * t
+        smp = self.samples
+        N = len(smp.tau)
+        cell = np.rint((tau % TWO_PI) / (TWO_PI / N)).astype(int) % N
+        u = self.x_at(tau) * m.lock_zone
+        v = self.x_at(tau, 1) * m.lock_zone * w
+        F = smp.force[cell] * m.static_friction
+        z_acc = -(m.k * u + m.c * v + F) / m.M
+        dQ = m.m * self.track.eta_ddot(t) + m.M * z_acc
+        phase = np.where(smp.stick[cell] > 0.5, 0, np.where(smp.f[cell] >= 0, 1, -1)).astype(int)
+        return {"t": t, "u": u, "v": v, "F": F, "z_acc": z_acc, "dQ": dQ, "phase": phase}
+
+    def segments(self) -> list:
+        """The stick/slip pattern as :class:`hbfric.stability.Segment` pieces
+        (:func:`segments_of_dlft`)."""
+        return segments_of_dlft(self)
 
 
 # ----------------------------------------------------------------------------------
@@ -635,20 +620,33 @@ def _unbounded_verdict(model, track, nd, G):
     return None
 
 
+@dataclass(frozen=True)
+class _Count:
+    """Work of a solve: ``iterations`` (Jacobian evaluations, each a linearisation of the
+    balance: MINPACK's and the polishing Newton steps') and ``evaluations`` (residuals)."""
+
+    iterations: int = 0
+    evaluations: int = 0
+
+    def __add__(self, other: "_Count") -> "_Count":
+        return _Count(self.iterations + other.iterations, self.evaluations + other.evaluations)
+
+
 def _solve(funs, z0, G, P, tol, max_iter):
     """Powell hybrid (MINPACK hybrj) with the exact casadi Jacobian, then a few Newton
-    steps to polish. Returns ``(z, residual, evaluations, ok, why)``."""
+    steps to polish. Returns ``(z, residual, count, ok, why)`` (``count`` a :class:`_Count`)."""
     from scipy.optimize import root
 
     fun, fres = funs[0], funs[1]
     n = len(z0)
-    count = [0]
+    count = [0, 0]  # residual evaluations, Jacobian evaluations
 
     def F(z):
         count[0] += 1
         return np.asarray(fres(z, G, P), dtype=float).ravel()
 
     def J(z):
+        count[1] += 1
         return np.asarray(fun(z, G, P)[1], dtype=float)
 
     with np.errstate(all="ignore"):
@@ -671,7 +669,7 @@ def _solve(funs, z0, G, P, tol, max_iter):
         z, r, nr = z + dz, rn, nn
     ok = nr <= tol
     why = "converged" if ok else f"not converged: residual {nr:.3g} > tol {tol:.3g} ({sol.message.strip()})"
-    return z, nr, count[0], ok, why
+    return z, nr, _Count(count[1], count[0]), ok, why
 
 
 def _solve_retry(funs, z0, G, P, tol, max_iter):
@@ -693,8 +691,9 @@ def _solve_retry(funs, z0, G, P, tol, max_iter):
 
 
 def _stick_runs(stw, H, N):
-    """Stick runs ``(start, end)`` (rad) of the cyclic cell weights, those long enough
-    for the topology label, and the label."""
+    """Stick runs ``(start, end)`` (rad; ``start`` in ``[0, 2 pi)``, ``end = start +
+    duration``) of the cyclic cell weights, those long enough to count as sticks, and
+    the count as a label."""
     h = TWO_PI / N
     stuck = stw > 0.5
     if stuck.all():
@@ -719,13 +718,19 @@ def _stick_runs(stw, H, N):
         if dur < min_len:
             continue
         start = (run[0] * h - 0.5 * h + (1.0 - float(stw[run[0]])) * h) % TWO_PI
-        out.append((start, (start + dur) % TWO_PI))
+        out.append((start, start + dur))
     lab = "slip" if not out else f"stick-slip({len(out)})"
     return np.array(out).reshape(-1, 2), lab
 
 
-def _finish(model, track, opts, nd, G, z, lam, alt, frac, stw, res, its, ok, periodic, why, elapsed, bt,
-            locked=False):
+def _finish(model, track, opts, nd, G, z, lam, alt, frac, stw, res, count, status, periodic, why, elapsed, bt,
+            locked=False) -> PeriodicSolution:
+    """The :class:`PeriodicSolution` of the DLFT unknowns ``z`` with their samples.
+
+    The metrics come from the time samples (cell-averaged force, so ``z''`` and ``dQ``
+    keep their jumps) whatever the status; the topology and events from the samples'
+    stick/slip pattern (:func:`segments_of_dlft`); the Floquet analysis only when the
+    balance converged."""
     H, N = opts.harmonics, opts.n_samples
     fs = model.static_friction
     zl = model.lock_zone
@@ -736,9 +741,9 @@ def _finish(model, track, opts, nd, G, z, lam, alt, frac, stw, res, its, ok, per
     g = E @ G
     lq = lam + frac * (alt - lam)
     Fz = D @ lq
-    Xc = _to_complex(z)
-    Fc = _to_complex(Fz)
-    Gc = _to_complex(G)
+    Xc = fourier.from_real(z)
+    Fc = fourier.from_real(Fz)
+    Gc = fourier.from_real(G)
     n = np.arange(H + 1)
     acc_nd = -(Xc * (1.0 + 1j * n * c2) + Fc)
     acc_h = acc_nd * fs / model.M
@@ -761,30 +766,67 @@ def _finish(model, track, opts, nd, G, z, lam, alt, frac, stw, res, its, ok, per
     else:
         runs, label = _stick_runs(stw, H, N)
         sf = float(np.clip(np.mean(stw), 0.0, 1.0))
-    sol = DLFTSolution(
-        model=model, track=track, options=opts, z=np.asarray(z, dtype=float),
+    samples = DLFTSamples(tau=TWO_PI * np.arange(N) / N, x=x, v=v, f=np.asarray(lam, float),
+                          f_alt=np.asarray(alt, float), frac=np.asarray(frac, float), stick=np.asarray(stw, float),
+                          g=g)
+    detail = DLFTDetail(model=model, track=track, options=opts, z=np.asarray(z, dtype=float), nondim=nd,
+                        samples=samples, stick_runs=runs, periodic=bool(periodic), build_time_s=float(bt))
+    violations = []
+    if not periodic:
+        violations.append("the stick/slip correction did not repeat over the last two sweeps")
+    segs = [] if label == "locked" else segments_of_dlft(detail)
+    topology, events = _topology_of(segs, label, track.primary.omega)
+    if label != "locked" and not segs:
+        violations.append("the samples show no periodic stick/slip pattern (fewer than two events)")
+    if status is Status.CONVERGED and violations:
+        status = Status.INCONSISTENT
+    floquet = None
+    if status in (Status.CONVERGED, Status.INCONSISTENT):
+        segs_f = segs if label != "locked" else segments_of_dlft(detail)
+        if segs_f:
+            floquet = stability.floquet_from_segments(model, track, segs_f, period=TWO_PI / track.primary.omega)
+    return PeriodicSolution(
+        model=model, track=track, method=Method.DLFT, status=status, message=why, period_multiple=1,
+        topology=topology, events=events, stick_intervals=runs, stick_fraction=sf,
         u_harmonics=Xc * zl, F_harmonics=Fc * fs, acc_harmonics=acc_h, dq_harmonics=dq_h,
-        u1_amplitude=float(abs(Xc[1])) * zl if H >= 1 else 0.0,
+        u1_amplitude=float(abs(Xc[1])) * zl if H >= 1 else 0.0, peak_u=peak_u,
         rms_acc=rms_acc, peak_acc=peak_acc, rms_dq=rms_dq, peak_dq=peak_dq, dq_over_q0=peak_dq / model.Q0,
-        peak_u=peak_u, stick_fraction=sf, stick_intervals=runs, topology=label,
-        A=model.amplitude_ratio(track.primary.amp_m, track.primary.freq_hz),
-        converged=bool(ok), residual=float(res), iterations=int(its), periodic=bool(periodic), message=why,
-        solve_time_s=float(elapsed), build_time_s=float(bt),
-        samples={"tau": TWO_PI * np.arange(N) / N, "x": x, "v": v, "f": lam, "f_alt": alt, "frac": frac,
-                 "stick": stw, "g": g},
-    )
-    if not ok:
-        return sol
-    from dataclasses import replace
-
-    return replace(sol, floquet=floquet_of_dlft(sol))
+        residual=float(res), residual_norm=RESIDUAL_NORM, iterations=int(count.iterations),
+        evaluations=int(count.evaluations), consistent=status is Status.CONVERGED, violations=tuple(violations),
+        floquet=floquet, solve_time_s=float(elapsed), detail=detail)
 
 
-def segments_of_dlft(sol: DLFTSolution):
-    """The stick/slip pattern of a DLFT solution as :class:`hbfric.stability.Segment`
-    pieces over one period (absolute time ``t = tau / omega``).
+def _topology_of(segs, label: str, omega: float):
+    """Topology and events of the segments of a DLFT solution (:func:`segments_of_dlft`).
 
-    Sticks are the labelled stick runs (:attr:`DLFTSolution.stick_intervals`, their
+    Each segment starts with an event: a stick, the breakaway of a slip after a stick,
+    else a reversal. Without segments (no periodic pattern in the samples) the label's
+    count of sticks stands in: pure slip, or that many sticks of alternating direction.
+    """
+    if label == "locked":
+        return Topology(()), ()
+    if segs:
+        events = []
+        for i, sg in enumerate(segs):
+            prev = segs[i - 1].phase
+            kind = (EventKind.STICK if sg.phase == 0 else EventKind.BREAKAWAY if prev == 0
+                    else EventKind.REVERSAL)
+            events.append(Event(omega * sg.t0, kind))
+        try:
+            return Topology.from_phases([sg.phase for sg in segs]), tuple(events)
+        except ValidationError:
+            pass
+    n = int(label[len("stick-slip("):-1]) if label.startswith("stick-slip(") else 0
+    if n == 0:
+        return Topology.pure_slip(), ()
+    return Topology(tuple((EventKind.STICK, -1 if i % 2 == 0 else 1) for i in range(n))), ()
+
+
+def segments_of_dlft(d: DLFTDetail):
+    """The stick/slip pattern of a DLFT solution (its :class:`DLFTDetail`) as
+    :class:`hbfric.stability.Segment` pieces over one period (absolute time ``t = tau / omega``).
+
+    Sticks are the labelled stick runs (:attr:`DLFTDetail.stick_runs`, their
     sub-sample interpolated start and end); a shorter stuck run is the DLFT's rendering
     of a reversal, placed at its middle; elsewhere the slip direction is the sign of the
     corrected force (``f = s r`` while slipping in direction ``s``), and a direct sign
@@ -796,27 +838,26 @@ def segments_of_dlft(sol: DLFTSolution):
     Returns an empty list when the samples show no periodic stick/slip pattern (fewer
     than two events).
     """
-    smp = sol.samples
-    N = len(smp["tau"])
+    smp = d.samples
+    N = len(smp.tau)
     h = TWO_PI / N
-    w = sol.omega
-    zl = sol.model.lock_zone
+    w = d.track.primary.omega
+    zl = d.model.lock_zone
     T = TWO_PI / w
-    z = sol.z
-    H = sol.options.harmonics
-    nh = np.arange(1, H + 1)
+    z = d.z
+    nh = np.arange(1, d.options.harmonics + 1)
 
     def x_at(tau):
         tau = np.atleast_1d(tau)
         return z[0] + np.cos(np.outer(tau, nh)) @ z[1::2] + np.sin(np.outer(tau, nh)) @ z[2::2]
 
-    if sol.topology == "locked":
+    if d.locked:
         return [stability.Segment(stability.STICK, 0.0, T, float(x_at(0.0)[0]) * zl)]
-    runs = np.asarray(sol.stick_intervals, dtype=float).reshape(-1, 2)
-    tau = smp["tau"]
+    runs = np.asarray(d.stick_runs, dtype=float).reshape(-1, 2)
+    tau = smp.tau
     # per sample: 0 inside a labelled stick, None in a short stuck run, else the slip sign
-    lab = np.where(np.asarray(smp["f"]) >= 0, 1, -1).astype(object)
-    lab[np.asarray(smp["stick"]) > 0.5] = None
+    lab = np.where(np.asarray(smp.f) >= 0, 1, -1).astype(object)
+    lab[np.asarray(smp.stick) > 0.5] = None
     for a, b in runs:
         inside = ((tau - a) % TWO_PI) <= ((b - a) % TWO_PI)
         lab[inside] = 0
@@ -842,7 +883,7 @@ def segments_of_dlft(sol: DLFTSolution):
                 if gap:
                     t_rev = tau[prev_i] + 0.5 * (gap + 1) * h
                 else:
-                    v0, v1 = smp["v"][prev_i], smp["v"][i]
+                    v0, v1 = smp.v[prev_i], smp.v[i]
                     t_rev = tau[prev_i] + h * (v0 / (v0 - v1) if v0 != v1 else 0.5)
                 events.append((t_rev % TWO_PI, cur))
         prev, prev_i, gap = cur, i, 0
@@ -859,7 +900,7 @@ def segments_of_dlft(sol: DLFTSolution):
     return [stability.Segment(int(ph), te / w, t1 / w, u) for (te, ph), t1, u in zip(events, ends, u0)]
 
 
-def floquet_of_dlft(sol: DLFTSolution):
+def floquet_of_dlft(sol: PeriodicSolution):
     """Floquet multipliers of the orbit a DLFT solution describes: its stick/slip
     pattern and event instants (:func:`segments_of_dlft`) through the exact monodromy
     of :func:`hbfric.stability.floquet_from_segments` (closed-form slip flows, saltation
@@ -869,18 +910,14 @@ def floquet_of_dlft(sol: DLFTSolution):
     The DLFT's events are only as good as its truncated, sampled balance: the multipliers
     carry the error of its event instants (see the module docstring's accuracy note).
     """
-    if not sol.converged:
-        return None
-    segs = segments_of_dlft(sol)
-    if not segs:
-        return None
-    return stability.floquet_from_segments(sol.model, sol.track, segs, period=TWO_PI / sol.omega)
+    return stability.floquet_of_hb(sol)
 
 
 # ----------------------------------------------------------------------------------
 # the public solve
 # ----------------------------------------------------------------------------------
-def solve_dlft(model: Oscillator, track: Track, options: DLFTOptions | None = None, *, guess=None) -> DLFTSolution:
+def solve_dlft(model: Oscillator, track: Track, options: DLFTOptions | None = None, *,
+               guess=None) -> PeriodicSolution:
     """Periodic steady state by AFT harmonic balance with the Dynamic Lagrangian.
 
     Solves ``R(z) = L z + Lambda(z) - G = 0`` (module docstring) for the harmonics
@@ -895,9 +932,9 @@ def solve_dlft(model: Oscillator, track: Track, options: DLFTOptions | None = No
         (orders ``<= H``).
     options : DLFTOptions, optional
     guess : optional
-        Initial state: a solution object with ``u_harmonics`` (e.g. a previous
-        :class:`DLFTSolution`, an HB solution or a time-domain steady state), a complex
-        array of ``u`` harmonics (m, :mod:`hbfric.metrics` convention), or a real
+        Initial state: a solution object with ``u_harmonics`` (a previous
+        :class:`PeriodicSolution` of period ``T``), a complex array of ``u`` harmonics
+        (m, :mod:`hbfric.fourier` convention), or a real
         vector of the ``2 H + 1`` non-dimensional unknowns. Default: the describing
         function (first harmonic with equivalent viscous damping); ignored when the
         track cannot break the suspension loose (``max |g| <= 1``, i.e. ``A <= 1``),
@@ -905,11 +942,13 @@ def solve_dlft(model: Oscillator, track: Track, options: DLFTOptions | None = No
 
     Returns
     -------
-    DLFTSolution
-        Non-convergence is reported in ``converged`` and ``message``, never raised;
-        so is a balance that converged to an orbit the motion cannot have (at an
-        undamped primary resonance with too little friction, ``_unbounded_verdict``:
-        ``converged`` False, the exact steady state's "unbounded response" message).
+    PeriodicSolution
+        ``method`` :attr:`Method.DLFT`, ``detail`` a :class:`DLFTDetail`. Non-convergence
+        is reported in ``status`` (NOT_CONVERGED) and ``message``, never raised; so is a
+        balance that converged to an orbit the motion cannot have (at an undamped
+        primary resonance with too little friction, ``_unbounded_verdict``: UNBOUNDED,
+        with the exact steady state's "unbounded response" message). A balance whose
+        correction is not periodic is INCONSISTENT.
 
     Raises
     ------
@@ -934,7 +973,8 @@ def solve_dlft(model: Oscillator, track: Track, options: DLFTOptions | None = No
         z = np.zeros(2 * H + 1)
         _, E, _, _ = _bases(H, N)
         g = E @ G
-        return _finish(model, track, opts, nd, G, z, g, g, np.zeros(N), np.ones(N), 0.0, 0, True, True,
+        return _finish(model, track, opts, nd, G, z, g, g, np.zeros(N), np.ones(N), 0.0, _Count(), Status.CONVERGED,
+                       True,
                        "locked: the holding force never reaches mu_s N (max |k u + M eta''| <= mu_s N)",
                        time.perf_counter() - t0, 0.0, locked=True)
     how = "user guess"
@@ -950,7 +990,7 @@ def solve_dlft(model: Oscillator, track: Track, options: DLFTOptions | None = No
     if direct:
         z, res, its, ok, why = _solve_retry(funs, z0, G, P, opts.tol, opts.max_iter)
     else:  # a describing-function guess is too far for H > 25: start on the ladder
-        z, res, its, ok, why = z0, math.inf, 0, False, "skipped"
+        z, res, its, ok, why = z0, math.inf, _Count(), False, "skipped"
     if not ok and H > 1:
         # globalisation: climb a ladder of harmonic counts from the same guess, each
         # rung's solution the next rung's guess (measured: turns most stick-slip
@@ -980,12 +1020,13 @@ def solve_dlft(model: Oscillator, track: Track, options: DLFTOptions | None = No
     lam, alt, frac, stw, mism = [np.asarray(v, dtype=float).ravel() for v in funs[2](z, G, P)]
     elapsed = time.perf_counter() - t0
     periodic = float(mism[0]) <= 1e-9 * max(1.0, float(np.max(np.abs(z))))
+    status = Status.CONVERGED if ok else Status.NOT_CONVERGED
     if ok and not periodic:
         why = "converged, but the stick/slip correction is not periodic (no slip in the period?)"
     unbounded = _unbounded_verdict(model, track, nd, G)
     if unbounded is not None:
-        ok = False
+        status = Status.UNBOUNDED
         why = (f"not converged: no bounded steady state -- {unbounded} (the balance reached u1 = "
                f"{abs(_to_complex(z)[1]) * model.lock_zone:.3g} m, residual {res:.3g})")
     why = f"{why}; initial guess: {how}"
-    return _finish(model, track, opts, nd, G, z, lam, alt, frac, stw, res, its, ok, periodic, why, elapsed, bt)
+    return _finish(model, track, opts, nd, G, z, lam, alt, frac, stw, res, its, status, periodic, why, elapsed, bt)

@@ -44,14 +44,14 @@ one orbit period ``k T``, a track component of order ``p`` enters ``g`` at order
 ``k p``, ``Omega = omega / (k omega0)``, and the topology lists the events of the whole
 orbit period. Nothing else changes (the tail, the elimination and the checks are
 written in ``tau``). The harmonics of the result are multiples of ``omega / k``; the
-excitation frequency is harmonic ``k`` (``HBSolution.u1_amplitude`` is ``|X_k|``).
+excitation frequency is harmonic ``k`` (``PeriodicSolution.u1_amplitude`` is ``|X_k|``).
 Asymmetric orbits need nothing special: every harmonic ``n = 1..H`` is balanced and
 the events are independent unknowns.
 
 Stability. The slip phases are linear, so the exact monodromy of the orbit follows
 from its event instants and states alone (:mod:`hbfric.stability`): every converged
 solution carries the Floquet multipliers of the orbit it describes
-(``HBSolution.floquet``), exact to the accuracy of its events.
+(``PeriodicSolution.floquet``), exact to the accuracy of its events.
 
 The locked state (no event: ``x = x_s``, ``f = g - x_s`` with ``|g - x_s| <= 1``) is a
 solution like any other. After a solve the solution's consistency is checked (ordered
@@ -64,7 +64,7 @@ from __future__ import annotations
 import functools
 import math
 import time
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 
 import numpy as np
 
@@ -75,10 +75,11 @@ from ._generated._ns import NUMPY, casadi_namespace
 from .errors import SolverError, ValidationError
 from .validation import check_fields
 from .model import Oscillator, Track
+from .solution import TWO_PI, Event, EventKind, Method, PeriodicSolution, Status, Topology
 
-REVERSAL = "reversal"
-STICK_EVENT = "stick"
-TWO_PI = 2.0 * math.pi
+#: the topology vocabulary (:class:`hbfric.solution.EventKind`; string-comparable)
+REVERSAL = EventKind.REVERSAL
+STICK_EVENT = EventKind.STICK
 
 #: jump orders of the friction force included in the analytic tail (jump, kink, ...)
 TAIL_ORDERS = 4
@@ -87,67 +88,12 @@ TAIL_ORDERS = 4
 # ----------------------------------------------------------------------------------
 # topology
 # ----------------------------------------------------------------------------------
-@dataclass(frozen=True)
-class Topology:
-    """The cyclic sequence of slip ends over one orbit period (``k T`` for a period-``k``
-    orbit, ``HBOptions.period_multiple``).
-
-    Parameters
-    ----------
-    events : tuple of (kind, s_after)
-        ``kind`` is ``"reversal"`` or ``"stick"``; ``s_after = +1/-1`` is the slip
-        direction that follows the event. An empty tuple is the locked state.
-    """
-
-    events: tuple = ()
-
-    def __post_init__(self):
-        ev = tuple((str(k), int(s)) for k, s in self.events)
-        for i, (k, s) in enumerate(ev):
-            if k not in (REVERSAL, STICK_EVENT):
-                raise ValidationError(f"events[{i}]", k, "kind must be 'reversal' or 'stick'")
-            if s not in (-1, 1):
-                raise ValidationError(f"events[{i}]", s, "direction after must be +1 or -1")
-        # the slip before event i is the slip after event i-1; a reversal flips it
-        for i, (k, s) in enumerate(ev):
-            before = ev[i - 1][1]
-            if k == REVERSAL and s != -before:
-                raise ValidationError(f"events[{i}]", (k, s), "a reversal must flip the slip direction")
-        object.__setattr__(self, "events", ev)
-
-    @property
-    def locked(self) -> bool:
-        return not self.events
-
-    @property
-    def n_stick(self) -> int:
-        return sum(1 for k, _ in self.events if k == STICK_EVENT)
-
-    @property
-    def n_unknowns(self) -> int:
-        return sum(3 if k == STICK_EVENT else 1 for k, _ in self.events)
-
-    @property
-    def label(self) -> str:
-        """``"locked"``, ``"slip"`` (pure sliding) or ``"stick-slip(k)"``."""
-        if self.locked:
-            return "locked"
-        if self.n_stick == 0:
-            return "slip"
-        return f"stick-slip({self.n_stick})"
-
-    def __str__(self):
-        return self.label
-
-    @classmethod
-    def pure_slip(cls) -> "Topology":
-        """Two reversals per period (slip+ then slip-)."""
-        return cls(((REVERSAL, -1), (REVERSAL, 1)))
-
-    @classmethod
-    def two_stick(cls) -> "Topology":
-        """Two stick intervals per period, as at 6 Hz, 566 um."""
-        return cls(((STICK_EVENT, -1), (STICK_EVENT, 1)))
+def n_unknowns(topology: Topology) -> int:
+    """Event unknowns of ``topology``: one per reversal, three per stick interval
+    (start, end, stuck displacement); one (the stuck displacement) when locked."""
+    if topology.locked:
+        return 1
+    return sum(3 if k is STICK_EVENT else 1 for k, _ in topology.events)
 
 
 def _pieces(topology: Topology, z, r, xs_cache=None):
@@ -367,7 +313,7 @@ def _compiled(topology: Topology, H: int, p: tuple, tail: bool, jit: bool = Fals
     import casadi as ca
 
     t0 = time.perf_counter()
-    nz = topology.n_unknowns
+    nz = n_unknowns(topology)
     z = ca.SX.sym("z", nz)
     P = ca.SX.sym("P", 3 + 2 * len(p))
     res = ca.vertcat(*_residual_exprs(topology, [z[i] for i in range(nz)], [P[i] for i in range(P.numel())],
@@ -453,104 +399,68 @@ class HBOptions:
             raise ValidationError("max_iter", self.max_iter, "must be an integer >= 1")
 
 
+#: what :attr:`PeriodicSolution.residual` of the event-based balance measures
+RESIDUAL_NORM = ("max-norm of the condensed event conditions (non-dimensional: x' and x - x_s in units of "
+                 "the lock zone z_l, the breakaway force in mu_s N)")
+
+
 @dataclass(frozen=True)
-class HBSolution(stability.StabilityFields):
-    """A harmonic-balance periodic steady state.
+class HBDetail:
+    """The event-based balance's own data of a solution (:attr:`PeriodicSolution.detail`).
 
     Attributes
     ----------
-    model, track, options : inputs
-    topology : Topology
+    model, track, options, topology : the inputs of the balance
     z : ndarray
         The event unknowns (non-dimensional: instants in rad of ``tau = (omega/k) t``,
-        ``k`` = :attr:`period_multiple`, stuck displacements in units of ``z_l``).
-    event_tau : ndarray
-        Transition instants (rad of ``tau``, in ``[0, 2 pi)`` over the orbit period
-        ``k T``), in order: reversals, and stick starts/ends.
-    event_kind : tuple of str
-        ``"reversal"``, ``"stick"`` (slip end into stick), ``"breakaway"``.
-    stick_u : ndarray
-        Stuck displacement of each stick interval (m).
-    u_harmonics, F_harmonics, acc_harmonics, dq_harmonics : complex arrays ``X_0..X_H``
-        (convention of :mod:`hbfric.metrics` with the base frequency ``omega / k``:
-        ``X_n`` is the harmonic at ``n omega / k``, time ``t = k tau / omega``), SI units.
-        For ``k = 1`` these are the harmonics of ``omega``; for ``k > 1`` the indices
-        that are not multiples of ``k`` are the subharmonic content.
-    u1_amplitude : float
-        Amplitude of ``u`` at the excitation frequency ``omega``: ``|X_k|`` (m).
-    rms_acc, peak_acc, rms_dq, peak_dq, dq_over_q0, peak_u : metrics of the
-        reconstruction with the exact piecewise friction force (SI).
-    stick_fraction : float
-    converged : bool; residual : float (max-norm, non-dimensional); iterations : int
-    consistent : bool; violations : tuple of str (empty when consistent)
-    message : str
-    floquet : hbfric.stability.Floquet or None
-        Exact monodromy of the orbit the solution describes (its event instants and
-        the reconstructed ``u`` at each event, :func:`hbfric.stability.floquet_of_hb`);
-        ``None`` when the solve did not converge or the events are out of order.
-        :attr:`stable`, :attr:`max_abs_multiplier`, :attr:`floquet_multipliers` read it.
+        ``k`` = ``options.period_multiple``, stuck displacements in units of ``z_l``), in
+        the order of ``topology.events`` (a stick contributes start, end, displacement).
+    nondim : _NonDim
+        The non-dimensional parameters of the point.
+    evaluator : _Evaluator or None
+        The response series of the solution (built once, reused by ``evaluate``).
     """
 
     model: Oscillator
     track: Track
-    options: HBOptions
+    options: "HBOptions"
     topology: Topology
     z: np.ndarray
-    event_tau: np.ndarray
-    event_kind: tuple
-    stick_u: np.ndarray
-    u_harmonics: np.ndarray
-    F_harmonics: np.ndarray
-    acc_harmonics: np.ndarray
-    dq_harmonics: np.ndarray
-    u1_amplitude: float
-    rms_acc: float
-    peak_acc: float
-    rms_dq: float
-    peak_dq: float
-    dq_over_q0: float
-    peak_u: float
-    stick_fraction: float
-    A: float
-    converged: bool
-    residual: float
-    iterations: int
-    consistent: bool
-    violations: tuple
-    message: str
-    solve_time_s: float
-    floquet: object = None
-    _nd: _NonDim = field(repr=False, default=None)
-    _ev: object = field(repr=False, default=None, compare=False)
-
-    @property
-    def freq_hz(self) -> float:
-        return self.track.primary.freq_hz
-
-    @property
-    def omega(self) -> float:
-        """Excitation (primary track) angular frequency (rad/s)."""
-        return self.track.primary.omega
-
-    @property
-    def period_multiple(self) -> int:
-        """``k``: the orbit repeats after ``k`` track periods."""
-        return self.options.period_multiple
+    nondim: "_NonDim"
+    evaluator: object = field(default=None, repr=False, compare=False)
 
     @property
     def omega_base(self) -> float:
-        """Base angular frequency of the balance, ``omega / k`` (rad/s)."""
+        """Base angular frequency ``omega / k`` (rad/s)."""
         return self.track.primary.omega / self.options.period_multiple
 
     @property
-    def period(self) -> float:
-        """Orbit period ``k T = 2 pi k / omega`` (s)."""
-        return TWO_PI / self.omega_base
+    def stick_u(self) -> np.ndarray:
+        """Stuck displacement of each stick interval (m), in topology order (the locked
+        state: its one stuck displacement)."""
+        zl = self.model.lock_zone
+        if self.topology.locked:
+            return np.array([float(self.z[0]) * zl]) if len(self.z) else np.zeros(0)
+        _, _, _, table = _pieces(self.topology, list(self.z), 0.0)
+        return np.array([float(self.z[j + 2]) * zl for kind, _, j in table if kind is STICK_EVENT])
 
     @property
-    def stick_intervals_per_period(self) -> int:
-        """Stick intervals per orbit period ``k T``."""
-        return 1 if self.topology.locked else self.topology.n_stick
+    def event_tau(self) -> np.ndarray:
+        """The event phases (rad, in ``[0, 2 pi)``) in topology order: each reversal, and
+        each stick's start and breakaway."""
+        return np.array([e.phase for e in _events_in_order(self.topology, self.z)])
+
+    @property
+    def event_kind(self) -> tuple:
+        """The kinds of :attr:`event_tau` (``"reversal"``, ``"stick"``, ``"breakaway"``)."""
+        return tuple(str(e.kind) for e in _events_in_order(self.topology, self.z))
+
+    def response(self):
+        """The response series (an :class:`_Evaluator`); ``None`` for the locked state."""
+        if self.topology.locked:
+            return None
+        return self.evaluator or _Evaluator(self.options.harmonics, self.topology, self.z, self.nondim,
+                                            self.options.tail)
 
     def evaluate(self, t):
         """Reconstruction at times ``t`` (s): ``u`` and ``u'`` from the series (with the
@@ -564,45 +474,50 @@ class HBSolution(stability.StabilityFields):
         """
         return _reconstruct(self, np.atleast_1d(np.asarray(t, dtype=float)))
 
-    def summary(self) -> dict:
-        """The scalar results as a JSON-ready dict (same keys as the time domain's)."""
-        return {
-            "freq_hz": self.freq_hz,
-            "amp_m": self.track.primary.amp_m,
-            "A": self.A,
-            "harmonics": self.options.harmonics,
-            "period_multiple": self.period_multiple,
-            "method": "events",
-            "tail": self.options.tail,
-            "topology": self.topology.label,
-            "rms_acc_m_s2": self.rms_acc,
-            "peak_acc_m_s2": self.peak_acc,
-            "rms_dq_N": self.rms_dq,
-            "peak_dq_N": self.peak_dq,
-            "dq_over_q0": self.dq_over_q0,
-            # dQ/Q0 >= 1: the wheel unloads; the model's permanent contact no longer holds
-            "wheel_unloading": bool(self.dq_over_q0 >= 1.0) if math.isfinite(self.dq_over_q0) else None,
-            "peak_u_m": self.peak_u,
-            "u1_amplitude_m": self.u1_amplitude,
-            "u1_phase_rad": float(np.angle(self.u_harmonics[self.period_multiple])),
-            "stick_fraction": self.stick_fraction,
-            "stick_intervals_per_period": self.stick_intervals_per_period,
-            "event_phases_rad": [float(x) for x in self.event_tau],
-            "transition_times_s": [float(x) / self.omega_base for x in self.event_tau],
-            "transition_phases_rad": [float(x) for x in self.event_tau],
-            "transition_kinds": list(self.event_kind),
-            "locked": self.topology.locked,
-            "event_kinds": list(self.event_kind),
-            "residual": self.residual,
-            "iterations": self.iterations,
-            "converged": self.converged,
-            "consistent": self.consistent,
-            "violations": list(self.violations),
-            "message": self.message,
-            "floquet_multipliers": [[float(z.real), float(z.imag)] for z in self.floquet_multipliers],
-            "max_abs_multiplier": self.max_abs_multiplier,
-            "stable": self.stable,
-        }
+    def segments(self) -> list:
+        """The orbit's phases over one orbit period as :class:`hbfric.stability.Segment`
+        (absolute time ``t = tau / omega_base``; ``u`` at each start: the stuck
+        displacement of a stick, the reconstructed ``u`` at the event otherwise)."""
+        w = self.omega_base
+        period = TWO_PI / w
+        if self.topology.locked:
+            u = float(self.stick_u[0]) if len(self.stick_u) else 0.0
+            return [stability.Segment(stability.STICK, 0.0, period, u)]
+        zl = self.model.lock_zone
+        bounds_tau, phases, stick_x = [], [], []
+        j = 0
+        z = np.asarray(self.z, dtype=float)
+        for kind, s in self.topology.events:
+            if kind is STICK_EVENT:
+                bounds_tau += [z[j], z[j + 1]]
+                phases += [stability.STICK, s]
+                stick_x += [z[j + 2], z[j + 2]]
+                j += 3
+            else:
+                bounds_tau.append(z[j])
+                phases.append(s)
+                stick_x.append(None)
+                j += 1
+        t_b = np.array(bounds_tau) / w
+        u_rec = np.asarray(self.evaluate(t_b)["u"], dtype=float)
+        u_at = [x * zl if x is not None else float(u_rec[i]) for i, x in enumerate(stick_x)]
+        n = len(t_b)
+        return [stability.Segment(phases[i], float(t_b[i]), float(t_b[i + 1] if i + 1 < n else t_b[0] + period),
+                                  float(u_at[i])) for i in range(n)]
+
+
+def _events_in_order(topology: Topology, z) -> list:
+    """The :class:`Event` of unknowns ``z`` in topology order (not sorted by phase)."""
+    out = []
+    if topology.locked:
+        return out
+    _, _, _, table = _pieces(topology, list(z), 0.0)
+    for kind, _, j in table:
+        if kind is REVERSAL:
+            out.append(Event(float(z[j]), EventKind.REVERSAL))
+        else:
+            out += [Event(float(z[j]), EventKind.STICK), Event(float(z[j + 1]), EventKind.BREAKAWAY)]
+    return out
 
 
 # ----------------------------------------------------------------------------------
@@ -692,27 +607,26 @@ def _friction_np(tau, topology, z, nd):
     return lv + np.where(st, _g(tau, nd), 0.0)
 
 
-def _reconstruct(sol: HBSolution, t):
-    model, nd = sol.model, sol._nd
+def _reconstruct(d: HBDetail, t):
+    model, nd = d.model, d.nondim
     zl = model.lock_zone
-    w = sol.omega_base
+    w = d.omega_base
     tau = w * t
-    H = sol.options.harmonics
-    if sol.topology.locked:
-        xs = float(sol.z[0]) if len(sol.z) else 0.0
+    if d.topology.locked:
+        xs = float(d.z[0]) if len(d.z) else 0.0
         x = np.full_like(tau, xs)
         v = np.zeros_like(tau)
         phase = np.zeros(len(tau), dtype=int)
     else:
-        ev = sol._ev or _Evaluator(H, sol.topology, sol.z, nd, sol.options.tail)
+        ev = d.response()
         x = ev(tau, 0)
         v = ev(tau, 1)
-        phase, _ = _phase_at(tau, sol.topology, sol.z)
-    f = _friction_np(tau, sol.topology, sol.z, nd) if not sol.topology.locked else _g(tau, nd) - x
+        phase, _ = _phase_at(tau, d.topology, d.z)
+    f = _friction_np(tau, d.topology, d.z, nd) if not d.topology.locked else _g(tau, nd) - x
     u = x * zl
     ud = v * zl * w
     F = f * model.static_friction
-    edd = sol.track.eta_ddot(t)
+    edd = d.track.eta_ddot(t)
     z_acc = -(model.k * u + model.c * ud + F) / model.M
     dQ = model.m * edd + model.M * z_acc
     return {"t": t, "u": u, "v": ud, "F": F, "z_acc": z_acc, "dQ": dQ, "phase": phase}
@@ -963,7 +877,33 @@ def rounding_scale(topology: Topology, z, nd: _NonDim, H: int) -> float:
     return float(max(1.0, np.sum(n * (G + np.hypot(Fc, Fs)) / np.maximum(D, 1e-300))))
 
 
-def _newton(funs, z0, Pv, tol, max_iter, floor=None):
+@dataclass(frozen=True)
+class NewtonResult:
+    """The outcome of :func:`newton`.
+
+    Attributes
+    ----------
+    z : ndarray
+        The last iterate.
+    residual : float
+        ``max |R(z)|`` there.
+    iterations : int
+        Newton steps (linear solves with the Jacobian).
+    evaluations : int
+        Residual evaluations (with or without the Jacobian).
+    converged : bool
+    message : str
+    """
+
+    z: np.ndarray
+    residual: float
+    iterations: int
+    evaluations: int
+    converged: bool
+    message: str
+
+
+def newton(funs, z0, Pv, tol, max_iter, floor=None) -> "NewtonResult":
     """Damped Newton on the condensed event system.
 
     When no step lowers the residual any more, the solve has reached the precision
@@ -981,24 +921,26 @@ def _newton(funs, z0, Pv, tol, max_iter, floor=None):
     """
     fun, fres = funs[0], funs[1]
     z = np.array(z0, dtype=float)
+    nev = 1
     r, J = fun(z, Pv)
     r = np.asarray(r, dtype=float).ravel()
     nr = float(np.max(np.abs(r))) if r.size else 0.0
     for it in range(max_iter + 1):
         if not np.isfinite(nr):
-            return z, nr, it, False, "residual not finite"
+            return NewtonResult(z, nr, it, nev, False, "residual not finite")
         if nr <= tol:
-            return z, nr, it, True, "converged"
+            return NewtonResult(z, nr, it, nev, True, "converged")
         if it == max_iter:
             break
         try:
             dz = np.linalg.solve(np.asarray(J, dtype=float), -r)
         except np.linalg.LinAlgError:
-            return z, nr, it, False, "singular Jacobian"
+            return NewtonResult(z, nr, it, nev, False, "singular Jacobian")
         # the full Newton step, evaluated with its Jacobian (reused next iteration);
         # backtracking with residual-only evaluations when it does not descend
         zn = z + dz
         rn, Jn = fun(zn, Pv)
+        nev += 1
         rn = np.asarray(rn, dtype=float).ravel()
         nrn = float(np.max(np.abs(rn))) if np.all(np.isfinite(rn)) else math.inf
         if not nrn < nr * (1 - 1e-4):
@@ -1006,6 +948,7 @@ def _newton(funs, z0, Pv, tol, max_iter, floor=None):
             for _ in range(19):
                 zn = z + lam * dz
                 rn = np.asarray(fres(zn, Pv), dtype=float).ravel()
+                nev += 1
                 nrn = float(np.max(np.abs(rn))) if np.all(np.isfinite(rn)) else math.inf
                 if nrn < nr * (1 - 1e-4 * lam):
                     break
@@ -1014,22 +957,31 @@ def _newton(funs, z0, Pv, tol, max_iter, floor=None):
                 if floor is not None:
                     sc = floor(z)
                     if not math.isfinite(sc):
-                        return z, nr, it, False, (f"no descent (residual stuck at {nr:.3g}) at events that span "
-                                                  "more than one period 2 pi: the guess is too far from a "
-                                                  "solution of this topology")
+                        return NewtonResult(z, nr, it, nev, False,
+                                            f"no descent (residual stuck at {nr:.3g}) at events that span more "
+                                            "than one period 2 pi: the guess is too far from a solution of this "
+                                            "topology")
                     if nr <= tol * sc:
-                        return z, nr, it, True, f"converged to the rounding floor (residual {nr:.3g}, scale {sc:.3g})"
+                        return NewtonResult(z, nr, it, nev, True,
+                                            f"converged to the rounding floor (residual {nr:.3g}, scale {sc:.3g})")
                 jz = _EPS * float(np.max(np.sum(np.abs(np.asarray(J, dtype=float)), axis=1))) * max(
                     1.0, float(np.max(np.abs(z))))
                 if nr <= jz:
-                    return z, nr, it, True, (f"converged to the rounding floor (residual {nr:.3g}, "
-                                             f"eps |J| |z| = {jz:.3g})")
-                return z, nr, it, False, f"no descent (residual stuck at {nr:.3g})"
+                    return NewtonResult(z, nr, it, nev, True,
+                                        f"converged to the rounding floor (residual {nr:.3g}, eps |J| |z| = {jz:.3g})")
+                return NewtonResult(z, nr, it, nev, False, f"no descent (residual stuck at {nr:.3g})")
             rn, Jn = fun(zn, Pv)
+            nev += 1
             rn = np.asarray(rn, dtype=float).ravel()
             nrn = float(np.max(np.abs(rn)))
         z, r, J, nr = zn, rn, Jn, nrn
-    return z, nr, max_iter, False, f"no convergence in {max_iter} iterations (residual {nr:.3g})"
+    return NewtonResult(z, nr, max_iter, nev, False, f"no convergence in {max_iter} iterations (residual {nr:.3g})")
+
+
+def _newton(funs, z0, Pv, tol, max_iter, floor=None):
+    """:func:`newton` as ``(z, residual, iterations, converged, message)``."""
+    r = newton(funs, z0, Pv, tol, max_iter, floor)
+    return r.z, r.residual, r.iterations, r.converged, r.message
 
 
 def _check_not_resonant(nd: _NonDim, freq_hz: float | None = None):
@@ -1122,14 +1074,14 @@ def _resonance_hint(nd: _NonDim, freq_hz: float) -> str:
             f"the balance is ill-conditioned: use 'hbfric steady' / hbfric.steady.steady_state, or more harmonics)")
 
 
-def solve_events(topology: Topology, z0, nd: _NonDim, options: HBOptions):
-    """Solve the condensed event system; returns ``(z, residual, iterations, ok, why)``."""
+def solve_events(topology: Topology, z0, nd: _NonDim, options: HBOptions) -> NewtonResult:
+    """Solve the condensed event system from ``z0``."""
     if topology.locked:
-        return np.array(z0, dtype=float), 0.0, 0, True, "locked"
+        return NewtonResult(np.array(z0, dtype=float), 0.0, 0, 0, True, "locked")
     fun, _ = _compiled(topology, int(options.harmonics), tuple(nd.p), bool(options.tail), bool(options.jit))
     H = int(options.harmonics)
-    return _newton(fun, z0, nd.vector, options.tol, options.max_iter,
-                   floor=lambda z: rounding_scale(topology, z, nd, H))
+    return newton(fun, z0, nd.vector, options.tol, options.max_iter,
+                  floor=lambda z: rounding_scale(topology, z, nd, H))
 
 
 # ----------------------------------------------------------------------------------
@@ -1142,7 +1094,7 @@ def solve_hb(
     *,
     topology: Topology | None = None,
     guess=None,
-) -> HBSolution:
+) -> PeriodicSolution:
     """Periodic steady state by event-based multi-harmonic balance.
 
     Parameters
@@ -1154,13 +1106,15 @@ def solve_hb(
         The assumed sequence of slip ends. Default: taken from the exact time-domain
         steady state (which also gives the initial guess).
     guess : array_like, optional
-        Initial event unknowns for ``topology`` (see :class:`HBSolution`.z).
+        Initial event unknowns for ``topology`` (see :attr:`HBDetail.z`).
 
     Returns
     -------
-    HBSolution
-        ``converged`` and ``consistent`` say whether Newton converged and whether the
-        solution satisfies the topology's assumptions (``violations`` says which not).
+    PeriodicSolution
+        ``method`` :attr:`Method.EVENTS`; ``status`` CONVERGED, NOT_CONVERGED (Newton
+        stopped; ``message`` says why and the residual reached) or INCONSISTENT (balanced,
+        but the solution violates its topology's assumptions, listed in ``violations``;
+        also when ``check_consistency`` is off). ``detail`` is the :class:`HBDetail`.
 
     Raises
     ------
@@ -1208,15 +1162,17 @@ def solve_hb(
     if not topology.locked:  # the locked state balances no harmonic of the linear part
         _check_not_resonant(nd, track.primary.freq_hz)
     z0 = np.asarray(guess, dtype=float).ravel()
-    need = topology.n_unknowns if not topology.locked else 1
+    need = n_unknowns(topology)
     if z0.size != need:
         raise ValidationError("guess", z0.tolist(), f"must have {need} entries for topology {topology.label}")
     t0 = time.perf_counter()
-    z, res, it, ok, why = solve_events(topology, z0, nd, opts)
+    nr = solve_events(topology, z0, nd, opts)
     elapsed = time.perf_counter() - t0
-    if not ok and not topology.locked:
+    why = nr.message
+    if not nr.converged and not topology.locked:
         why += _resonance_hint(nd, track.primary.freq_hz)
-    return _finish(model, track, opts, topology, z, nd, res, it, ok, why, elapsed)
+    return _finish(model, track, opts, topology, nr.z, nd, nr.residual, nr.iterations, nr.converged, why, elapsed,
+                   evaluations=nr.evaluations)
 
 
 def _ordered(topology, z, nd) -> bool:
@@ -1224,8 +1180,11 @@ def _ordered(topology, z, nd) -> bool:
     return bool(np.all(np.diff(b) >= 0))
 
 
-def _finish(model, track, opts, topology, z, nd, res, it, ok, why, elapsed) -> HBSolution:
+def _finish(model, track, opts, topology, z, nd, res, it, ok, why, elapsed, evaluations=0) -> PeriodicSolution:
+    """The :class:`PeriodicSolution` of a balanced (``ok``) or failed solve at ``z``: the
+    consistency check, the metrics (:func:`orbit_metrics`) and the Floquet analysis."""
     H = opts.harmonics
+    z = np.array(z, dtype=float)
     violations = ()
     ev = None
     if ok and opts.check_consistency:
@@ -1233,96 +1192,103 @@ def _finish(model, track, opts, topology, z, nd, res, it, ok, why, elapsed) -> H
         violations = check_solution(topology, z, nd, H, opts.tail, opts.check_samples, evaluator=ev)
     if ok and not opts.check_consistency:
         violations = ("consistency not checked (check_consistency=False)",)
-    consistent = ok and not violations
-    # event table in tau
-    ev_tau, ev_kind, stick_u = [], [], []
+    detail = HBDetail(model=model, track=track, options=opts, topology=topology, z=z, nondim=nd, evaluator=ev)
+    if not ok:
+        status, message = Status.NOT_CONVERGED, f"not converged: {why}"
+    elif violations:
+        status, message = Status.INCONSISTENT, why
+    else:
+        status, message = Status.CONVERGED, why
+    events = _events_in_order(topology, z)
+    sticks = []
     if not topology.locked:
         _, _, _, table = _pieces(topology, list(z), nd.r)
-        for kind, s, j in table:
-            if kind == REVERSAL:
-                ev_tau.append(float(z[j]) % TWO_PI)
-                ev_kind.append("reversal")
-            else:
-                ev_tau += [float(z[j]) % TWO_PI, float(z[j + 1]) % TWO_PI]
-                ev_kind += ["stick", "breakaway"]
-                stick_u.append(float(z[j + 2]) * model.lock_zone)
-    else:
-        stick_u.append(float(z[0]) * model.lock_zone)
-    sol = HBSolution(
-        model=model, track=track, options=opts, topology=topology, z=np.array(z, dtype=float),
-        event_tau=np.array(ev_tau), event_kind=tuple(ev_kind), stick_u=np.array(stick_u),
-        u_harmonics=np.full(H + 1, np.nan + 0j), F_harmonics=np.full(H + 1, np.nan + 0j),
-        acc_harmonics=np.full(H + 1, np.nan + 0j), dq_harmonics=np.full(H + 1, np.nan + 0j),
-        u1_amplitude=math.nan, rms_acc=math.nan, peak_acc=math.nan, rms_dq=math.nan, peak_dq=math.nan,
-        dq_over_q0=math.nan, peak_u=math.nan, stick_fraction=math.nan,
-        A=model.amplitude_ratio(track.primary.amp_m, track.primary.freq_hz),
-        converged=bool(ok), residual=float(res), iterations=int(it), consistent=bool(consistent),
-        violations=tuple(violations), message=why if ok else f"not converged: {why}", solve_time_s=elapsed, _nd=nd,
-        _ev=ev if ok and opts.check_consistency else None,
-    )
-    if not ok or any(v.startswith("events out of order") for v in violations):
-        return sol  # no meaningful reconstruction: metrics stay NaN
-    return _with_metrics(sol)
+        sticks = sorted((float(z[j]) % TWO_PI, float(z[j]) % TWO_PI + float(z[j + 1] - z[j]))
+                        for kind, _, j in table if kind is STICK_EVENT)
+    nan_h = np.full(H + 1, np.nan + 0j)
+    fields = dict(u_harmonics=nan_h, F_harmonics=nan_h, acc_harmonics=nan_h, dq_harmonics=nan_h,
+                  u1_amplitude=math.nan, peak_u=math.nan, rms_acc=math.nan, peak_acc=math.nan, rms_dq=math.nan,
+                  peak_dq=math.nan, dq_over_q0=math.nan, stick_fraction=math.nan)
+    floquet = None
+    if ok and not any(v.startswith("events out of order") for v in violations):
+        if not topology.locked and detail.evaluator is None:
+            detail = replace(detail, evaluator=_Evaluator(H, topology, z, nd, opts.tail))
+        fields.update(orbit_metrics(detail))
+        # the exact monodromy of the orbit at the balance's events (closed-form flows and
+        # saltations: a few 2 x 2 products, a small share of the metrics' cost)
+        floquet = stability.floquet_from_segments(model, track, detail.segments(), period=TWO_PI / detail.omega_base)
+    return PeriodicSolution(
+        model=model, track=track, method=Method.EVENTS, status=status, message=message,
+        period_multiple=opts.period_multiple, topology=topology, events=tuple(events),
+        stick_intervals=np.array(sticks, dtype=float).reshape(-1, 2), residual=float(res),
+        residual_norm=RESIDUAL_NORM, iterations=int(it), evaluations=int(evaluations),
+        consistent=bool(ok and not violations), violations=tuple(violations), floquet=floquet,
+        solve_time_s=float(elapsed), detail=detail, **fields)
 
 
-def _with_metrics(sol: HBSolution) -> HBSolution:
-    from dataclasses import replace
+def orbit_metrics(detail: HBDetail) -> dict:
+    """The metrics of the orbit a balanced solution describes (SI units).
 
-    model, nd = sol.model, sol._nd
-    H = sol.options.harmonics
-    w = sol.omega_base
+    ``u_harmonics`` are the balance's own coefficients ``n <= H`` (exact); ``F``, ``z''``
+    and ``dQ`` come from the reconstruction with the exact piecewise friction force,
+    integrated piecewise between the events (their harmonics by quadrature, the rms),
+    and the peaks are searched piecewise too.
+
+    Returns
+    -------
+    dict
+        The :class:`PeriodicSolution` fields ``u_harmonics, F_harmonics, acc_harmonics,
+        dq_harmonics, u1_amplitude, peak_u, rms_acc, peak_acc, rms_dq, peak_dq,
+        dq_over_q0, stick_fraction``.
+    """
+    model, nd, topo = detail.model, detail.nondim, detail.topology
+    H = detail.options.harmonics
+    w = detail.omega_base
     T = TWO_PI / w
     zl = model.lock_zone
-    # harmonics of u from the balance (exact coefficients n <= H), complex convention
-    if sol.topology.locked:
-        xs = float(sol.z[0])
+    if topo.locked:
         Xu = np.zeros(H + 1, complex)
-        Xu[0] = xs
+        Xu[0] = float(detail.z[0])
         breaks = np.array([])
     else:
-        ev = sol._ev or _Evaluator(H, sol.topology, sol.z, nd, sol.options.tail)
-        sol = replace(sol, _ev=ev)
+        ev = detail.response()
         Xu = np.concatenate(([ev.X0], ev.xc - 1j * ev.xs))
-        bounds, _, stick, _ = _np_pieces(sol.topology, sol.z, nd)
+        bounds, _, stick, _ = _np_pieces(topo, detail.z, nd)
         b = np.array(bounds)
         breaks = np.sort(b[:-1] % TWO_PI) / w
     u_h = Xu * zl
     # the reconstruction for F, z'', dQ: exact piecewise force, piecewise quadrature
-    w_content = max([model.omega0] + [c.omega for c in sol.track.components])
+    w_content = max([model.omega0] + [c.omega for c in detail.track.components])
     nodes, wts = metrics.quadrature_grid(breaks, 0.0, T, max(w_content, H * w))
-    rec = _reconstruct(sol, nodes)
+    rec = _reconstruct(detail, nodes)
     Xall = metrics.harmonics_from_samples(np.vstack([rec["F"], rec["z_acc"], rec["dQ"]]), nodes, wts, w, H, T)
     rms_acc = metrics.rms(rec["z_acc"], wts, T)
     rms_dq = metrics.rms(rec["dQ"], wts, T)
 
     def signals(t):
-        e = _reconstruct(sol, t)
+        e = _reconstruct(detail, t)
         return np.vstack([e["z_acc"], e["dQ"], e["u"]])
 
     (pa, pd, pu), _ = metrics.peaks_abs(signals, breaks, 0.0, T, max(w_content, 4 * w))
-    if sol.topology.locked:
-        sf = 1.0
-    else:
-        sf = float(np.sum(np.diff(b)[np.array(stick, dtype=bool)])) / TWO_PI
-    sol = replace(
-        sol, u_harmonics=u_h, F_harmonics=Xall[0], acc_harmonics=Xall[1], dq_harmonics=Xall[2],
-        u1_amplitude=float(abs(u_h[sol.period_multiple])), rms_acc=rms_acc, peak_acc=float(pa), rms_dq=rms_dq,
-        peak_dq=float(pd), dq_over_q0=float(pd) / model.Q0, peak_u=float(pu), stick_fraction=float(sf),
-    )
-    # the exact monodromy of the orbit at the balance's events (closed-form flows and
-    # saltations: a few 2 x 2 products, a small share of the metrics' cost)
-    return replace(sol, floquet=stability.floquet_of_hb(sol))
+    sf = 1.0 if topo.locked else float(np.sum(np.diff(b)[np.array(stick, dtype=bool)])) / TWO_PI
+    return dict(u_harmonics=u_h, F_harmonics=Xall[0], acc_harmonics=Xall[1], dq_harmonics=Xall[2],
+                u1_amplitude=float(abs(u_h[detail.options.period_multiple])), rms_acc=rms_acc, peak_acc=float(pa),
+                rms_dq=rms_dq, peak_dq=float(pd), dq_over_q0=float(pd) / model.Q0, peak_u=float(pu),
+                stick_fraction=float(sf))
 
 
 __all__ = [
+    "HBDetail",
     "HBOptions",
-    "HBSolution",
+    "NewtonResult",
     "Topology",
     "solve_hb",
     "check_solution",
     "guess_from_steady_state",
     "guess_from_trajectory",
+    "n_unknowns",
     "nondimensional",
+    "orbit_metrics",
     "build_time",
     "SolverError",
 ]

@@ -326,6 +326,15 @@ def _diff_scale(values, unit_si: str):
     return table[-1]
 
 
+def _hb_label(sol) -> str:
+    """Legend label of a harmonic-balance solution: the event HB (with or without its
+    tail) or the DLFT, and its harmonic count."""
+    if str(sol.method) == "dlft":
+        return f"DLFT, H = {sol.n_harmonics}"
+    tail = getattr(getattr(sol.detail, "options", None), "tail", True)
+    return f"HB, H = {sol.n_harmonics}{'' if tail else ', no tail'}"
+
+
 def hb_period_figure(sol, exact=None, title: str | None = None, n_samples: int = 1500):
     """One orbit period of a harmonic-balance solution (u, z'', dQ), stick phases shaded.
 
@@ -345,11 +354,12 @@ def hb_period_figure(sol, exact=None, title: str | None = None, n_samples: int =
     w_base = getattr(sol, "omega_base", sol.omega / k_orbit)
     T = 2 * math.pi / w_base  # the orbit period k T (s)
     t = np.linspace(0.0, T, n_samples)
-    ev_t = np.sort(np.asarray(sol.event_tau) / w_base)
+    ev_t = np.sort(np.array([e.phase for e in sol.events]) / w_base)
     d = 1e-9 * T
     t = np.unique(np.concatenate([t, ev_t - d, ev_t + d]))
     t = t[(t >= 0) & (t <= T)]
     rec = sol.evaluate(t)
+    name = "DLFT" if str(sol.method) == "dlft" else "HB"
     spec = [("u", 1e3, LABEL_U_MM, "m"), ("z_acc", 1.0, LABEL_ACC, "m/s²"), ("dQ", 1e-3, LABEL_DQ, "N")]
     short = {"u": "$u$", "z_acc": r"$\ddot{z}$", "dQ": r"$\Delta Q$"}
     ex = None
@@ -388,7 +398,7 @@ def hb_period_figure(sol, exact=None, title: str | None = None, n_samples: int =
         _, scale, lab, unit = next(s for s in spec if s[0] == key)
         for k, (a, b) in enumerate(zip(edges[::2], edges[1::2])):
             ax.axvspan(t[a], t[min(b, len(t) - 1)], color=STICK_COLOUR, lw=0, zorder=0,
-                       label="stick (HB)" if (k == 0 and key == "u" and not diff) else None)
+                       label=f"stick ({name})" if (k == 0 and key == "u" and not diff) else None)
         if diff:
             dv = rec[key] - ex[key]
             if key != "u":  # u is continuous at the events; z'' and dQ jump
@@ -396,8 +406,8 @@ def hb_period_figure(sol, exact=None, title: str | None = None, n_samples: int =
             sc, uname = _diff_scale(dv, unit)
             ax.plot(t, dv * sc, color="tab:purple", lw=0.9)
             ax.axhline(0.0, color="0.3", lw=0.6)
-            ax.set_ylabel(f"HB − exact\n{short[key]} ({uname})", fontsize=8)
-            note = f"max |HB − exact| = {np.nanmax(np.abs(dv)) * sc:.3g} {uname}"
+            ax.set_ylabel(f"{name} − exact\n{short[key]} ({uname})", fontsize=8)
+            note = f"max |{name} − exact| = {np.nanmax(np.abs(dv)) * sc:.3g} {uname}"
             if key == "u" and np.isfinite(dt_events):
                 note += f"; event instants differ by ≤ {dt_events:.2g} s"
             elif key != "u":
@@ -406,7 +416,7 @@ def hb_period_figure(sol, exact=None, title: str | None = None, n_samples: int =
                     ha="right", va="top", fontsize=7, bbox=dict(fc="white", ec="none", alpha=0.8, pad=1))
         else:
             ax.plot(t, rec[key] * scale, color="tab:blue", lw=1.6,
-                    label=f"HB, H = {sol.options.harmonics}{'' if sol.options.tail else ', no tail'}"
+                    label=_hb_label(sol)
                     if key == "u" else None)
             if ex is not None:
                 ax.plot(t, ex[key] * scale, color="k", lw=0.9, ls=(0, (4, 3)),

@@ -430,49 +430,23 @@ def floquet_of_trajectory(traj, t_start: float, period: float, *, symmetric: boo
 
 
 def floquet_of_hb(sol) -> Floquet | None:
-    """Floquet multipliers of a harmonic-balance solution
-    (:class:`~hbfric.harmonic_balance.HBSolution`), from its event instants and the
-    reconstructed ``u`` at every event; ``None`` when it did not converge.
+    """Floquet multipliers of a harmonic-balance :class:`~hbfric.solution.PeriodicSolution`
+    (event-based or DLFT), from the phases its ``detail`` describes (``detail.segments()``:
+    event instants and ``u`` at every event); ``None`` when the balance did not converge
+    or describes no periodic stick/slip pattern.
 
     The slip phases are linear, so the monodromy needs only the event instants and
     states: the tailed balance, exact to its residual, gives the multipliers to the
     same accuracy.
     """
-    if not sol.converged:
-        return None
-    k = int(getattr(sol, "period_multiple", 1))
-    omega = sol.track.primary.omega / k  # base angular frequency of the orbit
-    period = 2.0 * math.pi / omega
-    topo = sol.topology
-    if topo.locked:
-        u = float(sol.stick_u[0]) if len(sol.stick_u) else 0.0
-        return floquet_from_segments(sol.model, sol.track, [Segment(STICK, 0.0, period, u)], period=period)
-    from .harmonic_balance import STICK_EVENT  # the topology vocabulary (no cycle: HB imports nothing from here)
+    from .solution import Status
 
-    zl = sol.model.lock_zone
-    bounds_tau, phases, stick_x = [], [], []
-    j = 0
-    z = np.asarray(sol.z, dtype=float)
-    for kind, s in topo.events:
-        if kind == STICK_EVENT:
-            bounds_tau += [z[j], z[j + 1]]
-            phases += [STICK, s]
-            stick_x += [z[j + 2], z[j + 2]]
-            j += 3
-        else:
-            bounds_tau.append(z[j])
-            phases.append(s)
-            stick_x.append(None)
-            j += 1
-    t_b = np.array(bounds_tau) / omega
-    u_rec = np.asarray(sol.evaluate(t_b)["u"], dtype=float)
-    u_at = [x * zl if x is not None else float(u_rec[i]) for i, x in enumerate(stick_x)]
-    segs = []
-    n = len(t_b)
-    for i in range(n):
-        t1 = t_b[i + 1] if i + 1 < n else t_b[0] + period
-        segs.append(Segment(phases[i], float(t_b[i]), float(t1), float(u_at[i])))
-    return floquet_from_segments(sol.model, sol.track, segs, period=period)
+    if sol.status not in (Status.CONVERGED, Status.INCONSISTENT) or not hasattr(sol.detail, "segments"):
+        return None
+    segs = sol.detail.segments()
+    if not segs:
+        return None
+    return floquet_from_segments(sol.model, sol.track, segs, period=sol.period)
 
 
 __all__ = [
