@@ -26,7 +26,7 @@ def test_branch_rows_are_the_solutions_rows(branch):
     # an independent solve at the same amplitude (solve_hb, not the continuation)
     tr = hbfric.Track.harmonic(float(branch["amp_m"][i]), 6.0)
     sol = solve_hb(Y25, tr, HBOptions(harmonics=25))
-    assert sol.converged
+    assert sol.success
     assert branch["rms_acc_m_s2"][i] == pytest.approx(sol.rms_acc, rel=1e-9)
     assert branch["u1_amplitude_m"][i] == pytest.approx(sol.u1_amplitude, rel=1e-8)
     assert branch["topology"][i] == sol.topology.label

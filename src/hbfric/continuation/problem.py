@@ -27,6 +27,7 @@ from __future__ import annotations
 
 import math
 import time
+from dataclasses import replace
 from typing import Protocol, runtime_checkable
 
 import numpy as np
@@ -36,8 +37,7 @@ from .. import stability
 from ..errors import ValidationError
 from ..harmonic_balance import STICK_EVENT, HBOptions, Topology
 from ..model import Oscillator
-from ..solution import Event, EventKind, Method, PeriodicSolution, Status
-from ..solution import Topology as SolutionTopology
+from ..solution import PeriodicSolution
 from .lenses import ParameterLens
 
 __all__ = ["ContinuationProblem", "EventHBProblem", "TWO_PI"]
@@ -350,49 +350,15 @@ class EventHBProblem:
         if track.is_flat:
             raise ValidationError("lambda", lam, "a flat track has no harmonic balance (record the rest state)")
         nd = hbm.nondimensional(self.model, track, self.k)
-        hsol = hbm._finish(self.model, track, self.hb, self.topology, np.array(z, float), nd, residual,
-                           iterations, True, "continuation", 0.0)
+        sol = hbm._finish(self.model, track, self.hb, self.topology, np.array(z, float), nd, residual,
+                          iterations, True, "continuation", 0.0, evaluations=iterations)
+        ev = sol.detail.evaluator
         # the series of an ordered orbit (no negative stick), for the monitors at this point
-        self._ev_cache = (self._key(z, lam), hsol._ev) if hsol._ev is not None else (None, None)
+        self._ev_cache = (self._key(z, lam), ev) if ev is not None else (None, None)
         self.timers.metrics += time.perf_counter() - t0
-        fl = None
-        if hsol.converged and not any(v.startswith("events out of order") for v in hsol.violations):
-            fl = getattr(hsol, "floquet", None) or self.floquet(np.array(z, float), lam, symmetric=symmetric,
-                                                               evaluator=hsol._ev)
-        return periodic_from_hb(hsol, fl, residual, iterations, time.perf_counter() - t0)
-
-
-def periodic_from_hb(hsol, floquet, residual: float, iterations: int, elapsed: float) -> PeriodicSolution:
-    """A harmonic-balance result as a :class:`PeriodicSolution` (events as
-    ``(phase, kind)``, stick intervals as phase pairs)."""
-    topo = hsol.topology
-    events, sticks = [], []
-    z = hsol.z
-    if not topo.locked:
-        j = 0
-        for kind, _ in topo.events:
-            if kind == STICK_EVENT:
-                a = float(z[j]) % TWO_PI
-                events += [Event(a, EventKind.STICK), Event(float(z[j + 1]) % TWO_PI, EventKind.BREAKAWAY)]
-                sticks.append([a, a + float(z[j + 1] - z[j])])
-                j += 3
-            else:
-                events.append(Event(float(z[j]) % TWO_PI, EventKind.REVERSAL))
-                j += 1
-    ok = bool(hsol.converged)
-    status = Status.CONVERGED if ok and hsol.consistent else (Status.INCONSISTENT if ok else Status.NOT_CONVERGED)
-    return PeriodicSolution(
-        model=hsol.model, track=hsol.track, method=Method.EVENTS, status=status, message=hsol.message,
-        period_multiple=int(hsol.period_multiple), topology=SolutionTopology(tuple(topo.events)),
-        events=tuple(events), stick_intervals=np.array(sticks, float).reshape(-1, 2),
-        stick_fraction=float(hsol.stick_fraction), u_harmonics=hsol.u_harmonics, F_harmonics=hsol.F_harmonics,
-        acc_harmonics=hsol.acc_harmonics, dq_harmonics=hsol.dq_harmonics, u1_amplitude=float(hsol.u1_amplitude),
-        peak_u=float(hsol.peak_u), rms_acc=float(hsol.rms_acc), peak_acc=float(hsol.peak_acc),
-        rms_dq=float(hsol.rms_dq), peak_dq=float(hsol.peak_dq), dq_over_q0=float(hsol.dq_over_q0),
-        residual=float(residual), residual_norm="max-norm of the non-dimensional event residual",
-        iterations=int(iterations), evaluations=int(iterations), consistent=bool(hsol.consistent),
-        violations=tuple(hsol.violations), floquet=floquet, solve_time_s=float(elapsed), detail=hsol,
-    )
+        if sol.floquet is None and not any(v.startswith("events out of order") for v in sol.violations):
+            sol = replace(sol, floquet=self.floquet(np.array(z, float), lam, symmetric=symmetric, evaluator=ev))
+        return replace(sol, solve_time_s=time.perf_counter() - t0)
 
 
 def seed_from_steady_state(ss):
