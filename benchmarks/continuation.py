@@ -55,6 +55,7 @@ import platform
 import statistics
 import sys
 import time
+from dataclasses import replace
 
 import numpy as np
 
@@ -188,7 +189,7 @@ def _issue_case(repeats, td_repeats, H=21, freq=6.0, amps=(1e-3, 5e-3)):
     """The 1-5 mm branch at 6 Hz (H = 21): warm HB branch point vs the exact steady state
     at the same points, and the exact (shooting) branch over the same range."""
     model = hbfric.preset("y25-empty")
-    opts = ContinuationOptions(hb=DEFAULT_HB.__class__(**{**DEFAULT_HB.__dict__, "harmonics": H}))
+    opts = ContinuationOptions(hb=replace(DEFAULT_HB, harmonics=H))
     A0, A1 = (model.amplitude_ratio(a, freq) for a in amps)
     continue_amplitude(model, freq, A0, A1, opts)  # graphs
     runs = []
@@ -313,11 +314,21 @@ def report(rows, s, repeats, td_repeats):
     print(f"target stability < 20 % of a point's cost: {'met' if worst < 0.2 else 'NOT met'} "
           f"(worst share {100 * worst:.1f} %)")
     print()
+    report_split(s["split_rows"], s["issue_case"])
+    ok1 = s["warm_study_s"] < 1.0
+    rmin = min(r["ratio_all"] for r in rows)
+    rmin_s = min(r["ratio_solved"] for r in rows)
+    print(f"target whole study < 1 s after build: {'met' if ok1 else 'NOT met'} ({s['warm_study_s']:.3f} s)")
+    print(f"target per point >= 10x faster than the time domain: "
+          f"{'met' if rmin >= 10 else 'NOT met'} (all points: min {rmin:.1f}x; solved points: min {rmin_s:.1f}x)")
+
+
+def report_split(split_rows, ic):
+    """The per-point split of the branches and the issue's case (HB vs exact, shooting)."""
     print("per-point split of the warm branches (ms per point; rest = monitors, locating, seeds):")
-    ic = s["issue_case"]
     hdr = f"  {'branch':<28} {'pts':>4} {'total':>7} {'predictor':>9} {'corrector':>9} {'record':>7} {'(metrics)':>9} {'rest':>6}"
     print(hdr)
-    for r in s["split_rows"] + [ic["split"], ic["shooting_split"]]:
+    for r in split_rows + [ic["split"], ic["shooting_split"]]:
         print(f"  {r['branch']:<28} {r['points']:>4d} {r['total_ms']:>7.3f} {r['predictor_ms']:>9.3f} "
               f"{r['corrector_ms']:>9.3f} {r['record_ms']:>7.3f} {r['metrics_ms']:>9.3f} {r['rest_ms']:>6.3f}")
     print(f"issue case (y25-empty, 6 Hz, 1-5 mm, H = {ic['H']}): warm HB point {ic['hb_ms_per_point']:.3f} ms, exact "
@@ -330,12 +341,6 @@ def report(rows, s, repeats, td_repeats):
     print(f"  agreement at the {ic['points']} HB points (shooting solved there, {ic['shooting_solve_ms_per_hb_point']:.2f} "
           f"ms each): rms z'' {ic['d_rms_acc']:.1e}, |X_1(u)| {ic['d_u1']:.1e} relative, max |multiplier| "
           f"{ic['d_max_mult']:.1e} absolute")
-    ok1 = s["warm_study_s"] < 1.0
-    rmin = min(r["ratio_all"] for r in rows)
-    rmin_s = min(r["ratio_solved"] for r in rows)
-    print(f"target whole study < 1 s after build: {'met' if ok1 else 'NOT met'} ({s['warm_study_s']:.3f} s)")
-    print(f"target per point >= 10x faster than the time domain: "
-          f"{'met' if rmin >= 10 else 'NOT met'} (all points: min {rmin:.1f}x; solved points: min {rmin_s:.1f}x)")
 
 
 def main(argv=None):
@@ -343,9 +348,18 @@ def main(argv=None):
     p.add_argument("--repeats", type=int, default=5, help="warm runs of the whole study")
     p.add_argument("--td-repeats", type=int, default=3, help="passes of the time-domain curve")
     p.add_argument("--json", metavar="PATH", help="write the raw numbers")
+    p.add_argument("--issue-case", action="store_true",
+                   help="only the 1-5 mm, H = 21 case: split, HB vs exact steady state, shooting branch")
     args = p.parse_args(argv)
     if args.repeats < 1 or args.td_repeats < 1:
         p.error("--repeats and --td-repeats must be >= 1")
+    if args.issue_case:
+        ic = _issue_case(args.repeats, args.td_repeats)
+        report_split([], ic)
+        if args.json:
+            with open(args.json, "w") as fh:
+                json.dump({"issue_case": ic, "args": vars(args)}, fh, indent=1, default=float)
+        return
     rows, summary = run(args.repeats, args.td_repeats)
     report(rows, summary, args.repeats, args.td_repeats)
     if args.json:
