@@ -44,8 +44,10 @@ from .lenses import AmplitudeLens, FrequencyLens, ParameterLens
 from .options import ContinuationOptions
 from .problem import ContinuationProblem, EventHBProblem
 from .response import continue_amplitude, continue_frequency, continue_lens
+from .shooting import ShootingProblem, continue_shooting
 from .switching import doubled
 
 __all__ = ["AmplitudeLens", "BIFURCATION_KINDS", "Branch", "COLUMNS", "ContinuationOptions", "ContinuationProblem",
-           "EventHBProblem", "FrequencyLens", "ParameterLens", "SolverError", "SpecialPoint", "continue_amplitude",
-           "continue_frequency", "continue_lens", "doubled", "load_branch", "save_branch"]
+           "EventHBProblem", "FrequencyLens", "ParameterLens", "ShootingProblem", "SolverError", "SpecialPoint",
+           "continue_amplitude", "continue_frequency", "continue_lens", "continue_shooting", "doubled", "load_branch",
+           "save_branch"]
