@@ -127,83 +127,35 @@ def _names(e):
 
 
 def emit(F):
-    src = [cg.header(SCRIPT, MODULE_DOC), "from __future__ import annotations\n\n",
-           "from . import _ns\n\n",
-           "__all__ = [\n" + "".join(f'    "{p}",\n' for p in PUBLIC) + "]\n\n"]
+    """Source of ``hbfric/_generated/describing.py`` (used through ``hbfric.kernels.describing``)."""
     N = _names
-    src.append("\n" + cg.function(
-        "slip_damping", "a, omega, fk, xp=None", DOC_SLIP_DAMPING,
-        ["    xp = _ns.select(xp, a, omega, fk)"], [N(F["slip_ceq"])], "_o0"))
-    src.append("\n\n" + cg.function(
-        "slip_amplitude", "P, M, c, k, omega, fk, xp=None", DOC_SLIP_A,
-        ["    xp = _ns.select(xp, P, M, c, k, omega, fk)"], [N(F["slip_a"])], "_o0"))
-    src.append("\n\n" + cg.function(
-        "stick_slip_first_harmonic", "a, theta, alpha, beta, k, fk, xp=None", DOC_SS_F1,
-        ["    xp = _ns.select(xp, a, theta, alpha, beta, k, fk)"],
-        [N(F["ss_Fc1"]), N(F["ss_Fs1"])], "_o0, _o1"))
-    src.append("\n\n" + cg.function(
-        "stick_slip_equivalent", "a, theta, alpha, beta, k, fk, omega, xp=None", DOC_SS_EQ,
-        ["    xp = _ns.select(xp, a, theta, alpha, beta, k, fk, omega)"],
-        [N(F["ss_keq"]), N(F["ss_ceq"])], "_o0, _o1"))
-    src.append("\n\n" + cg.function(
-        "stick_slip_branch", "theta, M, c, k, omega, fk, fs, xp=None", DOC_BRANCH,
-        ["    xp = _ns.select(xp, theta, M, c, k, omega, fk, fs)"],
-        [N(e) for e in F["branch"]], "_o0, _o1, _o2"))
-    return "".join(src)
+    fn = cg.function
+    funcs = [
+        fn("slip_damping", "a, omega, fk, xp", "Equivalent viscous damping of pure sliding.",
+           [N(F["slip_ceq"])]),
+        fn("slip_amplitude", "P, M, c, k, omega, fk, xp", "Pure-slip amplitude for the forcing amplitude ``P``.",
+           [N(F["slip_a"])]),
+        fn("stick_slip_first_harmonic", "a, theta, alpha, beta, k, fk, xp",
+           "First harmonic ``Fc1, Fs1`` of the stick-slip friction waveform.",
+           [N(F["ss_Fc1"]), N(F["ss_Fs1"])]),
+        fn("stick_slip_equivalent", "a, theta, alpha, beta, k, fk, omega, xp",
+           "In-phase and quadrature describing functions ``k_eq, c_eq`` of stick-slip.",
+           [N(F["ss_keq"]), N(F["ss_ceq"])]),
+        fn("stick_slip_branch", "theta, M, c, k, omega, fk, fs, xp",
+           "The stick-slip branch ``a, alpha, beta`` at the stick angle ``theta``.",
+           [N(e) for e in F["branch"]]),
+    ]
+    return cg.module(SCRIPT, MODULE_DOC, funcs)
 
-
-PUBLIC = ["slip_damping", "slip_amplitude", "stick_slip_first_harmonic", "stick_slip_equivalent",
-          "stick_slip_branch"]
 
 MODULE_DOC = r"""
-First-harmonic describing functions of dry friction with stick (derivation: derivations/describing_functions.md).
+First-harmonic describing functions of dry friction with stick (derivations/describing_functions.md).
 
-Owns the closed forms of the classical single-harmonic approximation of
-
-    M u'' + c u' + k u + F = -M eta''      (' = d/dt),   u ~ a cos(tau),  tau = omega t,
-
-in a frame where ``tau = 0`` is a maximum of ``u`` and ``-M eta'' = alpha cos tau + beta
-sin tau``. ``fk = mu_k N``, ``fs = mu_s N``. Pure slip: ``F ~ c_eq u'`` with
-``c_eq = 4 fk/(pi omega a)``. Stick-slip: stuck at ``+a`` on ``[0, theta]`` (``F = -k a
-+ alpha cos tau + beta sin tau``), slipping down on ``[theta, pi]`` (``F = -fk``), and
-the half-wave antisymmetric continuation. The hand-written module
-``hbfric.describing`` turns these into the response curve.
+Closed forms of the single-harmonic approximation; the public API with their
+documentation is ``hbfric.kernels.describing``.
 """
 
-DOC_SLIP_DAMPING = r"""Equivalent viscous damping of pure sliding: ``c_eq = 4 fk / (pi omega a)``."""
-DOC_SLIP_A = r"""
-    Pure-slip describing-function amplitude for the forcing amplitude ``P = M omega^2 eta0``.
 
-    Root of ``((k - M omega^2) a)^2 + (c omega a + 4 fk/pi)^2 = P^2``:
-
-    .. math::
-
-        a = \frac{-C f + \sqrt{(K^2 + C^2) P^2 - K^2 f^2}}{K^2 + C^2},\quad
-        K = k - M\omega^2,\ C = c\omega,\ f = 4 f_k/\pi
-
-    (real and positive only for ``P > f``; ``nan`` otherwise with numpy).
-"""
-DOC_SS_F1 = r"""
-    First harmonic ``(Fc1, Fs1)`` of the stick-slip friction waveform (coefficients of
-    ``cos tau`` and ``sin tau``), stick at ``+a`` on ``[0, theta]``, slip on ``[theta, pi]``,
-    half-wave antisymmetric.
-"""
-DOC_SS_EQ = r"""
-    In-phase and quadrature describing function of stick-slip: ``k_eq = Fc1/a`` (stiffness-like)
-    and ``c_eq = -Fs1/(omega a)`` (damping-like), so that ``F_1 = k_eq u + c_eq u'``.
-"""
-DOC_BRANCH = r"""
-    The stick-slip describing-function branch parametrised by the stick angle ``theta``.
-
-    Solves the linear system (balance of ``cos tau``, of ``sin tau``, and breakaway at ``theta``)
-
-        (k - M omega^2) a + Fc1 = alpha,   -c omega a + Fs1 = beta,
-        -k a + alpha cos theta + beta sin theta = -fs
-
-    for ``(a, alpha, beta)``; the forcing amplitude is ``P = sqrt(alpha^2 + beta^2)`` and
-    ``u ~ a cos(omega t - atan2(alpha, beta))`` for ``eta = eta0 sin(omega t)``.
-
-    Returns
-    -------
-    a, alpha, beta
-"""
+if __name__ == "__main__":  # derive and run the self-checks (no output file)
+    check(derive())
+    print(f"{SCRIPT}: derivation self-checks passed")

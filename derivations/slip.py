@@ -10,8 +10,10 @@ of motion; (b) derives the general solution as a free part (initial state u0, v0
 kinetic offset, damping) plus, per excitation component, the response from rest to
 Q sin(w t + phi) -- damped (c > 0), and undamped in a form that stays regular at and
 near resonance w = omega0 (no 1/(1 - Omega^2)); (c) derives the resonant (Omega = 1)
-secular solution as the limit and checks the regular form against it; and writes
-``hbfric/_generated/slip.py``. See slip.md.
+secular solution as the limit and checks the regular form against it. Nothing is
+generated from it: :func:`numeric` turns the checked expressions into numpy functions,
+and the tests compare the time-domain solver (``hbfric.timedomain.simulate``, which has
+its own closed-form phases) with them. See slip.md.
 """
 
 from __future__ import annotations
@@ -127,143 +129,78 @@ def check(F):
         assert abs(float(r.subs(t, tv))) < 1e-12
 
 
-PRE_PAIR = ["    sigma = -c / (2 * M)", "    nu = xp.sqrt(k / M - sigma**2)"]
+def numeric(F):
+    """The derived closed forms as numpy functions (``sympy.lambdify``), for verification.
 
+    Nothing of the slip phase is generated into ``src``: the time-domain solver has its
+    own closed-form phases, and the tests compare them with these (derived, checked)
+    expressions. Every response returns ``(u, u', u'')`` (time derivatives).
 
-def _names(e, F):
-    sig, nu = F["_sig_nu"]
-    m = {fk: sp.Symbol("fk"), sig: sp.Symbol("sigma"), nu: sp.Symbol("nu"), w: sp.Symbol("w"),
-         w0: sp.Symbol("w0"), tk: sp.Symbol("tk"), uak: sp.Symbol("uak"), du: sp.Symbol("du"),
-         sg: sp.Symbol("s")}
-    return sp.sympify(e).subs(m)
-
-
-def emit(F):
-    N = lambda e: _names(e, F)  # noqa: E731
-    src = [cg.header(SCRIPT, MODULE_DOC), "from __future__ import annotations\n\n",
-           "import numpy as _np\n\n", "from . import _ns\n\n",
-           "__all__ = [\n" + "".join(f'    "{p}",\n' for p in PUBLIC) + "]\n\n"]
-    src.append("\n" + cg.function(
-        "paper_eq10", "t, tk, uak, s, eta0, w, w0, du, xp=None", DOC_EQ10,
-        ["    xp = _ns.select(xp, t, tk, uak, s, eta0, w, w0, du)"], [N(F["eq10"])], "_o0"))
-    src.append("\n\n" + cg.function(
-        "paper_eq13", "t, tk, uak, s, eta0, w, w0, du, xp=None", DOC_EQ13,
-        ["    xp = _ns.select(xp, t, tk, uak, s, eta0, w, w0, du)"], [N(F["eq13"])], "_o0"))
-    src.append("\n\n" + cg.function(
-        "free_response", "t, u0, v0, s, M, c, k, fk, xp=None", DOC_FREE,
-        ["    xp = _ns.select(xp, t, u0, v0, s, M, c, k, fk)"] + PRE_PAIR,
-        [N(e) for e in F["free"]], "_o0, _o1, _o2"))
-    src.append("\n\n" + cg.function(
-        "forced_response_damped", "t, Q, w, phi, M, c, k, xp=None", DOC_DAMPED,
-        ["    xp = _ns.select(xp, t, Q, w, phi, M, c, k)"] + PRE_PAIR,
-        [N(e) for e in F["damped"]], "_o0, _o1, _o2"))
-    src.append("\n\n" + cg.function(
-        "forced_response_undamped", "t, Q, w, phi, M, k, xp=None", DOC_UNDAMPED,
-        ["    xp = _ns.select(xp, t, Q, w, phi, M, k)", "    w0 = xp.sqrt(k / M)"],
-        [N(e) for e in F["undamped"]], "_o0, _o1, _o2"))
-    src.append("\n\n" + cg.function(
-        "resonant_response", "t, Q, phi, M, k, xp=None", DOC_RES,
-        ["    xp = _ns.select(xp, t, Q, phi, M, k)", "    w0 = xp.sqrt(k / M)"],
-        [N(F["resonant"]), N(sp.diff(F["resonant"], t)), N(sp.diff(F["resonant"], t, 2))],
-        "_o0, _o1, _o2"))
-    src.append("\n\n" + TEMPLATE)
-    return "".join(src)
-
-
-PUBLIC = ["paper_eq10", "paper_eq13", "free_response", "forced_response_damped",
-          "forced_response_undamped", "resonant_response", "slip_phase"]
-
-MODULE_DOC = r"""
-Closed-form motion during one slip sequence (derivation: derivations/slip.md).
-
-Owns the exact solution of the linear equation that holds while ``sign(u') = s`` is
-constant (``t`` is the time since the start of the sequence, s)::
-
-    M u'' + c u' + k u + s fk = sum_j Q_j sin(w_j t + phi_j),      fk = mu_k N,
-
-with ``Q_j = M w_j^2 a_j`` and ``phi_j = w_j t_0 + phase_j`` for the track
-``eta = sum_j a_j sin(w_j t_abs + phase_j)`` and a sequence starting at ``t_abs = t_0``.
-It is the sum of :func:`free_response` (initial state, kinetic offset) and one
-response from rest per component (:func:`forced_response_damped` for ``c > 0``,
-:func:`forced_response_undamped` for ``c = 0``, regular at and near resonance
-``w = omega0``); :func:`slip_phase` adds them up. :func:`paper_eq10` and
-:func:`paper_eq13` are the seed paper's formulas verbatim (singular at Omega = 1).
-Every function returns ``(u, u', u'')`` (time derivatives) except the paper's.
-"""
-
-DOC_EQ10 = r"""
-    The seed's Eq. (10): ``u(t*)`` from rest at ``u_ak`` at ``t_k`` (c = 0, one harmonic
-    ``eta0 sin(w t)``), ``s = sign(u')``, ``du = mu_k N / k``, ``w0 = sqrt(k/M)``.
-"""
-DOC_EQ13 = r"""The seed's Eq. (13) left-hand side at ``t* = t`` (it equals ``-u'(t*)``)."""
-DOC_FREE = r"""
-    Free part: ``M u'' + c u' + k u + s fk = 0`` from ``u(0) = u0``, ``u'(0) = v0``.
-
-    .. math::
-
-        u = -s f_k/k + e^{\sigma t}\big(A\cos\nu t + \tfrac{v_0 - \sigma A}{\nu}\sin\nu t\big),\quad
-        A = u_0 + s f_k/k,\ \sigma = -\frac{c}{2M},\ \nu = \sqrt{k/M - \sigma^2}
-
-    Returns ``(u, u', u'')``.
-"""
-DOC_DAMPED = r"""
-    Response from rest to ``Q sin(w t + phi)`` of ``M u'' + c u' + k u`` (underdamped, any ``c >= 0``
-    except ``c = 0`` with ``w = sqrt(k/M)``): the particular solution
-    ``Q ((k - M w^2) sin(w t + phi) - c w cos(w t + phi)) / ((k - M w^2)^2 + (c w)^2)`` minus
-    the free motion with its initial values. Returns ``(u, u', u'')``.
-"""
-DOC_UNDAMPED = r"""
-    Response from rest to ``Q sin(w t + phi)`` of ``M u'' + k u`` (c = 0), regular at resonance.
-
-    With ``w0 = sqrt(k/M)``, ``delta = w0 - w``, ``Sigma = w0 + w`` and ``sinc(x) = sin(x)/x``:
-
-    .. math::
-
-        u = \frac{Q}{M}\Big[\cos\phi\,\frac{\sin w_0 t - w_0 t\cos(\Sigma t/2)\,\mathrm{sinc}(\delta t/2)}{w_0\Sigma}
-            + \sin\phi\,\frac{t \sin(\Sigma t/2)\,\mathrm{sinc}(\delta t/2)}{\Sigma}\Big]
-
-    which equals ``Q/(M (w0^2 - w^2)) [sin(w t + phi) - sin(phi) cos(w0 t) - (w/w0) cos(phi) sin(w0 t)]``
-    for ``w != w0`` and its secular limit for ``w = w0``, without cancellation near it.
-    Returns ``(u, u', u'')``.
-"""
-DOC_RES = r"""
-    Exact resonance (Omega = 1, c = 0): the limit ``w -> w0`` of the response from rest,
-    ``u = Q/(2 M w0^2) [ (sin w0 t - w0 t cos w0 t) cos(phi) + w0 t sin(w0 t) sin(phi) ]``.
-    Returns ``(u, u', u'')``.
-"""
-
-TEMPLATE = r'''def slip_phase(t, t0, u0, v0, s, M, c, k, fk, amps=(), omegas=(), phases=(), xp=None):
-    """Closed-form ``(u, u', u'')`` at times ``t0 + t`` of a slip sequence starting at ``t0``.
-
-    Parameters
-    ----------
-    t : float or array
-        Time since the start of the sequence (s), ``t >= 0``.
-    t0 : float
-        Absolute start time (s): fixes the excitation phases ``phi_j = w_j t0 + phase_j``.
-    u0, v0 : float
-        ``u`` and ``u'`` at the start (a sequence that starts from stick has ``v0 = 0``).
-    s : +1 or -1
-        ``sign(u')`` during the sequence.
-    M, c, k, fk : float
-        Mass, viscous damping, stiffness, kinetic friction force ``mu_k N``.
-    amps, omegas, phases : sequences
-        The track ``eta = sum_j amps_j sin(omegas_j t_abs + phases_j)`` (m, rad/s, rad).
-
-    Notes
-    -----
-    For ``c == 0`` every component uses the resonance-regular undamped form (exact
-    at ``omega_j = sqrt(k/M)``); for ``c > 0`` the damped form.
+    Returns
+    -------
+    types.SimpleNamespace
+        ``paper_eq10(t, tk, uak, s, eta0, w, w0, du)``, ``paper_eq13(...)``;
+        ``free_response(t, u0, v0, s, M, c, k, fk)``; ``forced_response_damped(t, Q, w,
+        phi, M, c, k)``; ``forced_response_undamped(t, Q, w, phi, M, k)``;
+        ``resonant_response(t, Q, phi, M, k)``; ``slip_phase(t, t0, u0, v0, s, M, c, k,
+        fk, amps, omegas, phases)``: the motion at ``t0 + t`` of a slip sequence starting
+        at ``t0`` under the track ``eta = sum_j amps_j sin(omegas_j t_abs + phases_j)``
+        (the sum of the free part and one response from rest per component; undamped
+        components use the form regular at resonance).
     """
-    xp = _ns.select(xp, t, t0, u0, v0, s, M, c, k, fk)
-    u, v, a = free_response(t, u0, v0, s, M, c, k, fk, xp=xp)
-    for aj, wj, pj in zip(amps, omegas, phases):
-        Q = M * wj**2 * aj
-        ph = wj * t0 + pj
-        if not _ns._is_casadi(c) and float(c) == 0.0:
-            du_, dv, da = forced_response_undamped(t, Q, wj, ph, M, k, xp=xp)
-        else:
-            du_, dv, da = forced_response_damped(t, Q, wj, ph, M, c, k, xp=xp)
-        u, v, a = u + du_, v + dv, a + da
-    return u, v, a
-'''
+    import types
+
+    import numpy as np
+
+    sig, nu = F["_sig_nu"]
+    mods = [{"sinc": lambda z: np.sinc(np.asarray(z, dtype=float) / np.pi)}, "numpy"]
+
+    def fun(args, exprs):
+        f = sp.lambdify(args, list(exprs), mods)
+        return lambda *a: tuple(np.broadcast_to(np.asarray(v, dtype=float), np.shape(a[0])) for v in f(*a))
+
+    free = fun((t, u0, v0, sg, M, c, k, fk, sig, nu), F["free"])
+    damped = fun((t, Q, w, phi, M, c, k, sig, nu), F["damped"])
+    undamped = fun((t, Q, w, phi, M, w0), F["undamped"])
+    res = F["resonant"]
+    resonant = fun((t, Q, phi, M, w0), (res, sp.diff(res, t), sp.diff(res, t, 2)))
+    eq10 = sp.lambdify((t, tk, uak, sg, eta0, w, w0, du), F["eq10"], "numpy")
+    eq13 = sp.lambdify((t, tk, uak, sg, eta0, w, w0, du), F["eq13"], "numpy")
+
+    def pair(M_, c_, k_):
+        sigma = -c_ / (2 * M_)
+        return sigma, np.sqrt(k_ / M_ - sigma**2)
+
+    def free_response(t_, u0_, v0_, s_, M_, c_, k_, fk_):
+        return free(t_, u0_, v0_, s_, M_, c_, k_, fk_, *pair(M_, c_, k_))
+
+    def forced_response_damped(t_, Q_, w_, phi_, M_, c_, k_):
+        return damped(t_, Q_, w_, phi_, M_, c_, k_, *pair(M_, c_, k_))
+
+    def forced_response_undamped(t_, Q_, w_, phi_, M_, k_):
+        return undamped(t_, Q_, w_, phi_, M_, np.sqrt(k_ / M_))
+
+    def resonant_response(t_, Q_, phi_, M_, k_):
+        return resonant(t_, Q_, phi_, M_, np.sqrt(k_ / M_))
+
+    def slip_phase(t_, t0, u0_, v0_, s_, M_, c_, k_, fk_, amps=(), omegas=(), phases=()):
+        t_ = np.asarray(t_, dtype=float)
+        u, v, a = free_response(t_, u0_, v0_, s_, M_, c_, k_, fk_)
+        for aj, wj, pj in zip(amps, omegas, phases):
+            Qj, ph = M_ * wj**2 * aj, wj * t0 + pj
+            if c_ == 0.0:
+                du_, dv, da = forced_response_undamped(t_, Qj, wj, ph, M_, k_)
+            else:
+                du_, dv, da = forced_response_damped(t_, Qj, wj, ph, M_, c_, k_)
+            u, v, a = u + du_, v + dv, a + da
+        return u, v, a
+
+    return types.SimpleNamespace(
+        paper_eq10=eq10, paper_eq13=eq13, free_response=free_response,
+        forced_response_damped=forced_response_damped, forced_response_undamped=forced_response_undamped,
+        resonant_response=resonant_response, slip_phase=slip_phase)
+
+
+if __name__ == "__main__":  # derive and run the self-checks (no output file)
+    check(derive())
+    print(f"{SCRIPT}: derivation self-checks passed")

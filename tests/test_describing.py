@@ -10,8 +10,8 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from hbfric import describing as dfm
-from hbfric._generated import describing as gd
-from hbfric._generated import fourier as fo
+from hbfric.kernels import describing as gd
+from hbfric.kernels import fourier as fo
 from hbfric.errors import SolverError, ValidationError
 from hbfric.model import Oscillator, Track, preset
 

@@ -37,7 +37,7 @@ from dataclasses import dataclass
 import numpy as np
 from scipy.optimize import brentq, minimize_scalar
 
-from ._generated import describing as _df
+from .kernels import describing as _df
 from .errors import SolverError, ValidationError
 from .model import Oscillator
 

@@ -69,9 +69,9 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from . import metrics, stability
-from ._generated import fourier as _fourier
-from ._generated import tails as _tails
-from ._generated._ns import NUMPY, casadi_namespace
+from .kernels import fourier as _fourier
+from .kernels import tails as _tails
+from .kernels.namespace import NUMPY, casadi_namespace
 from .errors import SolverError, ValidationError
 from .validation import check_fields
 from .model import Oscillator, Track

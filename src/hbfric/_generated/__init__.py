@@ -2,19 +2,18 @@
 """Code generated from the sympy derivations in ``derivations/`` (never edit by hand).
 
 Regenerate with ``python derivations/generate.py``; the tests fail if these files
-differ from what the derivations produce.
+differ from what the derivations produce. Every function here is printed sympy: it
+takes the math namespace ``xp`` as its last argument and does no validation. Use them
+through the hand-written ``hbfric.kernels``.
 
-- ``fourier``    -- Fourier coefficients of the piecewise friction force and their
+- ``fourier``    -- Fourier coefficients of the pieces of the friction force and their
   derivatives (derivations/fourier.py, fourier.md)
 - ``describing`` -- first-harmonic describing functions, pure slip and stick-slip
   (derivations/describing_functions.py, describing_functions.md)
-- ``tails``      -- closed-form response of the linear part to the harmonics above H of
-  jumps and kinks (derivations/tails.py, tails.md)
-- ``slip``       -- closed-form slip-phase solution, the seed's Eqs. (10) and (13)
-  generalised (derivations/slip.py, slip.md)
-- ``_ns``        -- numpy / casadi math namespaces used by all of them
+- ``tails``      -- closed-form periodic response of the linear part to jumps and kinks
+  (derivations/tails.py, tails.md)
 """
 
-from . import _ns, describing, fourier, slip, tails  # noqa: F401
+from . import describing, fourier, tails  # noqa: F401
 
-__all__ = ["fourier", "describing", "tails", "slip"]
+__all__ = ["fourier", "describing", "tails"]
