@@ -35,15 +35,12 @@ class Namespace:
         return f"<hbfric math namespace {self.name}>"
 
 
+#: the elementary functions the printer maps to ``xp.<name>``, the same name in numpy and casadi
+_ELEMENTARY = ("sin", "cos", "tan", "exp", "expm1", "sqrt", "floor")
+
 NUMPY = Namespace(
     "numpy",
-    sin=_np.sin,
-    cos=_np.cos,
-    tan=_np.tan,
-    exp=_np.exp,
-    expm1=_np.expm1,
-    sqrt=_np.sqrt,
-    floor=_np.floor,
+    **{f: getattr(_np, f) for f in _ELEMENTARY},
     atan2=_np.arctan2,
     sinc=lambda x: _np.sinc(_np.asarray(x) / _np.pi),
     pi=_np.pi,
@@ -67,13 +64,7 @@ def _casadi_namespace():
 
     return Namespace(
         "casadi",
-        sin=ca.sin,
-        cos=ca.cos,
-        tan=ca.tan,
-        exp=ca.exp,
-        expm1=ca.expm1,
-        sqrt=ca.sqrt,
-        floor=ca.floor,
+        **{f: getattr(ca, f) for f in _ELEMENTARY},
         atan2=ca.atan2,
         sinc=sinc,
         pi=_np.pi,
