@@ -80,8 +80,9 @@ def generate(out: pathlib.Path, check: bool = True, quiet: bool = False) -> dict
         }
         if not quiet:
             s = stats[name]
+            out_ = f"{s['lines']:5d} lines {s['bytes']:7d} bytes" if text else "(checked only, no module)"
             print(f"{name:12s} derive {s['derive_s']:6.2f} s  check {s['check_s']:6.2f} s  "
-                  f"emit {s['emit_s']:6.2f} s  {s['lines']:5d} lines {s['bytes']:7d} bytes")
+                  f"emit {s['emit_s']:6.2f} s  {out_}")
     return stats
 
 
