@@ -15,9 +15,11 @@ The generated kernels themselves are tested through their API in ``tests/kernels
 
 from __future__ import annotations
 
+import ast
 import importlib.util
 import math
 import pathlib
+import re
 import runpy
 import subprocess
 import sys
@@ -85,6 +87,31 @@ def test_every_generated_file_says_it_is_generated():
         with warnings.catch_warnings():  # no invalid escapes in docstrings, no other warnings
             warnings.simplefilter("error")
             compile(text, path.name, "exec")
+
+
+def _is_printed_expression_function(node) -> bool:
+    """A docstring, assignments to common-subexpression temporaries ``_c0 ...``, one return."""
+    body = node.body
+    if not (isinstance(body[0], ast.Expr) and isinstance(body[0].value, ast.Constant)):
+        return False
+    *assigns, ret = body[1:]
+    temporaries = all(isinstance(a, ast.Assign) and len(a.targets) == 1 and isinstance(a.targets[0], ast.Name)
+                      and re.fullmatch(r"_[cgr]\d+", a.targets[0].id) for a in assigns)
+    return temporaries and isinstance(ret, ast.Return) and node.args.args[-1].arg == "xp"
+
+
+def test_generated_modules_hold_printed_expressions_only():
+    """No hand-written code in _generated: every function is what the printer emits."""
+    for path in sorted(GEN.glob("*.py")):
+        tree = ast.parse(path.read_text())
+        docstring, *rest = tree.body
+        assert isinstance(docstring, ast.Expr) and isinstance(docstring.value, ast.Constant), path.name
+        if path.name == "__init__.py":
+            assert all(isinstance(n, (ast.ImportFrom, ast.Assign)) for n in rest)
+            continue
+        assert rest and all(isinstance(n, ast.FunctionDef) for n in rest), path.name
+        bad = [n.name for n in rest if not _is_printed_expression_function(n)]
+        assert not bad, (path.name, bad)
 
 
 def test_hbfric_never_imports_sympy():
