@@ -123,7 +123,10 @@ def _check_outcome(code, out, err, argv):
 
 
 DEBUG = False
-_FUZZ = settings(max_examples=200, deadline=15000, derandomize=True,
+# the deadline guards against a hang, it is not a timing test: an example takes well under
+# a second on a quiet machine, but the first one also builds the casadi functions, which
+# took 31 s on two cores shared with eight other jobs
+_FUZZ = settings(max_examples=200, deadline=120_000, derandomize=True,
                  suppress_health_check=[HealthCheck.too_slow, HealthCheck.function_scoped_fixture])
 
 
