@@ -185,7 +185,7 @@ def test_options_and_inputs_are_built_or_refused_with_validation_error(h, tol, t
     make = {
         "hb": lambda: HBOptions(harmonics=h, tol=tol, tail=tail),
         "steady": lambda: SteadyOptions(n_harmonics=h, tol=tol),
-        "continuation": lambda: ContinuationOptions(harmonics=h, tail=tail),
+        "continuation": lambda: ContinuationOptions.from_flat(harmonics=h, tail=tail),
         "dlft": lambda: DLFTOptions(harmonics=h, tol=tol),
         "harmonic": lambda: Harmonic(h, tol),
         "track": lambda: Track(components=h),
