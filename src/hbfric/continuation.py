@@ -974,6 +974,9 @@ def _branch_of(eng: _Engine, stop, message, lam_range, t_start, switched=(), ext
     cols = {k: np.array([r[k] for r in eng.rows], dtype=object if k == "topology" else None) for k in COLUMNS}
     cols["stable"] = np.array([bool(r["stable"]) for r in eng.rows], dtype=bool)
     opt_meta = dict(opts.__dict__)
+    from .files import versions
+
+    versions_now = versions()  # before the total time is taken: the total includes it
     meta = {
         "model": model.as_dict(),
         "base_track": param.base.as_list(),
@@ -987,9 +990,7 @@ def _branch_of(eng: _Engine, stop, message, lam_range, t_start, switched=(), ext
         "period_multiple": int(param.period_multiple),
     }
     meta.update(extra_meta or {})
-    from .files import versions
-
-    meta["versions"] = versions()
+    meta["versions"] = versions_now
     if stop == STOP_END:
         eng.note("end", eng.rows[-1][param.name] if eng.rows else lam_range[1], "end of range")
     return Branch(

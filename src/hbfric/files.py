@@ -326,17 +326,33 @@ def write_csv(path: str | os.PathLike, columns: Mapping[str, Iterable], field: s
 
 
 def versions() -> dict:
-    """Versions of Python, hbfric and its numerical dependencies (for sidecars)."""
+    """Versions of Python, hbfric and its numerical dependencies (for sidecars).
+
+    A module already imported gives its ``__version__``; any other version is read from
+    the installed package's metadata (:mod:`importlib.metadata`), so recording a
+    version never imports a package (sympy and matplotlib cost tenths of a second).
+    ``None`` for a package that is not installed.
+    """
     from . import __version__
 
     out = {"python": platform.python_version(), "hbfric": __version__}
-    for mod in ("numpy", "scipy", "sympy", "casadi", "matplotlib"):
-        m = sys.modules.get(mod)
-        if m is None:
-            try:
-                m = __import__(mod)
-            except Exception:  # pragma: no cover - optional at runtime
-                out[mod] = None
-                continue
-        out[mod] = getattr(m, "__version__", None)
+    for name in VERSIONED_PACKAGES:
+        version = getattr(sys.modules.get(name), "__version__", None)
+        if version is None:
+            version = _installed_version(name)
+        out[name] = version
     return out
+
+
+#: The packages whose versions a sidecar records.
+VERSIONED_PACKAGES = ("numpy", "scipy", "sympy", "casadi", "matplotlib")
+
+
+def _installed_version(name: str) -> str | None:
+    """The version in the installed metadata of the distribution ``name``, or ``None``."""
+    from importlib import metadata
+
+    try:
+        return metadata.version(name)
+    except metadata.PackageNotFoundError:
+        return None
