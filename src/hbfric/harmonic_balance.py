@@ -366,7 +366,14 @@ def _compiled(topology: Topology, H: int, p: tuple, tail: bool, jit: bool = Fals
     evaluate."""
     import casadi as ca
 
+    from . import casadi_cache
+
     t0 = time.perf_counter()
+    key = (tuple((str(k), int(s)) for k, s in topology.events), H, tuple(p), bool(tail))
+    full = None if jit else casadi_cache.load("hb_events_full", key)
+    if full is not None:  # the residual and Newton functions are the full one's first outputs
+        return (casadi_cache.select(full, (0, 1), "hb_events"), casadi_cache.select(full, (0,), "hb_events_residual"),
+                full), time.perf_counter() - t0
     nz = topology.n_unknowns
     z = ca.SX.sym("z", nz)
     P = ca.SX.sym("P", 3 + 2 * len(p))
@@ -386,6 +393,8 @@ def _compiled(topology: Topology, H: int, p: tuple, tail: bool, jit: bool = Fals
         full = ca.Function("hb_events_full", [z, P], out, opts)
     except Exception as exc:  # noqa: BLE001 - casadi reports a missing compiler as RuntimeError
         raise ValidationError("jit", True, f"casadi's JIT needs a working C compiler: {exc}") from None
+    if not jit:
+        casadi_cache.store("hb_events_full", key, full)
     return (fun, res_only, full), time.perf_counter() - t0
 
 

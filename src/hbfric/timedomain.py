@@ -47,8 +47,8 @@ import math
 from dataclasses import dataclass, field
 
 import numpy as np
-from scipy.optimize import brentq
 
+from .brent import brentq
 from .errors import SolverError, ValidationError
 from .model import Oscillator, Track, _finite
 
