@@ -375,3 +375,17 @@ def test_hb_with_equal_static_and_kinetic_friction_solves_like_steady(capsys):
     assert hb["converged"] and hb["consistent"] and hb["topology"] == "stick-slip(2)"
     for k in ("u1_amplitude_m", "rms_acc_m_s2", "peak_acc_m_s2", "peak_dq_N", "stick_fraction"):
         assert hb[k] == pytest.approx(st[k], rel=3e-7), k
+
+
+def test_continue_imports_only_what_it_uses(tmp_path):
+    """A branch without a figure needs neither scipy, sympy nor matplotlib (their
+    imports cost more than the branch); the versions in the sidecar come from metadata."""
+    out = tmp_path / "b.csv"
+    code = ("import sys; from hbfric.cli import main; "
+            f"main(['continue', '--freq', '6', '--amp-from', '1e-3', '--amp-to', '1.2e-3', '--harmonics', '7', "
+            f"'--csv', {str(out)!r}]); "
+            "print(sorted(m for m in ('scipy', 'sympy', 'matplotlib') if m in sys.modules))")
+    res = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
+    assert res.stdout.strip().splitlines()[-1] == "[]"
+    side = json.loads(out.with_name("b.csv.json").read_text())
+    assert side["versions"]["scipy"] and side["versions"]["matplotlib"]

@@ -158,3 +158,19 @@ def test_concurrent_writers_of_one_pair_leave_a_consistent_pair(tmp_path):
         t.join()
     text, side = read_pair(p)
     assert text == texts[side["i"]]
+
+
+def test_versions_from_metadata_without_importing_the_packages():
+    import subprocess
+    import sys
+    from importlib import metadata
+
+    from hbfric import files
+
+    code = ("import sys; from hbfric.files import versions; v = versions(); "
+            "print(sorted(m for m in ('scipy', 'sympy', 'matplotlib') if m in sys.modules))")
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
+    assert out.stdout.strip() == "[]"
+    for name in files.VERSIONED_PACKAGES:  # the independent reference: importlib.metadata
+        assert files.installed_version(name) == metadata.version(name)
+    assert files.installed_version("no-such-distribution-hbfric") is None

@@ -41,7 +41,7 @@ ENV_DIR = "HBFRIC_CACHE_DIR"
 
 #: Upper bound of the cache's size on disk (bytes); beyond it the least recently used
 #: entries are removed after a write.
-MAX_BYTES = 512 * 1024 * 1024
+MAX_BYTES = 256 * 1024 * 1024
 
 #: File format tag (first line of every entry); a change of layout changes it.
 MAGIC = b"hbfric-casadi-function 1\n"

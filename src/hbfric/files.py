@@ -329,18 +329,16 @@ def versions() -> dict:
     """Versions of Python, hbfric and its numerical dependencies (for sidecars).
 
     A module already imported gives its ``__version__``; any other version is read from
-    the installed package's metadata (:mod:`importlib.metadata`), so recording a
-    version never imports a package (sympy and matplotlib cost tenths of a second).
-    ``None`` for a package that is not installed.
+    the installed package's metadata (:func:`installed_version`), so recording a version
+    never imports a package (sympy and matplotlib cost tenths of a second). ``None``
+    for a package that is not installed.
     """
     from . import __version__
 
     out = {"python": platform.python_version(), "hbfric": __version__}
     for name in VERSIONED_PACKAGES:
         version = getattr(sys.modules.get(name), "__version__", None)
-        if version is None:
-            version = _installed_version(name)
-        out[name] = version
+        out[name] = version if version is not None else installed_version(name)
     return out
 
 
@@ -348,11 +346,42 @@ def versions() -> dict:
 VERSIONED_PACKAGES = ("numpy", "scipy", "sympy", "casadi", "matplotlib")
 
 
-def _installed_version(name: str) -> str | None:
-    """The version in the installed metadata of the distribution ``name``, or ``None``."""
+def installed_version(name: str) -> str | None:
+    """The version of the installed distribution ``name``, or ``None``.
+
+    The metadata folder of an installed wheel is named ``<name>-<version>.dist-info``
+    (its ``METADATA`` file repeats the version): the first such folder on ``sys.path``
+    answers, as it does for :func:`importlib.metadata.version`, which is the fallback
+    for any other layout (it costs about 25 ms to import, this about 1 ms).
+    """
+    want = _normalised(name)
+    for entry in sys.path:
+        try:
+            names = os.listdir(entry or ".")
+        except OSError:
+            continue
+        for d in names:
+            if not d.endswith(".dist-info") or "-" not in d:
+                continue
+            dist, _, version = d[: -len(".dist-info")].rpartition("-")
+            if _normalised(dist) != want:
+                continue
+            try:
+                with open(os.path.join(entry or ".", d, "METADATA"), encoding="utf-8") as fh:
+                    head = [fh.readline() for _ in range(8)]
+            except OSError:
+                break
+            for line in head:
+                if line.startswith("Version:"):
+                    return line.split(":", 1)[1].strip()
+            break
     from importlib import metadata
 
     try:
         return metadata.version(name)
     except metadata.PackageNotFoundError:
         return None
+
+
+def _normalised(name: str) -> str:
+    return name.lower().replace("-", "_").replace(".", "_")
