@@ -577,7 +577,7 @@ class Trajectory:
         a = np.zeros_like(t)
         F = np.empty_like(t)
         ph = self.seg_phase[idx].astype(int)
-        for j in np.unique(idx):
+        for j in sorted(set(idx.tolist())):  # not np.unique: it imports numpy.ma
             sel = idx == j
             piece = self._pieces[j]
             if isinstance(piece, _StickPiece):
