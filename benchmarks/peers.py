@@ -43,10 +43,13 @@ What is printed:
 3. **Whole process** (``--runs`` interleaved pairs of subprocesses, the order
    alternating): ``python -m hbfric.cli continue --freq 6 --amp-from 1e-3 --amp-to
    5e-3 --harmonics 21 --csv ...`` against a peer script (numpy + harmonicbalance only)
-   that solves the same amplitudes and writes a CSV of them. hbfric's disk cache of
-   compiled casadi functions is a fresh folder (``HBFRIC_CACHE_DIR``): its first run
-   (cold cache) is reported on its own, the interleaved runs use the warm cache. Median
-   times and the median of the per-pair ratios. Target: hbfric at most half the peer.
+   that solves the same amplitudes and writes a CSV of them. Bytecode is cached for
+   every module, as for installed packages (``PYTHONDONTWRITEBYTECODE`` unset,
+   ``PYTHONPYCACHEPREFIX`` a fresh folder), and hbfric's disk cache of compiled casadi
+   functions is a fresh folder (``HBFRIC_CACHE_DIR``): the first run of each (both
+   caches cold) is reported on its own, the interleaved runs use the warm caches.
+   Median times and the median of the per-pair ratios. Target: hbfric at most half
+   the peer.
 
 Usage::
 
@@ -241,6 +244,10 @@ def run_processes(args, spec, workdir):
     env = dict(os.environ)
     env["HBFRIC_CACHE_DIR"] = os.path.join(workdir, "cache")
     env.setdefault("MPLBACKEND", "Agg")
+    # bytecode cached for every module, as for installed packages (pip compiles them);
+    # PYTHONDONTWRITEBYTECODE would make hbfric compile its sources in every run
+    env.pop("PYTHONDONTWRITEBYTECODE", None)
+    env["PYTHONPYCACHEPREFIX"] = os.path.join(workdir, "pycache")
     hb_csv = os.path.join(workdir, "hbfric.csv")
     hb_cmd = [sys.executable, "-m", "hbfric.cli", "continue", "--freq", repr(FREQ_HZ),
               "--amp-from", repr(AMP_FROM_M), "--amp-to", repr(AMP_TO_M), "--harmonics", str(args.H),
@@ -258,7 +265,8 @@ def run_processes(args, spec, workdir):
             raise SystemExit(f"peers.py: {' '.join(cmd[:4])} ... failed ({proc.returncode}): {proc.stderr.strip()}")
         return dt
 
-    cold = timed(hb_cmd)  # fills the fresh cache
+    cold = timed(hb_cmd)  # fills the fresh casadi cache and the bytecode cache
+    peer_first = timed(peer_cmd)
     hb_t, peer_t, ratios = [], [], []
     for r in range(args.runs):
         if r % 2 == 0:
@@ -270,7 +278,7 @@ def run_processes(args, spec, workdir):
         ratios.append(th / tp)
     with open(hb_csv + ".json") as fh:
         recorded = json.load(fh).get("timing_s", {})
-    return {"hbfric_cold_cache_s": cold, "hbfric_s": hb_t, "peer_s": peer_t, "ratio": ratios,
+    return {"hbfric_cold_cache_s": cold, "peer_first_s": peer_first, "hbfric_s": hb_t, "peer_s": peer_t, "ratio": ratios,
             "hbfric_command": " ".join(hb_cmd[1:]), "peer_command": " ".join(peer_cmd[1:]),
             "hbfric_recorded_timing_s": recorded}
 
@@ -332,12 +340,14 @@ def main(argv=None):
             pr = run_processes(args, res["spec"], wd)
         res["process"] = pr
         h, p, r = (statistics.median(pr[k]) for k in ("hbfric_s", "peer_s", "ratio"))
-        print(f"\n3. whole process, {args.runs} interleaved pairs")
+        print(f"\n3. whole process, {args.runs} interleaved pairs after one run of each (bytecode cached, "
+              "PYTHONPYCACHEPREFIX in a fresh folder; hbfric's casadi cache in a fresh HBFRIC_CACHE_DIR)")
         print(f"   hbfric: {pr['hbfric_command']}")
         print(f"   peer:   {pr['peer_command']}")
         print(f"   hbfric median {h:.3f} s (min {min(pr['hbfric_s']):.3f}, max {max(pr['hbfric_s']):.3f}); "
-              f"first run with an empty cache {pr['hbfric_cold_cache_s']:.3f} s")
-        print(f"   peer   median {p:.3f} s (min {min(pr['peer_s']):.3f}, max {max(pr['peer_s']):.3f})")
+              f"first run (empty casadi and bytecode caches) {pr['hbfric_cold_cache_s']:.3f} s")
+        print(f"   peer   median {p:.3f} s (min {min(pr['peer_s']):.3f}, max {max(pr['peer_s']):.3f}); "
+              f"first run {pr['peer_first_s']:.3f} s")
         print(f"   ratio hbfric / peer per pair: median {r:.3f} (min {min(pr['ratio']):.3f}, max {max(pr['ratio']):.3f})"
               f"; target <= 0.5: {'met' if r <= 0.5 else 'NOT met'}")
         rec = pr["hbfric_recorded_timing_s"]
