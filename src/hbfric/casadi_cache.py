@@ -1,17 +1,18 @@
 """A disk cache of compiled casadi Functions, so a new process does not rebuild them.
 
 Building the event balance's casadi Function of one structure (its expression graph,
-two Jacobians and the common-subexpression elimination) costs 0.1 s for pure sliding
-at H = 21 and 0.6-0.9 s for two stick intervals; loading its serialized form costs a
-tenth of that (``benchmarks/peers.py``, whole-process runs). A process that computes
-one branch pays the build once per structure, so the cache decides much of its time.
+two Jacobians and the common-subexpression elimination) costs tenths of a second to
+seconds; loading its serialized form costs about a tenth of that
+(``benchmarks/casadi_cache.py``). A process that computes one branch pays the build
+once per structure, so without the cache the build is a large part of its time.
 
 The cache is an optimisation, never a source of results it cannot vouch for:
 
 - **key**: the caller's name and structure key (e.g. topology, H, excitation orders,
-  tail), the casadi and hbfric versions, and a digest of every Python source file of
-  the installed hbfric package (:func:`source_fingerprint`), so any change of the code
-  that builds an expression makes a new entry instead of reusing a stale one;
+  tail), the casadi, hbfric, numpy and Python versions, and a digest of every Python
+  source file of the installed hbfric package (:func:`source_fingerprint`), so any
+  change of the code that builds an expression makes a new entry instead of reusing a
+  stale one;
 - **verified**: each file holds its full key and the SHA-256 digest of its payload; a
   file whose key or digest does not match, or that casadi cannot read, is ignored
   (and removed), and the Function is built;
@@ -79,12 +80,18 @@ def source_fingerprint() -> str:
 
 
 def full_key(name: str, key: tuple) -> str:
-    """The text every entry is identified by: name, structure key, versions, sources."""
+    """The text every entry is identified by: name, structure key, the versions of
+    casadi, hbfric, numpy and Python (numpy and the math library evaluate the constants
+    of an expression), and the digest of the sources."""
+    import platform
+
     import casadi as ca
+    import numpy as np
 
     from . import __version__
 
-    return repr(("casadi-function", name, tuple(key), ca.__version__, __version__, source_fingerprint()))
+    return repr(("casadi-function", name, tuple(key), ca.__version__, __version__, np.__version__,
+                 platform.python_version(), source_fingerprint()))
 
 
 def entry_path(folder: Path, name: str, key: tuple) -> Path:
