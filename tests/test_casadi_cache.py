@@ -115,6 +115,13 @@ def test_unwritable_or_disabled_cache_only_builds(tmp_path, monkeypatch):
         assert casadi_cache.store("small", (8,), _small()) is False
 
 
+def test_a_function_too_large_to_gain_is_not_stored(cache, monkeypatch):
+    fun = _small()
+    monkeypatch.setattr(casadi_cache, "MAX_INSTRUCTIONS", fun.n_instructions() - 1)
+    assert casadi_cache.store("small", (9,), fun) is False
+    assert not _entries(cache)
+
+
 def test_default_folder_follows_xdg(tmp_path, monkeypatch):
     monkeypatch.delenv(casadi_cache.ENV_DIR, raising=False)
     monkeypatch.setenv("XDG_CACHE_HOME", str(tmp_path / "xdg"))

@@ -21,7 +21,8 @@ The cache is an optimisation, never a source of results it cannot vouch for:
   content, the last rename wins;
 - **safe fallback**: a folder that cannot be created or written, or a full disk, only
   means the Function is built (nothing is raised); the cache is bounded
-  (:data:`MAX_BYTES`, the least recently used entries are removed first).
+  (:data:`MAX_BYTES`, the least recently used entries are removed first), and a
+  Function too large to gain from it (:data:`MAX_INSTRUCTIONS`) is not stored.
 
 Where: ``$HBFRIC_CACHE_DIR`` if set (an empty value, ``0`` or ``off`` disables the
 cache), else ``$XDG_CACHE_HOME/hbfric``, else ``~/.cache/hbfric``; created with mode
@@ -43,6 +44,12 @@ ENV_DIR = "HBFRIC_CACHE_DIR"
 #: Upper bound of the cache's size on disk (bytes); beyond it the least recently used
 #: entries are removed after a write.
 MAX_BYTES = 256 * 1024 * 1024
+
+#: Largest Function stored, in casadi instructions (about 86 bytes each serialized, so
+#: about 17 MB): a larger graph takes seconds to serialize and loads only about twice as
+#: fast as it builds, and a few such entries would fill the cache; it is built in each
+#: process instead.
+MAX_INSTRUCTIONS = 200_000
 
 #: File format tag (first line of every entry); a change of layout changes it.
 MAGIC = b"hbfric-casadi-function 1\n"
@@ -124,10 +131,11 @@ def load(name: str, key: tuple):
 
 
 def store(name: str, key: tuple, fun) -> bool:
-    """Write ``fun`` as the entry of ``(name, key)``; ``False`` when it could not be
-    written (no cache, unwritable folder, full disk: nothing is raised)."""
+    """Write ``fun`` as the entry of ``(name, key)``; ``False`` when it is not written
+    (no cache, more than :data:`MAX_INSTRUCTIONS`, unwritable folder, full disk:
+    nothing is raised)."""
     folder = cache_dir()
-    if folder is None:
+    if folder is None or fun.n_instructions() > MAX_INSTRUCTIONS:
         return False
     try:
         payload = fun.serialize().encode("utf-8")
@@ -229,4 +237,4 @@ def _unlink(path) -> None:
         pass
 
 
-__all__ = ["ENV_DIR", "MAX_BYTES", "cache_dir", "function", "load", "prune", "select", "source_fingerprint", "store"]
+__all__ = ["ENV_DIR", "MAX_BYTES", "MAX_INSTRUCTIONS", "cache_dir", "function", "load", "prune", "select", "source_fingerprint", "store"]
