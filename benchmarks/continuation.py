@@ -51,7 +51,7 @@ import numpy as np
 import hbfric
 from hbfric.continuation import continue_amplitude
 from hbfric.steady import steady_state
-from hbfric.study import default_study
+from hbfric.io.study import default_study
 
 
 def _run_branch(study, spec):

@@ -69,7 +69,7 @@ import numpy as np
 
 import hbfric
 from hbfric.crosscheck import crosscheck_branch, stick_slip_map
-from hbfric.study import default_study, run_branch
+from hbfric.io.study import default_study, run_branch
 
 
 def _cpu() -> float:

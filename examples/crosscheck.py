@@ -11,6 +11,7 @@ from pathlib import Path
 import numpy as np
 
 from hbfric import continue_amplitude, crosscheck_branch, preset, stick_slip_map
+from hbfric.io import save_result
 from hbfric.plotting import crosscheck_figure, map_figure, save
 
 out = Path(sys.argv[1] if len(sys.argv) > 1 else "crosscheck")
@@ -22,11 +23,11 @@ checks = [crosscheck_branch(branch, wagon, method=m, workers=2) for m in ("hb", 
 for cc in checks:
     flags = cc.flags
     print(f"{cc.method:11s}", {f: int((flags == f).sum()) for f in ("valid", "inaccurate", "invalid")})
-    cc.save(out / f"crosscheck_{cc.method}.csv")
+    save_result(cc, out / f"crosscheck_{cc.method}.csv")
 save(crosscheck_figure(checks), out / "crosscheck.png")
 
 smap = stick_slip_map(wagon, np.linspace(4, 12, 9), np.linspace(0.5, 3.0, 11), workers=2)
-smap.save(out / "map.csv")
+save_result(smap, out / "map.csv")
 save(map_figure(smap), out / "map.png")
 print("no-stick boundary A*(f): closed form", np.round(smap.no_stick_closed_form_A, 6))
 print("                         computed   ", np.round(smap.no_stick_computed_A, 6))

@@ -19,6 +19,7 @@ from pathlib import Path
 import numpy as np
 
 from hbfric import preset, stick_slip_map
+from hbfric.io import save_result
 from hbfric.plotting import map_figure, save
 
 ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
@@ -39,7 +40,7 @@ wagon = preset("y25-empty")
 wagons = {"y25-empty": wagon, "mu-ratio-3": dataclasses.replace(wagon, mu_s=0.3, mu_k=0.1)}
 for name, model in wagons.items():
     smap = stick_slip_map(model, freqs, amps, workers=args.workers, attractors=True, n_starts=5)
-    smap.save(out / f"map_{name}.csv")
+    save_result(smap, out / f"map_{name}.csv")
     save(map_figure(smap, title=f"{name}: stick-slip map (mu_s = {model.mu_s:g}, mu_k = {model.mu_k:g})"),
          out / f"map_{name}.png")
     print(f"{name}: {n_f} x {n_A} cells; attractor from rest:", smap.attractor_counts())

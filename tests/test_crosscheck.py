@@ -44,7 +44,9 @@ from hbfric import crosscheck as cc
 from hbfric.cli import main
 from hbfric.continuation import Branch, continue_amplitude
 from hbfric.errors import ValidationError
+from hbfric.io import save_result
 from hbfric.model import Track, preset
+from hbfric.parallel import parallel_map
 from hbfric.steady import steady_state
 
 MODEL = preset("y25-empty")
@@ -272,7 +274,7 @@ def _read_csv(path):
 
 def test_crosscheck_save_csv_and_sidecar(checks6, tmp_path):
     c = checks6["slip-only"]
-    p_csv, p_json = c.save(tmp_path / "cc.csv")
+    p_csv, p_json = save_result(c, tmp_path / "cc.csv")
     rows = _read_csv(p_csv)
     assert len(rows) == len(c.points)
     head = list(rows[0])
@@ -365,7 +367,7 @@ def test_map_validation():
 
 
 def test_map_save_csv_and_sidecar(smap, tmp_path):
-    p_csv, p_json = smap.save(tmp_path / "map.csv")
+    p_csv, p_json = save_result(smap, tmp_path / "map.csv")
     rows = _read_csv(p_csv)
     assert len(rows) == len(MAP_F) * len(MAP_A)
     head = list(rows[0])
@@ -420,15 +422,9 @@ def _assert_same_points(a, b):
                 assert ra[k] == rb[k], k
 
 
-def test_parallel_map_serial_order_and_progress():
-    seen = []
-    out = cc.parallel_map(abs, [-3, 2, -1], workers=1, progress=lambda d, n: seen.append((d, n)))
-    assert out == [3, 2, 1] and seen == [(1, 3), (2, 3), (3, 3)]
-
-
 def test_process_pool_matches_serial(serial_small, branch6):
     seen = []
-    out = cc.parallel_map(abs, list(range(-10, 0)), workers=2, progress=lambda d, n: seen.append(d))
+    out = parallel_map(abs, list(range(-10, 0)), workers=2, progress=lambda d, n: seen.append(d))
     assert out == list(range(10, 0, -1))  # the order of the items, not of completion
     assert sorted(seen) == list(range(1, 11))
     sm = cc.stick_slip_map(MODEL, EX_F, EX_A, workers=2, **EX_KW)
@@ -460,7 +456,7 @@ def dask_client():
 
 def test_dask_client_matches_serial(dask_client, serial_small, branch6):
     seen = []
-    out = cc.parallel_map(abs, [-3, 2, -1], executor=dask_client, progress=lambda d, n: seen.append((d, n)))
+    out = parallel_map(abs, [-3, 2, -1], executor=dask_client, progress=lambda d, n: seen.append((d, n)))
     assert out == [3, 2, 1] and seen[-1] == (3, 3)
     sm = cc.stick_slip_map(MODEL, EX_F, EX_A, executor=dask_client, **EX_KW)
     _assert_same_map(serial_small, sm)
@@ -781,7 +777,7 @@ def test_map_attractor_field_saved(tmp_path):
                            n_starts=3)
     assert sm.attractor.tolist() == [["locked"], ["stick-slip"], ["slip"]]
     assert sm.meta["attractor_search_initial_states"] == 3
-    p_csv, p_json = sm.save(tmp_path / "m.csv")
+    p_csv, p_json = save_result(sm, tmp_path / "m.csv")
     rows = _read_csv(p_csv)
     assert [r["attractor"] for r in rows] == ["locked", "stick-slip", "slip"]
     assert [r["td_period_multiple"] for r in rows] == ["1", "1", "1"]

@@ -17,10 +17,23 @@ from __future__ import annotations
 import argparse
 import math
 import sys
+import time
+from collections import Counter
+from pathlib import Path
 
+import numpy as np
+
+from . import __version__
 from .errors import HbfricError, SolverError, ValidationError
-from .model import Oscillator, Track, preset, preset_names
+from .io import (check_figure_path, check_path_text, check_writable, ensure_dir, save_result, to_json, write_atomic,
+                 write_csv)
+from .model import (LOCK_ZONE_RANGE, MAX_A, MAX_FRICTION_COEFFICIENT, OMEGA0_RANGE, OMEGA_RANGE, PARAMETER_RANGE,
+                    Oscillator, Track, preset, preset_names)
 from .validation import DLFT_MAX_HARMONICS, MAX_HARMONICS
+
+# Each command imports the solvers, the study files and the figures it uses inside its
+# own function: importing this module (every command, --help, a usage error) then
+# loads neither scipy, casadi nor matplotlib, and a command pays only for what it runs.
 
 EXIT_USAGE = 2
 EXIT_SOLVE = 3
@@ -65,7 +78,6 @@ def _int(name, lo=None, hi=None):
 
 def _path(name, allow_stdout=False):
     def conv(text):
-        from .files import check_path_text
 
         try:
             return check_path_text(text, name, allow_stdout=allow_stdout)
@@ -88,7 +100,6 @@ def _preset_help() -> str:
 
 
 def _add_model_options(p, track=True):
-    from .model import LOCK_ZONE_RANGE, MAX_FRICTION_COEFFICIENT, OMEGA0_RANGE, PARAMETER_RANGE
 
     lo, hi = PARAMETER_RANGE
     g = p.add_argument_group(
@@ -108,7 +119,6 @@ def _add_model_options(p, track=True):
     g.add_argument("--N", type=_float("--N"), metavar="NEWTON", help="normal force on the friction surfaces (N)")
     if not track:
         return
-    from .model import MAX_A, OMEGA_RANGE
 
     t = p.add_argument_group(
         "track irregularity (flat without --freq/--amp)",
@@ -194,7 +204,6 @@ def _wheel_unloading(out) -> None:
 
 
 def _emit_json(dest, obj):
-    from .files import to_json, write_atomic
 
     if dest == "-":
         sys.stdout.write(to_json(obj))
@@ -205,7 +214,6 @@ def _emit_json(dest, obj):
 def _check_outputs(args, names):
     """Fail early (before the work) on an unwritable output path or a figure path
     without a figure suffix."""
-    from .files import check_figure_path, check_writable
 
     for n in names:
         v = getattr(args, n, None)
@@ -218,14 +226,12 @@ class _Progress:
     time and an estimate of the time left."""
 
     def __init__(self, label, enabled):
-        import time
 
         self.label, self.enabled, self.t0 = label, enabled, time.monotonic()
 
     def __call__(self, done, total):
         if not self.enabled:
             return
-        import time
 
         el = time.monotonic() - self.t0
         eta = el / done * (total - done) if done else math.nan
@@ -249,9 +255,7 @@ MAX_INITIAL = 1e6
 
 
 def cmd_simulate(args) -> int:
-    from collections import Counter
 
-    from .files import write_csv
     from .timedomain import PHASE_NAMES, simulate
 
     _check_outputs(args, ("csv", "plot", "json"))
@@ -334,9 +338,7 @@ def cmd_steady(args) -> int:
         _finite_summary(out, _RESULT_KEYS, "steady state")
     _wheel_unloading(out)
     if args.starts > 1:
-        from .steady import find_attractors
-
-        from .steady import mirror_of
+        from .steady import find_attractors, mirror_of
 
         found = [a for a in find_attractors(model, track, options=opts, n_starts=args.starts) if a.converged]
         out["attractors"] = []
@@ -438,7 +440,6 @@ _BRANCH_FLAGS = {"amp_from": "--amp-from", "amp_to": "--amp-to", "A_from": "--A-
 
 def _check_spec_range(model, spec):
     """The branch's whole range must lie in the solved range (Omega, A)."""
-    from .model import MAX_A
 
     if spec.kind == "amplitude":
         for flag, v in (("--A-from", spec.A_from), ("--A-to", spec.A_to)):
@@ -456,7 +457,7 @@ def _check_spec_range(model, spec):
 
 def _study_from_args(args):
     from .continuation import ContinuationOptions
-    from .study import BranchSpec, Study, default_study, load_study
+    from .io.study import BranchSpec, Study, default_study, load_study
 
     _refuse(args, {"dither_freq": "--dither-freq", "dither_amp": "--dither-amp"},
             "a response curve is computed for a single-harmonic track (use 'hbfric steady' for a dither)")
@@ -535,15 +536,12 @@ def _branch_title(study):
 
 
 def cmd_continue(args) -> int:
-    from pathlib import Path
 
-    from .files import ensure_dir
-    from .study import branch_file_stem, run_branch
+    from .io.study import branch_file_stem, run_branch
 
     study, single = _study_from_args(args)
     _check_outputs(args, ("csv", "plot", "plot_multipliers"))
     if single is None and study.plot and not args.plot:
-        from .files import check_path_text
 
         check_path_text(study.plot, "output.plot" if args.study else "plot")
     interactive = sys.stderr.isatty()
@@ -632,7 +630,6 @@ def _switched_files(branch, stem: str, depth: int = 0):
 
 
 def _check_branch_finite(br, label):
-    import numpy as np
 
     for k in ("A", "rms_acc_m_s2", "peak_acc_m_s2", "rms_dq_N", "peak_dq_N", "u1_amplitude_m"):
         v = np.asarray(br[k], dtype=float)
@@ -643,7 +640,6 @@ def _check_branch_finite(br, label):
 
 
 def _warn_branch_unloading(br, label):
-    import numpy as np
 
     q = np.asarray(br["dq_over_q0"], dtype=float)
     if q.size and np.nanmax(q) >= 1.0:
@@ -679,9 +675,7 @@ def _tolerances(args):
 
 def _default_output(value, default, flag):
     """``value``, or ``default`` inside a created ``hbfric-out`` folder."""
-    from pathlib import Path
 
-    from .files import ensure_dir
 
     if value:
         return value
@@ -714,7 +708,6 @@ def _model_from_branch(br, path):
 
 
 def cmd_crosscheck(args) -> int:
-    from pathlib import Path
 
     from .continuation import Branch
     from .crosscheck import crosscheck_branch
@@ -735,7 +728,7 @@ def cmd_crosscheck(args) -> int:
         study, single = _study_from_args(args)
         if single is None:  # no branch flags: the default 6 Hz branch of Fig. 8
             single = study.branches[0]
-        from .study import run_branch
+        from .io.study import run_branch
 
         br = run_branch(study, single)
         model = study.model
@@ -756,7 +749,7 @@ def cmd_crosscheck(args) -> int:
             raise ValidationError("--branch" if args.branch else "--A-to", args.branch or args.A_to,
                                   "has no point with a track amplitude > 0 to check")
         checks.append(cc)
-        cc.save(out)
+        save_result(cc, out)
         print(f"{meth}: {len(cc.flags)} points: {_flag_counts(cc.flags)}; {out}")
     if args.plot:
         from .plotting import crosscheck_figure, save
@@ -772,10 +765,8 @@ MAX_MAP_POINTS = 1_000_000
 
 
 def cmd_map(args) -> int:
-    import numpy as np
 
     from .crosscheck import METHODS, stick_slip_map
-    from .model import MAX_A
 
     _refuse(args, _TRACK_FLAGS, "is not used by 'map' (it runs over --freq-from..--freq-to and --A-from..--A-to)")
     _check_outputs(args, ("csv", "plot"))
@@ -808,7 +799,7 @@ def cmd_map(args) -> int:
     sm = stick_slip_map(model, fs, As, methods=methods, harmonics=args.harmonics, tolerances=_tolerances(args),
                         executor=_executor(args), workers=args.workers, progress=prog, attractors=args.attractors)
     prog.end()
-    sm.save(csv_path)
+    save_result(sm, csv_path)
     print(f"map: {len(fs)} x {len(As)} points; {csv_path} (+ .json)")
     topo = np.asarray(sm.td_topology, dtype=object).ravel()
     kinds = {}
@@ -868,7 +859,6 @@ def _add_tolerance_options(p):
 def build_parser() -> argparse.ArgumentParser:
     p = _Parser(prog="hbfric", description="Stick-slip oscillators with dry friction: exact time domain and harmonic balance.",
                 epilog="A user mistake prints one line and exits 2; a failed solve says why and exits 3.")
-    from . import __version__
 
     p.add_argument("--version", action="version", version=f"hbfric {__version__}")
     sub = p.add_subparsers(dest="command", parser_class=_Parser, metavar="COMMAND")

@@ -408,7 +408,7 @@ class Branch:
         """
         from pathlib import Path
 
-        from . import files
+        from .io import files
 
         csv_path = files.check_writable(csv_path, "csv")
         json_path = files.check_writable(json_path or str(csv_path) + ".json", "json")
@@ -460,7 +460,7 @@ class Branch:
         import io
         from pathlib import Path
 
-        from . import files
+        from .io import files
 
         p = Path(csv_path)
         text, side = files.read_pair(csv_path, json_path, "branch")
@@ -987,7 +987,7 @@ def _branch_of(eng: _Engine, stop, message, lam_range, t_start, switched=(), ext
         "period_multiple": int(param.period_multiple),
     }
     meta.update(extra_meta or {})
-    from .files import versions
+    from .io import versions
 
     meta["versions"] = versions()
     if stop == STOP_END:

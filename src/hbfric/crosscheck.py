@@ -47,6 +47,7 @@ import numpy as np
 
 from .errors import ValidationError
 from .model import Oscillator, Track
+from .parallel import parallel_map
 
 VALID, INACCURATE, INVALID = "valid", "inaccurate", "invalid"
 #: verdicts where the exact side has no steady state to compare with
@@ -510,94 +511,6 @@ def slip_only_values(model: Oscillator, track: Track, harmonics: int = 25, tail:
 
 
 # ----------------------------------------------------------------------------------
-# executors
-# ----------------------------------------------------------------------------------
-def _is_dask_client(ex) -> bool:
-    return type(ex).__module__.startswith("distributed") and hasattr(ex, "gather")
-
-
-def _ignore_sigint():
-    """Worker initializer: Ctrl-C goes to the parent, which cancels the work; a worker
-    that also received it would print its own traceback."""
-    import signal
-
-    signal.signal(signal.SIGINT, signal.SIG_IGN)
-
-
-def parallel_map(fn, items, executor=None, workers: int | None = None, progress=None):
-    """``[fn(x) for x in items]`` in parallel.
-
-    ``executor``: ``None`` (a local process pool of ``workers`` processes; ``workers =
-    1`` runs in this process), a :class:`concurrent.futures.Executor`, or a Dask
-    ``distributed.Client`` (``client.map`` + ``gather``). Results keep the order of
-    ``items``; ``progress(done, total)`` is called as results arrive.
-
-    An exception in the caller's process (Ctrl-C: ``KeyboardInterrupt``) or in a point
-    cancels the pending points; the own pool's workers are stopped at once, so an
-    interrupted map ends within a second instead of finishing its queue.
-    """
-    if workers is not None:
-        from .validation import integer
-
-        workers = integer("workers", workers, lo=1)
-    items = list(items)
-    n = len(items)
-    if executor is None and (workers == 1 or n <= 1):
-        out = []
-        for i, x in enumerate(items):
-            out.append(fn(x))
-            if progress:
-                progress(i + 1, n)
-        return out
-    if executor is not None and _is_dask_client(executor):
-        futs = executor.map(fn, items, pure=False)
-        try:
-            import distributed
-
-            out = [None] * n
-            index = {f.key: i for i, f in enumerate(futs)}
-            done = 0
-            for f in distributed.as_completed(futs):
-                out[index[f.key]] = f.result()
-                done += 1
-                if progress:
-                    progress(done, n)
-            return out
-        except BaseException:
-            executor.cancel(futs)
-            raise
-    import concurrent.futures as cf
-
-    own = executor is None
-    ex = executor or cf.ProcessPoolExecutor(max_workers=workers or None, initializer=_ignore_sigint)
-    futs = []
-    try:
-        futs = [ex.submit(fn, x) for x in items]
-        index = {f: i for i, f in enumerate(futs)}
-        out = [None] * n
-        done = 0
-        for f in cf.as_completed(futs):
-            out[index[f]] = f.result()
-            done += 1
-            if progress:
-                progress(done, n)
-    except BaseException:
-        for f in futs:
-            f.cancel()
-        if own:
-            procs = list(getattr(ex, "_processes", {}).values())  # the pool's own workers
-            ex.shutdown(wait=False, cancel_futures=True)
-            for proc in procs:
-                proc.terminate()
-            for proc in procs:
-                proc.join(timeout=1.0)
-        raise
-    if own:
-        ex.shutdown()
-    return out
-
-
-# ----------------------------------------------------------------------------------
 # branch cross-check
 # ----------------------------------------------------------------------------------
 @dataclass(frozen=True)
@@ -618,6 +531,8 @@ class CrossCheck:
         return np.array([p.A for p in self.points])
 
     def columns(self) -> dict:
+        """One CSV row per point (:meth:`PointCheck.row`: the approximation's columns,
+        ``td_`` columns, ``diff_`` columns, ``flag``, ``reasons``)."""
         rows = [p.row() for p in self.points]
         keys = []
         for r in rows:
@@ -626,16 +541,14 @@ class CrossCheck:
                     keys.append(k)
         return {k: [r.get(k, "") for r in rows] for k in keys}
 
-    def save(self, csv_path, json_path=None):
-        """CSV (HB columns, ``td_`` columns, ``diff_`` columns, ``flag``) + JSON sidecar
-        with the tolerances, written atomically."""
-        from . import files
-
-        text = files.csv_text(self.columns())
+    def sidecar(self) -> dict:
+        """The JSON sidecar of :meth:`columns` (written by
+        :func:`hbfric.io.save_result`): the run's metadata, the tolerances and the
+        count of each flag."""
         side = dict(self.meta)
         side.update({"method": self.method, "tolerances": self.tolerances.__dict__,
                      "flags": {f: int(np.sum(self.flags == f)) for f in FLAGS}})
-        return files.write_pair(csv_path, text, side, json_path)
+        return side
 
 
 def _spread_states(model: Oscillator, track: Track, n: int):
@@ -1044,6 +957,7 @@ class StickSlipMap:
     td_wheel_unloading: np.ndarray | None = None
 
     def columns(self) -> dict:
+        """One CSV row per cell (frequency fastest)."""
         F, AA = np.meshgrid(self.freq_hz, self.A)
         cols = {"freq_hz": F.ravel(), "A": AA.ravel(), "td_topology": self.td_topology.ravel(),
                 "td_stick_fraction": self.td_stick_fraction.ravel()}
@@ -1064,10 +978,10 @@ class StickSlipMap:
         vals, counts = np.unique(np.asarray(self.attractor, dtype=str), return_counts=True)
         return {str(v): int(c) for v, c in zip(vals, counts)}
 
-    def save(self, csv_path, json_path=None):
-        from . import files
-
-        text = files.csv_text(self.columns())
+    def sidecar(self) -> dict:
+        """The JSON sidecar of :meth:`columns` (written by
+        :func:`hbfric.io.save_result`): metadata, tolerances, the no-stick boundary per
+        frequency and the attractor grid."""
         side = dict(self.meta)
         side.update({"tolerances": self.tolerances.__dict__,
                      "no_stick_boundary": {"freq_hz": self.freq_hz, "closed_form_A": self.no_stick_closed_form_A,
@@ -1076,7 +990,7 @@ class StickSlipMap:
             side["attractor"] = {"values": list(ATTRACTOR_VALUES), "counts": self.attractor_counts(),
                                  "grid": [[str(x) for x in row] for row in self.attractor],
                                  "grid_axes": ["A", "freq_hz"]}
-        return files.write_pair(csv_path, text, side, json_path)
+        return side
 
 
 def stick_slip_map(model: Oscillator, freq_hz, A, *, methods=METHODS, harmonics: int = 25,
@@ -1170,7 +1084,7 @@ def _boundary_job(job):
 
 __all__ = [
     "Tolerances", "PointCheck", "CrossCheck", "StickSlipMap", "compare", "crosscheck_branch", "stick_slip_map",
-    "no_stick_threshold", "computed_no_stick_threshold", "parallel_map", "hb_values", "describing_values",
+    "no_stick_threshold", "computed_no_stick_threshold", "hb_values", "describing_values",
     "slip_only_values", "VALID", "INACCURATE", "INVALID", "NO_ATTRACTOR", "UNBOUNDED", "EXACT_FAILED", "FLAGS",
     "ATTRACTOR_VALUES", "attractor_label", "classify_attractors", "exact_attractors", "orbit_stability",
 ]

@@ -1,11 +1,16 @@
-"""Reproduction of the seed paper's figures (Figs. 3-7) on the Y25 empty wagon.
+"""The seed paper's figure cases (Figs. 3-8 on the Y25 empty wagon), as data, and the
+function that runs them into figures.
 
-This module owns the *cases* of the paper (initial conditions, track, time span) and
-turns each into a figure in the paper's style: ``u`` versus ``t`` with the lock zone
-``+-z_l`` dashed and the stick phases shaded; for the forced cases also the
-suspended-mass acceleration and the contact force. Figure 8 (response curves versus
-the non-dimensional amplitude at 6 and 9 Hz, rms and peak) comes from the
-continuation of the harmonic balance (:func:`fig8_branches`).
+This is an application of the package, not part of its core: it imports only public
+names (the time domain, the continuation, the figures, the result files) and nothing in
+the package imports it. Each case is a frozen record -- the track, the initial state and
+the span shown for a time history (:class:`PaperCase`, Figs. 3-7), the frequencies and
+the ``A`` range for the response curves (:class:`ResponseCase`, Fig. 8) -- so a study of
+the paper's claims (``tests/paper/``) and the figures read the same numbers.
+:func:`make_figures` draws them in the paper's style: ``u`` versus ``t`` with the lock
+zone ``+-z_l`` dashed and the stick phases shaded, for the forced cases also the
+suspended-mass acceleration and the contact force; Fig. 8 as rms and peak of ``z''``
+and ``dQ`` versus ``A`` from the continuation of the harmonic balance.
 
 Cases (reading notes' numbering of the claims):
 
@@ -19,17 +24,19 @@ fig5      free, with 90 Hz dither of 1.75 um                the lock zone stops 
 fig6      6 Hz, ``eta0 = 566 um``, from rest                two stick/slip sequences
                                                            per period
 fig7      6 Hz, ``eta0 = 841 um``, from rest                no stick sequences
+fig8      6 and 9 Hz, ``A`` from 0 to 5 (response curves)   dQ higher at 9 Hz
 ========  ===============================================  ==============================
 """
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from pathlib import Path
 
-from .files import ensure_dir
+from .continuation import Branch, ContinuationOptions, continue_amplitude
+from .io import ensure_dir
 from .model import Oscillator, Track, preset
-from .plotting import save, time_history_figure
+from .plotting import response_figure, save, time_history_figure
 from .timedomain import Trajectory, simulate
 
 
@@ -47,8 +54,26 @@ class PaperCase:
     detail: tuple | None = None
 
 
+@dataclass(frozen=True)
+class ResponseCase:
+    """The response-curve figure: amplitude branches over ``A`` at each frequency."""
+
+    name: str
+    title: str
+    freqs_hz: tuple
+    A_from: float
+    A_to: float
+
+
+#: The paper's model.
+PAPER_MODEL = "y25-empty"
+
+FIG8 = ResponseCase("fig8", r"Fig. 8: suspended-mass acceleration $\ddot{z}$ and contact force $\Delta Q$ "
+                            r"vs $A$ (rms and peak)", (6.0, 9.0), 0.0, 5.0)
+
+
 def paper_cases() -> tuple[PaperCase, ...]:
-    """The cases of Figs. 3-7 (see the module docstring)."""
+    """The time-history cases of Figs. 3-7 (see the module docstring)."""
     return (
         PaperCase("fig3", r"Fig. 3: free vibration from $u_0 = 14 z_l$", Track.flat(), 14.0, 2.0, ("u",)),
         PaperCase(
@@ -90,23 +115,28 @@ def paper_cases() -> tuple[PaperCase, ...]:
 
 
 def run_case(case: PaperCase, model: Oscillator | None = None) -> Trajectory:
-    """The exact trajectory of one case (default model: the ``y25-empty`` preset)."""
-    m = model or preset("y25-empty")
+    """The exact trajectory of one case (default model: :data:`PAPER_MODEL`)."""
+    m = model or preset(PAPER_MODEL)
     return simulate(m, case.track, case.duration_s, u0=case.u0_lock_zones * m.lock_zone)
 
 
-def fig8_branches(model: Oscillator | None = None, A_to: float = 5.0):
-    """The two branches of Fig. 8: ``A`` from 0 to ``A_to`` at 6 Hz and at 9 Hz."""
-    from .continuation import continue_amplitude
+def run_response_case(case: ResponseCase = FIG8, model: Oscillator | None = None,
+                      options: ContinuationOptions | None = None) -> list[Branch]:
+    """The branches of a response case, one per frequency, over ``A`` from
+    ``case.A_from`` to ``case.A_to`` (default model: :data:`PAPER_MODEL`)."""
+    m = model or preset(PAPER_MODEL)
+    return [continue_amplitude(m, f, case.A_from, case.A_to, options) for f in case.freqs_hz]
 
-    m = model or preset("y25-empty")
-    return [continue_amplitude(m, f, 0.0, A_to) for f in (6.0, 9.0)]
+
+def fig8_branches(model: Oscillator | None = None, A_to: float = FIG8.A_to) -> list[Branch]:
+    """The branches of Fig. 8 (6 and 9 Hz), ``A`` from 0 to ``A_to``."""
+    return run_response_case(replace(FIG8, A_to=A_to), model)
 
 
 def make_figures(out_dir, model: Oscillator | None = None, fmt: str = "png", progress=None) -> dict:
     """Write Figs. 3-8 into ``out_dir`` (created if needed); return ``{name: path}``."""
     out = ensure_dir(out_dir)
-    m = model or preset("y25-empty")
+    m = model or preset(PAPER_MODEL)
     paths = {}
     for case in paper_cases():
         traj = run_case(case, m)
@@ -118,13 +148,9 @@ def make_figures(out_dir, model: Oscillator | None = None, fmt: str = "png", pro
         paths[case.name] = save(fig, Path(out) / f"{case.name}.{fmt}")
         if progress:
             progress(case.name)
-    from .plotting import response_figure
-
-    b6, b9 = fig8_branches(m)
-    fig = response_figure([b6, b9], ["6 Hz", "9 Hz"],
-                          title=r"Fig. 8: suspended-mass acceleration $\ddot{z}$ and contact force $\Delta Q$ "
-                                r"vs $A$ (rms and peak)")
-    paths["fig8"] = save(fig, Path(out) / f"fig8.{fmt}")
+    branches = run_response_case(FIG8, m)
+    fig = response_figure(branches, [f"{f:g} Hz" for f in FIG8.freqs_hz], title=FIG8.title)
+    paths[FIG8.name] = save(fig, Path(out) / f"{FIG8.name}.{fmt}")
     if progress:
-        progress("fig8")
+        progress(FIG8.name)
     return paths

@@ -13,8 +13,10 @@ This module owns every figure hbfric draws. Conventions, the same in every figur
   marker, with a legend entry only when it occurs.
 - Legends beside or below the data, never over it.
 
-Figures are written atomically through :mod:`hbfric.files` (PNG, PDF or SVG by the
-file suffix).
+Figures are written atomically through :mod:`hbfric.io` (PNG, PDF or SVG by the
+file suffix). matplotlib is imported by the functions that draw (:func:`_plt` and the
+artists they need), not with this module: it is the slowest import of the package and
+only a command that draws a figure needs it.
 """
 
 from __future__ import annotations
@@ -25,7 +27,9 @@ import os
 
 import numpy as np
 
-from .files import check_writable, write_atomic
+from .errors import ValidationError
+from .io import check_writable, write_atomic
+from .model import Oscillator, preset
 from .timedomain import STICK, Trajectory
 
 STICK_COLOUR = "0.85"
@@ -61,8 +65,6 @@ def model_label(model) -> str:
     files build) or the name of a preset is compared field by field with that preset:
     ``"y25-empty (mu_s = 0.22, N = 9000 N)"``. Any other name is returned as it is.
     """
-    from .model import preset
-
     name = str(getattr(model, "name", "custom"))
     base_name = name.split("+", 1)[0]
     try:
@@ -84,8 +86,6 @@ def _title_with_model(title, model):
 
 def _model_of(meta):
     """The :class:`hbfric.model.Oscillator` recorded in a result's ``meta`` (or ``None``)."""
-    from .model import Oscillator
-
     md = (meta or {}).get("model")
     if isinstance(md, dict):
         try:
@@ -205,8 +205,6 @@ def time_history_figure(
     }
     for q in quantities:
         if q not in spec:
-            from .errors import ValidationError
-
             raise ValidationError("quantities", q, f"must be one of {sorted(spec)}")
     sa, sb = _stick_runs(traj, t0, t1)
     dense = _sticks_too_dense(sa, sb, t0, t1)
@@ -302,8 +300,6 @@ def save(fig, path, field: str = "plot"):
     p = check_writable(path, field)
     fmt = p.suffix.lstrip(".").lower() or "png"
     if fmt not in ("png", "pdf", "svg"):
-        from .errors import ValidationError
-
         raise ValidationError(field, str(path), "must end in .png, .pdf or .svg")
     buf = io.BytesIO()
     fig.savefig(buf, format=fmt, dpi=150)
@@ -593,8 +589,6 @@ def response_figure(branches, labels, x="A", title=None):
     from matplotlib.patches import Patch
 
     if x not in ("A", "freq_hz", "amp_m"):
-        from .errors import ValidationError
-
         raise ValidationError("x", x, "must be 'A', 'freq_hz' or 'amp_m'")
     fig, axes = plt.subplots(2, 2, figsize=(12.0, 7.8), sharex=True, layout="constrained")
     qty = [("rms_acc_m_s2", r"rms $\ddot{z}$ (m/s²)"), ("peak_acc_m_s2", r"peak $|\ddot{z}|$ (m/s²)"),
@@ -739,8 +733,6 @@ def multiplier_figure(branch, x=None, title=None):
     shape (n_points, k)); ``max_abs_multiplier`` is drawn when present.
     """
     plt = _plt()
-    from .errors import ValidationError
-
     n = len(branch)
     mult = _multipliers_of(branch, n)
     if mult is None:

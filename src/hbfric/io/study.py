@@ -3,7 +3,8 @@
 This module owns the schema of a study (model, branches, options, outputs), its
 validation (an unknown key or a wrong type is an error naming the key), the built-in
 default study (the seed paper's Fig. 8: the Y25 wagon at 6 and 9 Hz over ``A`` from
-0 to 5), and running a study into result files.
+0 to 5), the file names of its branches, and what one branch of it runs
+(:func:`run_branch`); writing the results is the caller's (:mod:`hbfric.io.files`).
 
 Example::
 
@@ -32,13 +33,14 @@ Example::
 from __future__ import annotations
 
 import math
+import tomllib
 from dataclasses import dataclass, field
 from pathlib import Path
 
-from .continuation import Branch, ContinuationOptions, continue_amplitude, continue_frequency
-from .errors import ValidationError
-from .model import MAX_A, Oscillator, preset
-from .validation import _short, harmonics, integer
+from ..continuation import Branch, ContinuationOptions, continue_amplitude, continue_frequency
+from ..errors import ValidationError
+from ..model import MAX_A, Oscillator, preset
+from ..validation import _short, harmonics, integer
 
 _MODEL_KEYS = {"preset": str, "M": float, "m": float, "k": float, "c": float, "mu_s": float, "mu_k": float,
                "N": float}
@@ -208,8 +210,6 @@ def parse_study(data: dict, base_dir: str | Path = ".") -> Study:
 
 def load_study(path) -> Study:
     """Read and validate a TOML study file."""
-    import tomllib
-
     p = Path(path)
     if not p.exists():
         raise ValidationError("study", str(path), "file does not exist")
@@ -257,6 +257,8 @@ def _check_branch_excitation(model: Oscillator, sec: str, b: dict) -> None:
 
 
 def run_branch(study: Study, spec: BranchSpec, progress=None) -> Branch:
+    """The continuation one branch of the study asks for (``progress`` as the
+    continuation takes it)."""
     if spec.kind == "amplitude":
         return continue_amplitude(study.model, spec.freq_hz, spec.A_from, spec.A_to, study.options, progress=progress)
     return continue_frequency(study.model, spec.amp_m, spec.freq_from_hz, spec.freq_to_hz, study.options,
@@ -264,6 +266,9 @@ def run_branch(study: Study, spec: BranchSpec, progress=None) -> Branch:
 
 
 def branch_file_stem(spec: BranchSpec) -> str:
+    """The file name (without suffix) a branch's CSV and sidecar get: its ``name`` with
+    anything but letters, digits, ``-`` and ``_`` replaced, else ``branch_6Hz`` /
+    ``branch_500um`` (``.`` written ``p``)."""
     if spec.name:
         return "".join(c if c.isalnum() or c in "-_" else "_" for c in spec.name)
     if spec.kind == "amplitude":

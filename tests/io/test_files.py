@@ -1,4 +1,4 @@
-"""Atomic result files (hbfric.files)."""
+"""Atomic result files (hbfric.io.files)."""
 
 import json
 import os
@@ -7,7 +7,7 @@ import numpy as np
 import pytest
 
 from hbfric import ValidationError
-from hbfric.files import csv_text, ensure_dir, to_json, write_atomic, write_csv, write_json
+from hbfric.io.files import csv_text, ensure_dir, to_json, write_atomic, write_csv, write_json
 
 
 def test_write_atomic_replaces_and_leaves_no_temp(tmp_path):
@@ -65,7 +65,7 @@ def test_ensure_dir_creates(tmp_path):
 # --------------------------------------------------------------------------------
 # hardening: modes, symlinks, path rules, verifiable CSV + sidecar pairs
 # --------------------------------------------------------------------------------
-from hbfric.files import check_writable, read_pair, write_pair  # noqa: E402
+from hbfric.io.files import check_writable, read_pair, write_pair  # noqa: E402
 
 
 def test_new_files_follow_the_umask_and_existing_files_keep_their_mode(tmp_path):
@@ -158,3 +158,39 @@ def test_concurrent_writers_of_one_pair_leave_a_consistent_pair(tmp_path):
         t.join()
     text, side = read_pair(p)
     assert text == texts[side["i"]]
+
+
+# --------------------------------------------------------------------------------
+# tables: a result's columns and sidecar as one verified pair
+# --------------------------------------------------------------------------------
+from hbfric.io import read_table, save_result, write_table  # noqa: E402
+
+
+def test_write_table_round_trips_columns_and_sidecar(tmp_path):
+    x = np.array([0.1, 1 / 3, -2e-300])
+    csv_p, json_p = write_table(tmp_path / "t.csv", {"x": x, "k": ["a", "b", "c"]}, {"note": np.float64(2.5)})
+    assert json_p == tmp_path / "t.csv.json"
+    rows, side = read_table(csv_p)
+    assert [r["k"] for r in rows] == ["a", "b", "c"]
+    assert np.array_equal([float(r["x"]) for r in rows], x)  # repr round-trips exactly
+    assert side == {"note": 2.5}  # the pair record is checked and removed
+
+
+def test_read_table_refuses_a_csv_edited_after_writing(tmp_path):
+    csv_p, _ = write_table(tmp_path / "t.csv", {"x": [1.0, 2.0]}, {})
+    csv_p.write_text(csv_p.read_text().replace("2.0", "3.0"))
+    with pytest.raises(ValidationError, match="does not match its sidecar"):
+        read_table(csv_p, field="table")
+
+
+def test_save_result_writes_what_the_result_gives(tmp_path):
+    class Result:
+        def columns(self):
+            return {"a": [1, 2]}
+
+        def sidecar(self):
+            return {"what": "test"}
+
+    csv_p, json_p = save_result(Result(), tmp_path / "r.csv", tmp_path / "side.json")
+    rows, side = read_table(csv_p, json_p)
+    assert [r["a"] for r in rows] == ["1", "2"] and side == {"what": "test"}

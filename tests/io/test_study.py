@@ -1,4 +1,4 @@
-"""Tests of :mod:`hbfric.study` (TOML study files) against its docstring and the rule
+"""Tests of :mod:`hbfric.io.study` (TOML study files) against its docstring and the rule
 "study-file errors (unknown key, wrong type) give a clear message naming the key".
 
 Every error is an :class:`hbfric.ValidationError` whose ``field`` is the key as the
@@ -14,7 +14,7 @@ import pytest
 
 import hbfric
 from hbfric.continuation import continue_amplitude, continue_frequency
-from hbfric.study import default_study, load_study, parse_study, run_branch
+from hbfric.io.study import default_study, load_study, parse_study, run_branch
 
 GOOD_BRANCH = {"freq_hz": 6.0, "A_from": 0.0, "A_to": 1.0}
 
@@ -226,7 +226,7 @@ def test_duplicate_branch_files_are_refused():
 
 
 def test_switch_branches_is_a_study_option():
-    from hbfric.study import parse_study
+    from hbfric.io.study import parse_study
 
     st = parse_study({"options": {"switch_branches": False}, "branch": [{"freq_hz": 6.0, "A_from": 0.0, "A_to": 1.0}]})
     assert st.options.switch_branches is False

@@ -1,6 +1,8 @@
 """Result files: atomic writes, CSV tables and JSON sidecars.
 
-This module owns how hbfric puts results on disk. Every file is written to a temporary
+This module owns how hbfric puts results on disk. Results do not write themselves:
+each result type gives its data as columns (``columns()``) and a JSON-ready sidecar
+(``sidecar()``), and :func:`write_table` writes the two as a verifiable pair. Every file is written to a temporary
 file in the target folder and renamed into place, so a crash never leaves a
 half-written result, and an unwritable path fails before any work is lost with a
 clear :class:`~hbfric.errors.ValidationError` naming the path.
@@ -22,7 +24,12 @@ from typing import Iterable, Mapping
 
 import numpy as np
 
-from .errors import ValidationError
+from ..errors import ValidationError
+
+try:
+    import fcntl
+except ImportError:  # pragma: no cover - not POSIX: pairs are written without the lock
+    fcntl = None
 
 
 #: Figure formats the plotting module writes (from the path's suffix).
@@ -163,11 +170,9 @@ def _digest(raw: bytes) -> str:
 def _lock(csv_target: Path, exclusive: bool):
     """An advisory lock (POSIX ``flock``) on the folder of ``csv_target``: it serialises
     the writers of the pairs in one folder and keeps a reader out of a writer's two
-    renames, without leaving a lock file behind. ``None`` where ``flock`` is
-    unavailable (the digest still catches a mixed pair)."""
-    try:
-        import fcntl
-    except ImportError:  # pragma: no cover - not POSIX
+    renames, without leaving a lock file behind. ``None`` where the folder cannot be
+    opened or locked (the digest still catches a mixed pair)."""
+    if fcntl is None:  # pragma: no cover - not POSIX
         return None
     folder = csv_target.parent if str(csv_target.parent) else Path(".")
     try:
@@ -325,9 +330,30 @@ def write_csv(path: str | os.PathLike, columns: Mapping[str, Iterable], field: s
     return write_atomic(path, csv_text(columns), field)
 
 
+def write_table(csv_path, columns: Mapping[str, Iterable], sidecar: Mapping, json_path=None, *,
+                csv_field: str = "csv", json_field: str = "json") -> tuple[Path, Path]:
+    """Write a table of equal-length ``columns`` (:func:`csv_text`) and its JSON
+    ``sidecar`` as a verifiable pair (:func:`write_pair`); the sidecar goes to
+    ``json_path``, by default ``<csv_path>.json``. Returns ``(csv, json)`` paths."""
+    return write_pair(csv_path, csv_text(columns), dict(sidecar), json_path, csv_field, json_field)
+
+
+def read_table(csv_path, json_path=None, field: str = "table") -> tuple[list[dict], dict]:
+    """Read and verify a pair written by :func:`write_table`: ``(rows, sidecar)`` with
+    each row a ``{column: text}`` dict (the reader converts the cells it knows)."""
+    text, side = read_pair(csv_path, json_path, field)
+    return list(csv.DictReader(io.StringIO(text, newline=""))), side
+
+
+def save_result(result, csv_path, json_path=None) -> tuple[Path, Path]:
+    """Write any result that gives ``columns()`` and ``sidecar()`` (a cross-check, a
+    stick-slip map) with :func:`write_table`."""
+    return write_table(csv_path, result.columns(), result.sidecar(), json_path)
+
+
 def versions() -> dict:
     """Versions of Python, hbfric and its numerical dependencies (for sidecars)."""
-    from . import __version__
+    from .. import __version__
 
     out = {"python": platform.python_version(), "hbfric": __version__}
     for mod in ("numpy", "scipy", "sympy", "casadi", "matplotlib"):
