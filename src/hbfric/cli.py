@@ -928,7 +928,7 @@ def build_parser() -> argparse.ArgumentParser:
     co.add_argument("--freq-to", dest="freq_to", type=_float("--freq-to"), metavar="HZ", help="frequency range end (Hz)")
     co.add_argument("--harmonics", type=_int("--harmonics", 1, MAX_HARMONICS), default=None, help=f"{H} (default 25)")
     co.add_argument("--no-tail", dest="no_tail", action="store_true", help="classical truncated balance")
-    co.add_argument("--study", help="a TOML study file (see src/hbfric/study.py); holds the model, branches and outputs")
+    co.add_argument("--study", help="a TOML study file (see src/hbfric/io/study.py); holds the model, branches and outputs")
     co.add_argument("--csv", type=_path("--csv"), help="CSV of a single branch (a JSON sidecar is written beside it)")
     co.add_argument("--plot", type=_path("--plot"), help="figure of the response curves (.png/.pdf/.svg)")
     co.add_argument("--plot-multipliers", type=_path("--plot-multipliers"), metavar="PATH",
