@@ -64,7 +64,7 @@ from hbfric.continuation import AmplitudeLens, ContinuationOptions, continue_amp
 from hbfric.continuation.options import DEFAULT_HB
 from hbfric.continuation.shooting import ShootingProblem, continue_shooting
 from hbfric.steady import steady_state
-from hbfric.study import default_study
+from hbfric.io.study import default_study
 
 
 def _run_branch(study, spec):

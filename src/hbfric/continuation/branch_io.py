@@ -1,6 +1,6 @@
 """A :class:`~hbfric.continuation.branch.Branch` as files: CSV columns plus a JSON
-sidecar, written and read atomically as a pair by :func:`hbfric.files.write_pair` and
-:func:`hbfric.files.read_pair`. The conversion (branch <-> columns and sidecar) is here;
+sidecar, written and read atomically as a pair by :func:`hbfric.io.write_pair` and
+:func:`hbfric.io.read_pair`. The conversion (branch <-> columns and sidecar) is here;
 the file mechanics are the I/O module's.
 
 Columns: :data:`~hbfric.continuation.branch.COLUMNS`, the Floquet multipliers
@@ -19,7 +19,7 @@ from pathlib import Path
 
 import numpy as np
 
-from .. import files
+from ..io import files
 from ..errors import ValidationError
 from .branch import COLUMNS, Branch, SpecialPoint
 
@@ -116,7 +116,7 @@ def branch_from_columns(rows: list, side: dict, children: tuple = ()) -> Branch:
 
 def load_branch(csv_path, json_path=None) -> Branch:
     """Read a branch written by :func:`save_branch` (the pair is verified by
-    :func:`hbfric.files.read_pair`; a damaged file raises ValidationError)."""
+    :func:`hbfric.io.read_pair`; a damaged file raises ValidationError)."""
     try:
         p = Path(csv_path)
         text, side = files.read_pair(csv_path, json_path, "branch")
