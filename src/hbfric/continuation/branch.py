@@ -15,7 +15,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from .. import stability
-from ..solution import PeriodicSolution
+from ..solution import EventKind, PeriodicSolution
 
 __all__ = ["BIFURCATION_KINDS", "Branch", "COLUMNS", "SpecialPoint", "row_of", "rest_row"]
 
@@ -74,7 +74,9 @@ class Branch:
         multiplier ``|lambda| < 1 - 1e-9`` or the neutral locked state;
         ``max_abs_multiplier``: ``max |lambda|`` (1 on a locked stretch).
     event_tau : tuple of ndarray
-        Transition instants (rad of ``omega t / k``, ``k`` = ``meta["period_multiple"]``) per point.
+        Event phases per point (rad of ``(omega / k) t`` mod 2 pi, ``k`` =
+        ``meta["period_multiple"]``), in cyclic order from the first event that is not a
+        breakaway (every stick followed by its breakaway).
     event_kind : tuple of tuple of str
     u_harmonics : ndarray, shape (n_points, H + 1)
     special : tuple of SpecialPoint
@@ -160,8 +162,13 @@ def row_of(sol: PeriodicSolution, step: float = 0.0) -> dict:
     row["step"] = float(step)
     row["stable"] = bool(sol.stable) if sol.stable is not None else False
     row["consistent"] = bool(sol.consistent)
-    row["_events"] = np.array([e.phase for e in sol.events])
-    row["_kinds"] = tuple(str(e.kind) for e in sol.events)
+    # the events by phase, as a cycle started at an event that is not a breakaway, so that
+    # every stick is followed by its breakaway (a stick that wraps past 2 pi included)
+    ev = list(sol.events)
+    if ev and ev[0].kind is EventKind.BREAKAWAY:
+        ev = ev[1:] + ev[:1]
+    row["_events"] = np.array([e.phase for e in ev])
+    row["_kinds"] = tuple(str(e.kind) for e in ev)
     row["_uh"] = np.asarray(sol.u_harmonics, complex)
     row["_violations"] = tuple(sol.violations)
     row["_solution"] = sol
