@@ -8,7 +8,7 @@ For a pure-slip point (6 Hz, eta0 = 1 mm) and a stick-slip point (6 Hz, 566 um) 
 * ``plain``: event-based HB, truncated balance (``tail=False``),
 * ``tailed+jit``: the tailed point at H = 25 with the casadi graph JIT-compiled
   (``HBOptions(jit=True)``; skip with ``--no-jit``),
-* ``dlft``: AFT with the dynamic Lagrangian (``hbfric.dlft.solve_dlft``, default
+* ``dlft``: AFT with the dynamic Lagrangian (``hbfric.harmonic_balance.solve_dlft``, default
   ``DLFTOptions`` but ``harmonics``; skipped when it cannot be imported); its
   ``newton/ms`` is ``PeriodicSolution.solve_time_s`` (MINPACK hybr with the casadi Jacobian)
   and ``it`` counts residual evaluations,
@@ -53,7 +53,7 @@ import time
 import numpy as np
 
 import hbfric
-from hbfric import harmonic_balance as hbm
+from hbfric.harmonic_balance import events as hbm
 from hbfric.harmonic_balance import HBOptions, guess_from_steady_state, solve_hb
 from hbfric.solution import Status
 from hbfric.steady import steady_state
@@ -78,7 +78,7 @@ def _median_time(fn, repeats):
 
 def _dlft():
     try:
-        from hbfric.dlft import solve_dlft  # noqa: F401
+        from hbfric.harmonic_balance import solve_dlft  # noqa: F401
     except Exception as exc:  # the module is a prototype while being written
         return None, f"{type(exc).__name__}: {exc}"
     return solve_dlft, ""
@@ -145,7 +145,7 @@ def run_events(model, name, f, amp, H, tail, ss, ss_nb, repeats, jit=False):
 
 
 def run_dlft(solve_dlft, model, name, f, amp, H, ss, ss_nb, repeats):
-    from hbfric.dlft import DLFTOptions
+    from hbfric.harmonic_balance import DLFTOptions
 
     track = hbfric.Track.harmonic(amp, f)
     opts = DLFTOptions(harmonics=H)

@@ -325,7 +325,7 @@ def test_steady_peak_in_the_end_cell_of_a_piece(capsys, overrides, freq, amp, ke
 def test_hb_at_subharmonic_resonance_exits_3_with_a_working_suggestion(capsys):
     # n = 2 (omega0/2 of y25-empty, c = 0), stick-slip at 20 mm: refused with exit 3 and
     # one line that names a frequency; that frequency converges (exit 0) and agrees with
-    # 'hbfric steady' there (HB at H = 25 measured within 2e-8: test_harmonic_balance)
+    # 'hbfric steady' there (HB at H = 25 measured within 2e-8: tests/harmonic_balance/test_events.py)
     import re
 
     from hbfric import preset
@@ -364,7 +364,7 @@ def test_hb_at_resonance_with_too_little_friction_exits_3_unbounded_like_steady(
 def test_hb_with_equal_static_and_kinetic_friction_solves_like_steady(capsys):
     # mu_s = mu_k at low Omega: the time domain records zero-length same-direction
     # reversals at each breakaway, which the HB's topology must not take for events; it
-    # must agree with 'steady' (HB at H = 25 within 1.1e-7 there: test_harmonic_balance)
+    # must agree with 'steady' (HB at H = 25 within 1.1e-7 there: tests/harmonic_balance/test_events.py)
     args = ["--mu-s", "0.17", "--mu-k", "0.17", "--freq", "0.6", "--amp", "0.05", "--json", "-"]
     code, out, err = run(capsys, "hb", *args)
     assert code == 0, err

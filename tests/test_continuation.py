@@ -65,7 +65,7 @@ from den_hartog import for_model, no_stick_threshold_amplitude
 Y25 = hbfric.preset("y25-empty")
 
 # rms z'' and rms dQ vs the time domain: measured <= 2.7e-9 (the HB's stick-slip error at
-# H = 25, see test_harmonic_balance.py); 1e-7 keeps a factor ~40 of margin and is still
+# H = 25, see tests/harmonic_balance/test_events.py); 1e-7 keeps a factor ~40 of margin and is still
 # 10^4 times tighter than the issue's 0.1 %.
 RTOL_RMS = 1e-7
 # |X_1(u)|: measured <= 4.4e-8 (the most sensitive metric in stick-slip near A = 1).
@@ -793,7 +793,7 @@ def test_parameter_of_period2_orbits_is_the_balance_at_half_the_frequency(which)
     balance at omega / 2 (hbfric.harmonic_balance.nondimensional(..., 2), written
     independently of it), with dP/dlambda its derivative (central difference, 1e-7)."""
     from hbfric import continuation as cont
-    from hbfric import harmonic_balance as hbm
+    from hbfric import harmonic_balance as hbm  # the public nondimensional
 
     model = Y25.with_(mu_s=0.3, mu_k=0.1)
     base = hbfric.Track.harmonic(0.25, 0.68)

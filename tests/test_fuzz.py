@@ -175,7 +175,7 @@ def test_oscillator_is_built_or_refused_with_validation_error(M, k, mu_s, N):
 def test_options_and_inputs_are_built_or_refused_with_validation_error(h, tol, tail, which):
     from hbfric import Harmonic, Track, preset
     from hbfric.continuation import ContinuationOptions
-    from hbfric.dlft import DLFTOptions
+    from hbfric.harmonic_balance import DLFTOptions
     from hbfric.harmonic_balance import HBOptions
     from hbfric.steady import SteadyOptions
 

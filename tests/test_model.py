@@ -253,7 +253,7 @@ def test_check_excitation_names_the_callers_fields():
     (lambda: __import__("hbfric.steady", fromlist=["x"]).SteadyOptions(tol="1"), "tol"),
     (lambda: __import__("hbfric.continuation", fromlist=["x"]).ContinuationOptions(harmonics=_math.inf), "harmonics"),
     (lambda: __import__("hbfric.continuation", fromlist=["x"]).ContinuationOptions(max_points=_math.nan), "max_points"),
-    (lambda: __import__("hbfric.dlft", fromlist=["x"]).DLFTOptions(harmonics=1000), "harmonics"),
+    (lambda: __import__("hbfric.harmonic_balance", fromlist=["x"]).DLFTOptions(harmonics=1000), "harmonics"),
 ])
 def test_options_classes_raise_validation_error_naming_the_field(make, field):
     with pytest.raises(_VE) as e:

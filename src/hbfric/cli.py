@@ -383,7 +383,7 @@ def cmd_hb(args) -> int:
 
         sol = solve_hb(model, track, HBOptions(harmonics=args.harmonics, tail=not args.no_tail))
     else:
-        from .dlft import DLFTOptions, solve_dlft
+        from .harmonic_balance import DLFTOptions, solve_dlft
 
         sol = solve_dlft(model, track, DLFTOptions(harmonics=args.harmonics))
     from .solution import Status

@@ -77,11 +77,11 @@ from dataclasses import dataclass, field, replace
 
 import numpy as np
 
-from . import harmonic_balance as hbm
+from .harmonic_balance import events as hbm
 from . import stability
 from .errors import SolverError, ValidationError
 from .validation import MAX_HARMONICS, check_fields
-from .harmonic_balance import REVERSAL, STICK_EVENT, HBOptions, Topology
+from .harmonic_balance.events import REVERSAL, STICK_EVENT, HBOptions, Topology
 from .model import Harmonic, Oscillator, Track
 
 STOP_END = "end of range"

@@ -27,7 +27,7 @@ the one it matches best (``matched_attractor``; 0 is the one reached from rest).
 The approximations that can be checked: the event-based HB (tailed or truncated,
 :mod:`hbfric.harmonic_balance`), a *slip-only* HB that ignores stick (the usual
 assumption of friction-damper HB), and the single-harmonic describing function
-(:mod:`hbfric.describing`).
+(:mod:`hbfric.harmonic_balance.describing`).
 
 The stick-slip map classifies a grid of (frequency, ``A``) points by the exact motion
 (locked / stick-slip / pure sliding), by what the wagon does from rest (the field
@@ -455,8 +455,8 @@ def describing_values(model: Oscillator, track: Track) -> dict:
     Its ``u`` is one harmonic, so ``z'' = -omega^2 u_1 + eta''`` and ``dQ = m eta'' +
     M z''`` are single harmonics too: rms = amplitude / sqrt(2), peak = amplitude.
     """
-    from .describing import describing_response
     from .errors import SolverError
+    from .harmonic_balance import describing_response
 
     p = track.primary
     try:
@@ -489,7 +489,7 @@ def slip_only_values(model: Oscillator, track: Track, harmonics: int = 25, tail:
     whatever the exact motion does -- the usual assumption of friction HB. Its
     consistency check is switched off: it reports what that assumption computes."""
     from . import harmonic_balance as hbm
-    from .describing import describing_response
+    from .harmonic_balance import describing_response
     from .errors import SolverError
     from .solution import Status
 
@@ -804,7 +804,9 @@ def _branch_seed(branch, i: int, zl: float):
     """Topology and event unknowns of branch point ``i`` rebuilt from its event instants
     and ``u`` series (slip directions from the sign of ``u'`` in the middle of each slip,
     stuck ``u`` from the middle of each stick); ``None`` where that is not possible."""
-    from .harmonic_balance import REVERSAL, STICK_EVENT, Topology
+    from .solution import EventKind, Topology
+
+    REVERSAL, STICK_EVENT = EventKind.REVERSAL, EventKind.STICK
 
     kinds = list(branch.event_kind[i])
     taus = np.asarray(branch.event_tau[i], dtype=float)

@@ -116,7 +116,7 @@ def check_fields(obj, *, harmonics=(), ints=(), positive=(), bools=(), max_harmo
         set_(obj, k, boolean(k, getattr(obj, k)))
 
 
-#: The largest ``H`` of the AFT balance with the dynamic Lagrangian (:mod:`hbfric.dlft`):
+#: The largest ``H`` of the AFT balance with the dynamic Lagrangian (:mod:`hbfric.harmonic_balance.dlft`):
 #: its harmonic ladder stops converging on the Y25 stick-slip point above ``H = 50``
 #: (at ``H = 100`` it fails after 30 s), and its cost grows as ``H^3``.
 DLFT_MAX_HARMONICS = 50

@@ -1,4 +1,4 @@
-"""Tests of the describing-function baseline (hbfric.describing, hbfric._generated.describing)."""
+"""Tests of the describing-function baseline (hbfric.harmonic_balance.describing, hbfric._generated.describing)."""
 
 from __future__ import annotations
 
@@ -9,7 +9,7 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from hbfric import describing as dfm
+from hbfric.harmonic_balance import describing as dfm
 from hbfric._generated import describing as gd
 from hbfric._generated import fourier as fo
 from hbfric.errors import SolverError, ValidationError

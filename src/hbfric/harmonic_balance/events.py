@@ -68,14 +68,22 @@ from dataclasses import dataclass, field, replace
 
 import numpy as np
 
-from . import metrics, stability
-from ._generated import fourier as _fourier
-from ._generated import tails as _tails
-from ._generated._ns import NUMPY, casadi_namespace
-from .errors import SolverError, ValidationError
-from .validation import check_fields
-from .model import Oscillator, Track
-from .solution import TWO_PI, Event, EventKind, Method, PeriodicSolution, Status, Topology
+from .. import metrics, stability
+from .._generated import fourier as _fourier
+from .._generated import tails as _tails
+from .._generated._ns import NUMPY, casadi_namespace
+from ..errors import SolverError, ValidationError
+from ..validation import check_fields
+from ..model import Oscillator, Track
+from ..solution import TWO_PI, Event, EventKind, Method, PeriodicSolution, Status, Topology
+from .nondim import MAX_PERIOD_MULTIPLE, NonDim, nondimensional  # noqa: F401 (MAX_PERIOD_MULTIPLE re-exported)
+from .nondim import check_not_resonant as _check_not_resonant
+from .nondim import check_period_multiple as _period_multiple
+from .nondim import g as _g
+from .nondim import resonance_hint as _resonance_hint
+from .guesses import guess_from_steady_state, guess_from_trajectory
+
+_NonDim = NonDim
 
 #: the topology vocabulary (:class:`hbfric.solution.EventKind`; string-comparable)
 REVERSAL = EventKind.REVERSAL
@@ -115,88 +123,6 @@ def _pieces(topology: Topology, z, r, xs_cache=None):
             j += 1
     bounds.append(z[0] + TWO_PI)
     return bounds, levels, stick, table
-
-
-# ----------------------------------------------------------------------------------
-# the excitation and the linear part in non-dimensional form
-# ----------------------------------------------------------------------------------
-@dataclass(frozen=True)
-class _NonDim:
-    """Non-dimensional parameters of one HB point."""
-
-    Omega: float
-    zeta: float
-    r: float
-    p: tuple  # excitation orders (multiples of the base frequency omega / period_multiple)
-    alpha: tuple
-    beta: tuple
-    period_multiple: int = 1
-
-    @property
-    def vector(self):
-        out = [self.Omega**2, 2.0 * self.zeta * self.Omega, self.r]
-        for a, b in zip(self.alpha, self.beta):
-            out += [a, b]
-        return np.array(out, dtype=float)
-
-
-def nondimensional(model: Oscillator, track: Track, period_multiple: int = 1) -> _NonDim:
-    """The non-dimensional parameters (module docstring) of ``model`` under ``track``.
-
-    The track must be a primary harmonic plus components at integer multiples of it.
-    For a period-``k`` orbit (``period_multiple = k``) the time is ``tau = (omega/k) t``:
-    ``Omega = omega / (k omega0)`` and a track component of order ``p`` (frequency
-    ``p omega``) enters ``g`` at order ``k p``, with the same amplitude
-    (``(k p)^2 alpha`` with ``alpha = M (omega/k)^2 eta_p / (mu_s N)``).
-    """
-    if track.is_flat:
-        raise ValidationError("track", "flat", "harmonic balance needs a track irregularity (--freq, --amp)")
-    k = _period_multiple(period_multiple)
-    f1 = track.primary.freq_hz
-    w = track.primary.omega / k
-    scale = model.M * w * w / model.static_friction
-    orders: dict[int, list] = {}
-    for c in track.components:
-        ratio = c.freq_hz / f1
-        p = int(round(ratio))
-        if abs(ratio - p) > 1e-9 * ratio:
-            raise ValidationError("freq_hz", c.freq_hz, f"must be an integer multiple of the primary {f1!r} Hz")
-        p *= k
-        # eta_p = a sin(p tau + phi) = a sin(phi) cos(p tau) + a cos(phi) sin(p tau)
-        acc = orders.setdefault(p, [0.0, 0.0])
-        acc[0] += scale * c.amp_m * math.sin(c.phase_rad)
-        acc[1] += scale * c.amp_m * math.cos(c.phase_rad)
-    ps = tuple(sorted(orders))
-    return _NonDim(
-        Omega=w / model.omega0,
-        zeta=model.damping_ratio,
-        r=model.mu_k / model.mu_s,
-        p=ps,
-        alpha=tuple(orders[p][0] for p in ps),
-        beta=tuple(orders[p][1] for p in ps),
-        period_multiple=k,
-    )
-
-
-#: the largest period multiple accepted (a period-k balance needs H >= k harmonics)
-MAX_PERIOD_MULTIPLE = 64
-
-
-def _period_multiple(k) -> int:
-    """The validated period multiple (an integer 1..MAX_PERIOD_MULTIPLE)."""
-    if isinstance(k, bool) or not isinstance(k, (int, np.integer)) or not 1 <= int(k) <= MAX_PERIOD_MULTIPLE:
-        raise ValidationError("period_multiple", k, f"must be an integer from 1 to {MAX_PERIOD_MULTIPLE}")
-    return int(k)
-
-
-def _g(tau, nd: _NonDim, deriv: int = 0):
-    """``g^(deriv)(tau)`` (numpy)."""
-    tau = np.asarray(tau, dtype=float)
-    out = np.zeros_like(tau)
-    for p, a, b in zip(nd.p, nd.alpha, nd.beta):
-        ph = deriv * math.pi / 2
-        out = out + p ** (2 + deriv) * (a * np.cos(p * tau + ph) + b * np.sin(p * tau + ph))
-    return out
 
 
 # ----------------------------------------------------------------------------------
@@ -699,153 +625,9 @@ def check_solution(topology: Topology, z, nd: _NonDim, H: int, tail: bool, sampl
 
 
 # ----------------------------------------------------------------------------------
-# guesses
-# ----------------------------------------------------------------------------------
-def guess_from_steady_state(ss) -> tuple[Topology, np.ndarray]:
-    """Topology and event unknowns from an exact time-domain steady state
-    (:class:`hbfric.steady.SteadyState`), over its orbit period ``P = k T``
-    (``k = ss.period_multiple``; solve with ``HBOptions(period_multiple=k)``).
-
-    Built from the trajectory's phases over the orbit period ``[t_s, t_s + P]``: pieces
-    shorter than ``1e-9 P`` are dropped and neighbouring pieces of the same phase
-    merged. A zero-length stick (slip ends exactly at the static limit and breaks
-    away at once, as when ``mu_s = mu_k``) or a zero-length slip between events at
-    the same instant thereby disappears: between two slips of opposite direction it is
-    a reversal, between two of the same direction a touch (``u' = 0`` without a
-    change of direction), which the topology needs no event for.
-
-    Raises
-    ------
-    SolverError
-        ``"topology"`` when the phases give no periodic slip sequence (e.g. a single
-        slip direction throughout).
-    """
-    if ss.locked:
-        return Topology(()), np.array([ss.trajectory.seg_u0[0] / ss.model.lock_zone])
-    traj = ss.trajectory
-    zl = ss.model.lock_zone
-    k_orbit = int(getattr(ss, "period_multiple", 1))
-    w = ss.omega / k_orbit  # tau = (omega / k) t over the orbit period
-    T = k_orbit * ss.period
-    t_s = float(ss.t_section)
-    t_end = t_s + T
-    # phases over one period, as (phase, start, end); the run-in is not part of it
-    segs = []
-    for ph, a, b in zip(traj.seg_phase, traj.seg_t0, traj.seg_t1):
-        a, b = max(float(a), t_s), min(float(b), t_end)
-        if b - a <= 1e-9 * T:
-            continue
-        if segs and segs[-1][0] == int(ph):
-            segs[-1][2] = b
-        else:
-            segs.append([int(ph), a, b])
-    if len(segs) > 1 and segs[0][0] == segs[-1][0]:  # the section cut one phase in two
-        ph, a, b = segs.pop()
-        segs[0] = [ph, a - T, segs[0][2]]
-    if len(segs) == 1 and segs[0][0] == 0:
-        return Topology(()), np.array([float(traj.evaluate([0.5 * (segs[0][1] + segs[0][2])]).u[0]) / zl])
-    if len(segs) < 2:
-        raise SolverError("topology", f"the exact steady state has no periodic slip sequence "
-                                      f"(phases over the period: {[g[0] for g in segs]})", reached=ss)
-    if segs[-1][0] == 0:  # the period would open with a breakaway: start at that stick
-        ph, a, b = segs.pop()
-        segs.insert(0, [ph, a - T, b - T])
-    shift = (w * t_s) % TWO_PI
-
-    def tau(t):
-        return w * (t - t_s) + shift
-
-    events, z = [], []
-    n = len(segs)
-    for k, (ph, a, b) in enumerate(segs):
-        if ph == 0:
-            after = segs[(k + 1) % n][0]
-            mid = t_s + (0.5 * (a + b) - t_s) % T  # the same stuck state, inside the computed period
-            us = float(traj.evaluate([min(max(mid, traj.t0), traj.t_end)]).u[0]) / zl
-            events.append((STICK_EVENT, after))
-            z += [tau(a), tau(b), us]
-        elif segs[k - 1][0] != 0:  # slip after slip (of the other direction): a reversal
-            events.append((REVERSAL, ph))
-            z.append(tau(a))
-    return Topology(tuple(events)), np.array(z)
-
-
-def guess_from_trajectory(traj, t_start: float, period_multiple: int = 1) -> tuple[Topology, np.ndarray]:
-    """Topology and event unknowns of one orbit period read off a time-domain run.
-
-    The orbit period is ``k T`` (``k = period_multiple``, ``T`` the primary track
-    period). The events of :class:`hbfric.timedomain.Trajectory` ``traj`` from the first
-    slip end at or after ``t_start`` over ``k T`` give the topology (each stick with the
-    breakaway that ends it) and the unknowns in ``tau = (omega/k) t``. A stick whose
-    breakaway lies beyond the run is closed by the breakaway one orbit period earlier
-    (a periodic motion). The run should have settled on its attractor by ``t_start``
-    and extend at least ``k T`` beyond it.
-
-    Returns
-    -------
-    (Topology, ndarray)
-        For a motion without event over ``[t_start, t_start + k T]`` (locked): the
-        empty topology and the stuck displacement (units of ``z_l``).
-
-    Raises
-    ------
-    ValidationError
-        When the run is flat, shorter than ``t_start + k T`` or has no slip end there.
-    """
-    k = _period_multiple(period_multiple)
-    track, model = traj.track, traj.model
-    if track.is_flat:
-        raise ValidationError("track", "flat", "a periodic orbit needs a track irregularity")
-    T = k / track.primary.freq_hz
-    wb = track.primary.omega / k
-    if not traj.t0 <= t_start <= traj.t_end - T * (1 - 1e-12):
-        raise ValidationError("t_start", t_start, f"must lie in [{traj.t0}, {traj.t_end - T}] s "
-                              f"(one orbit period {T:.6g} s before the end of the run)")
-    ev = traj.events
-    t_ev = np.asarray(ev.t, dtype=float)
-    kinds = tuple(ev.kind)
-    ends = [i for i in range(len(t_ev)) if kinds[i] in ("stick", "reversal") and t_start <= t_ev[i] < t_start + T]
-    if not ends:
-        if not np.any((t_ev >= t_start) & (t_ev <= t_start + T)):
-            return Topology(()), np.array([float(traj.evaluate([t_start]).u[0]) / model.lock_zone])
-        raise ValidationError("t_start", t_start, "no slip end within one orbit period after it")
-    i0 = ends[0]
-    t_first = t_ev[i0]
-    tau0 = (wb * t_first) % TWO_PI
-    events, z = [], []
-    for i in range(i0, len(t_ev)):
-        t = t_ev[i]
-        if t >= t_first + T * (1 - 1e-12):
-            break
-        tau = tau0 + wb * (t - t_first)
-        if kinds[i] == "reversal":
-            events.append((REVERSAL, int(ev.phase_after[i])))
-            z.append(tau)
-        elif kinds[i] == "stick":
-            if i + 1 < len(t_ev) and kinds[i + 1] == "breakaway":
-                tb, s_after = t_ev[i + 1], int(ev.phase_after[i + 1])
-            else:  # the breakaway one orbit period earlier
-                prev = [j for j in range(len(t_ev)) if kinds[j] == "breakaway" and t_ev[j] < t_first + 1e-12 * T]
-                if not prev:
-                    raise ValidationError("t_start", t_start, "the last stick's breakaway is not in the run")
-                j = prev[-1]
-                tb, s_after = t_ev[j] + T, int(ev.phase_after[j])
-            events.append((STICK_EVENT, s_after))
-            z += [tau, tau0 + wb * (tb - t_first), float(ev.u[i]) / model.lock_zone]
-    return Topology(tuple(events)), np.array(z)
-
-
-# ----------------------------------------------------------------------------------
 # Newton
 # ----------------------------------------------------------------------------------
 _EPS = float(np.finfo(float).eps)
-
-#: relative distance to a resonance ``n Omega = 1`` of the linear part below which the
-#: harmonic balance refuses (see :func:`_check_not_resonant`)
-RESONANCE_GUARD = 1e-8
-#: the relative distance from the resonance that the refusal suggests
-RESONANCE_SUGGESTED_SHIFT = 1e-6
-
 
 def rounding_scale(topology: Topology, z, nd: _NonDim, H: int) -> float:
     """Size of the rounding error of the event residuals in units of eps.
@@ -984,96 +766,6 @@ def _newton(funs, z0, Pv, tol, max_iter, floor=None):
     return r.z, r.residual, r.iterations, r.converged, r.message
 
 
-def _check_not_resonant(nd: _NonDim, freq_hz: float | None = None):
-    """Refuse a point too close to a resonance ``n Omega = 1`` of the linear part.
-
-    The balance of harmonic ``n`` reads ``D_n X_n = G_n - F_n`` with
-    ``D_n = 1 - n^2 Omega^2 + 2 i zeta n Omega``; at ``D_n = 0`` (``c = 0``, ``n Omega = 1``)
-    ``X_n`` is not determined by the elimination (for ``n > H`` the closed-form tail is
-    singular). Close to it the elimination amplifies rounding by ``1 / |D_n|``: the
-    event residual's floor grows like ``eps ||dR/dz|| ~ 1 / d`` and so does the
-    error of the reconstruction, with the relative distance
-    ``d = |D_n| / 2`` (``~ |n Omega - 1|`` for ``c = 0``).
-
-    Rule (tailed balance, Y25 with ``c = 0``, ``n`` = 1, 2, 3, stick-slip and pure
-    slip; ``benchmarks/hb_resonance.py``):
-
-    - ``d < RESONANCE_GUARD = 1e-8``: refused here (:class:`SolverError`
-      ``"resonance"``), with the frequency a relative ``RESONANCE_SUGGESTED_SHIFT = 1e-6``
-      away from the resonance as the alternative (or the exact time domain, which has
-      no such singularity).
-    - ``d >= 1e-8``: Newton converges (mostly to the rounding floor of :func:`_newton`)
-      and the error against the exact steady state is the balance's error away from
-      resonance (its ``H``-dependent truncation, ~1e-8 in stick-slip at H = 25) plus
-      at most about ``3e-15 / d`` (u1, rms and peaks of z'' and dQ, peak u): at H = 25
-      at most 2.9e-7 at ``d = 1e-8``, 4.3e-8 at ``1e-7``, 1.8e-8 at ``1e-6``.
-    - At small ``H`` (7, 13) Newton from the exact steady state's events may fail for
-      ``d <= 1e-7`` (its basin shrinks with ``d`` while the truncation moves the
-      events); such a failure is reported as not converged, with this advice.
-    """
-    if nd.Omega <= 0:
-        return
-    n, dist = _resonance_distance(nd)
-    q = n * nd.Omega
-    if dist >= RESONANCE_GUARD:
-        return
-    component, where = _resonance_words(n, nd.period_multiple)
-    suggestion = "use hbfric.steady.steady_state (the exact time-domain steady state)"
-    reached = {"n": n, "relative_distance": dist, "period_multiple": nd.period_multiple}
-    if freq_hz is not None:
-        f_res = freq_hz / q
-        side = 1.0 if freq_hz >= f_res else -1.0
-        f_new = f_res * (1.0 + side * RESONANCE_SUGGESTED_SHIFT)
-        reached.update(resonance_freq_hz=f_res, suggested_freq_hz=f_new)
-        suggestion = (f"use 'hbfric steady' / hbfric.steady.steady_state (the exact time-domain steady state), "
-                      f"or move the frequency to {f_new:.12g} Hz (a relative {RESONANCE_SUGGESTED_SHIFT:g} from "
-                      f"the resonance, where the harmonic balance is as accurate as away from it)")
-    raise SolverError(
-        "resonance",
-        f"the excitation is at a relative distance {dist:.2g} from " + (
-            f"the resonance n Omega = 1 of harmonic n = {n} of the undamped linear part ({where})"
-            if nd.period_multiple == 1 else
-            f"a resonance of the undamped linear part with {component} (the excitation at {where})")
-        + f", closer than {RESONANCE_GUARD:g}: the harmonic balance is too "
-        f"ill-conditioned there (it loses about log10(1/distance) digits); {suggestion}",
-        reached=reached,
-    )
-
-
-def _resonance_words(n: int, k: int) -> tuple[str, str]:
-    """The response component that resonates at ``n Omega = 1`` (harmonic ``n`` of the base
-    frequency ``omega / k``, i.e. ``n / k`` times the excitation frequency ``omega``) and
-    the excitation frequency where that happens, ``omega = (k / n) omega0``, in words."""
-    g = math.gcd(n, k)
-    a, b = n // g, k // g  # the component is (a / b) omega, the resonance omega = (b / a) omega0
-    if b == 1:
-        component = "the excitation frequency" if a == 1 else f"harmonic {a} of the excitation frequency"
-    else:
-        component = f"the subharmonic {a}/{b} of the excitation frequency (period-{k} orbit)"
-    where = ("omega0" if a == b else f"omega0/{a}" if b == 1 else f"{b} omega0" if a == 1
-             else f"{b}/{a} omega0")
-    return component, where
-
-
-def _resonance_distance(nd: _NonDim):
-    """``(n, d)``: the harmonic ``n`` nearest to resonance and the relative distance
-    ``d = |1 - n^2 Omega^2 + 2 i zeta n Omega| / 2`` (``~ |n Omega - 1|`` for c = 0)."""
-    n = max(1, int(round(1.0 / nd.Omega)))
-    q = n * nd.Omega
-    return n, 0.5 * math.hypot(1.0 - q * q, 2.0 * nd.zeta * q)
-
-
-def _resonance_hint(nd: _NonDim, freq_hz: float) -> str:
-    """What to try when Newton failed close to a resonance ``n Omega = 1`` (else "")."""
-    n, dist = _resonance_distance(nd)
-    if dist >= 1e-4:
-        return ""
-    f_res = freq_hz / (n * nd.Omega)
-    component, _ = _resonance_words(n, nd.period_multiple)
-    return (f" (within a relative {dist:.2g} of the resonance with {component}, at {f_res:.12g} Hz, where "
-            f"the balance is ill-conditioned: use 'hbfric steady' / hbfric.steady.steady_state, or more harmonics)")
-
-
 def solve_events(topology: Topology, z0, nd: _NonDim, options: HBOptions) -> NewtonResult:
     """Solve the condensed event system from ``z0``."""
     if topology.locked:
@@ -1137,7 +829,7 @@ def solve_hb(
         raise ValidationError("harmonics", opts.harmonics, f"must be >= the highest excitation order {max(nd.p)} "
                               f"(in multiples of omega / period_multiple)")
     if topology is None or guess is None:
-        from .steady import steady_state
+        from ..steady import steady_state
 
         ss = steady_state(model, track)
         if not ss.converged:

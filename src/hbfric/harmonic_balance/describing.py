@@ -37,9 +37,9 @@ from dataclasses import dataclass
 import numpy as np
 from scipy.optimize import brentq, minimize_scalar
 
-from ._generated import describing as _df
-from .errors import SolverError, ValidationError
-from .model import Oscillator
+from .._generated import describing as _df
+from ..errors import SolverError, ValidationError
+from ..model import Oscillator
 
 __all__ = [
     "DescribingPoint",

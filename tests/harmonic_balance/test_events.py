@@ -14,7 +14,7 @@ References
 * The documented API: ``HBOptions``, ``solve_hb`` (a ``PeriodicSolution``), ``check_solution``.
 
 Measured accuracy (Y25 empty wagon; relative error vs the exact steady state; run
-``python -m pytest tests/test_harmonic_balance.py`` -- the numbers below were measured
+``python -m pytest tests/harmonic_balance/test_events.py`` -- the numbers below were measured
 when this file was written and are what the tolerances are built on)
 
 Pure sliding, tailed (default): every metric (|X_1| and phase of u, rms/peak of z''
@@ -69,7 +69,7 @@ from hbfric.harmonic_balance import (
 )
 from hbfric.errors import SolverError, ValidationError
 from hbfric.steady import steady_state
-from hbfric import harmonic_balance as hbm
+from hbfric.harmonic_balance import events as hbm
 from hbfric.solution import PeriodicSolution, Status
 
 from den_hartog import for_model, max_friction_ratio, no_stick_threshold_amplitude
@@ -1235,7 +1235,7 @@ def test_guess_whose_events_span_more_than_a_period_is_a_failed_solve():
                    guess=[0.0, 8.0, 0.5, 3.0, 9.5, -0.5])
     assert sol.status is Status.NOT_CONVERGED and not sol.consistent
     assert "span more than one period" in sol.message
-    from hbfric.harmonic_balance import rounding_scale
+    from hbfric.harmonic_balance.events import rounding_scale
 
     nd = hbm.nondimensional(Y25, _track(6.0, 1e-3))
     assert math.isnan(rounding_scale(Topology.two_stick(), [0.0, 8.0, 0.5, 3.0, 9.5, -0.5], nd, 25))

@@ -1,4 +1,4 @@
-"""Tests of :func:`hbfric.dlft.solve_dlft` (AFT harmonic balance, Dynamic Lagrangian).
+"""Tests of :func:`hbfric.harmonic_balance.solve_dlft` (AFT harmonic balance, Dynamic Lagrangian).
 
 Reference: the exact time-domain periodic steady state (:func:`hbfric.steady.steady_state`,
 good to ~1e-11), on the seed's Y25 wagon. The DLFT is a *truncated* balance with a
@@ -51,7 +51,7 @@ import numpy as np
 import pytest
 
 import hbfric
-from hbfric.dlft import DLFTOptions, default_epsilon, default_samples, solve_dlft
+from hbfric.harmonic_balance import DLFTOptions, default_epsilon, default_samples, solve_dlft
 from hbfric.solution import PeriodicSolution, Status
 from hbfric.steady import steady_state
 
@@ -407,7 +407,7 @@ def test_floquet_multipliers_against_the_exact_orbit(amp, freq, tol):
 
 
 def test_segments_follow_the_stick_slip_pattern():
-    from hbfric.dlft import segments_of_dlft
+    from hbfric.harmonic_balance.dlft import segments_of_dlft
 
     sol = _dlft(300e-6, 9.0, 25)
     segs = segments_of_dlft(sol.detail)

@@ -85,7 +85,7 @@ but in stick-slip (6 Hz/566 um, 9 Hz/300 um) it converges only for some ``eps``,
 then with the stick fraction off by 0.07..0.5 (u1 off by 10..220 %); the velocity
 form converges for both with ``eps ~ 100`` and the stick fraction within 0.03.
 
-Accuracy (measured against the exact steady state; table in ``tests/test_dlft.py``).
+Accuracy (measured against the exact steady state; table in ``tests/harmonic_balance/test_dlft.py``).
 The balance is truncated (no tail), so in pure sliding the error falls like the
 classical AFT, about ``1/H`` (u1 at 6 Hz/1 mm: 3.2e-2, 1.0e-2, 5.6e-3 at H = 7, 25, 50).
 In stick-slip the DLFT is limited by the smeared ``f_lin`` at the transitions: at
@@ -105,7 +105,7 @@ start and end, a reversal at each short stuck run or sign change of the slip for
 between them) and goes through the same exact monodromy as the event HB
 (:func:`floquet_of_dlft`, :func:`hbfric.stability.floquet_from_segments`). Its
 multipliers therefore carry the error of its event instants. Rule of thumb at H = 25
-on the Y25 wagon (``tests/test_dlft.py``): within about 1e-2 of the exact multipliers
+on the Y25 wagon (``tests/harmonic_balance/test_dlft.py``): within about 1e-2 of the exact multipliers
 in pure sliding and in stick-slip away from breakaway, but only to about 0.1 just
 above breakaway (6 Hz/566 um, where its stick fraction is off by 0.03); the stability
 verdict is safe when ``max |lambda|`` is further than that from 1 *and* the DLFT has
@@ -130,12 +130,12 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from . import fourier, stability
-from .errors import ValidationError
-from .validation import DLFT_MAX_HARMONICS, check_fields
-from .harmonic_balance import nondimensional
-from .model import Oscillator, Track
-from .solution import TWO_PI, Event, EventKind, Method, Phase, PeriodicSolution, Status, Topology
+from .. import fourier, stability
+from ..errors import ValidationError
+from ..validation import DLFT_MAX_HARMONICS, check_fields
+from .nondim import nondimensional
+from ..model import Oscillator, Track
+from ..solution import TWO_PI, Event, EventKind, Method, Phase, PeriodicSolution, Status, Topology
 FORMULATIONS = ("velocity", "displacement")
 
 __all__ = ["DLFTDetail", "DLFTOptions", "DLFTSamples", "solve_dlft", "default_samples", "default_epsilon", "build_time"]
@@ -217,8 +217,9 @@ def _bases(H: int, N: int):
 
 @functools.lru_cache(maxsize=32)
 def _compiled(H: int, N: int, passes: int, velocity: bool, subsample: bool):
-    """casadi Functions ``(z, G, P) -> (R, J)``, ``-> R``, ``-> details`` (cached);
-    ``P = (Omega^2, 2 zeta Omega, r, eps)``. Returns ``(functions, build seconds)``."""
+    """casadi Functions ``(z, G, P) -> (R, J)``, ``-> R``, ``-> details`` and a builder of
+    ``-> (R, dR/dz, dR/dP, dR/dG)`` (cached); ``P = (Omega^2, 2 zeta Omega, r, eps)``.
+    Returns ``(functions, build seconds)``."""
     import casadi as ca
 
     t0 = time.perf_counter()
@@ -267,7 +268,13 @@ def _compiled(H: int, N: int, passes: int, velocity: bool, subsample: bool):
     fun = ca.Function("dlft_rj", [z, G, P], [R, J])
     res = ca.Function("dlft_r", [z, G, P], [R])
     detail = ca.Function("dlft_detail", [z, G, P], [lam, alt, frac, stw, mism])
-    return (fun, res, detail), time.perf_counter() - t0
+
+    @functools.cache
+    def full():
+        # R with its Jacobians in z, P and G, built on first use (continuation only)
+        return ca.Function("dlft_full", [z, G, P], [R, J, ca.jacobian(R, P), ca.jacobian(R, G)])
+
+    return (fun, res, detail, full), time.perf_counter() - t0
 
 
 def build_time(H: int, N: int | None = None, formulation: str = "velocity", subsample: bool = True,
@@ -518,7 +525,7 @@ def _max_abs_g(nd, samples=4096):
 def _describing_guess(model, track, nd, H):
     """Initial unknowns from the first-harmonic describing function.
 
-    Uses :func:`hbfric.describing.describing_response` (slip or stick-slip) when it
+    Uses :func:`hbfric.harmonic_balance.describing_response` (slip or stick-slip) when it
     is available; otherwise the equivalent viscous damping of pure sliding,
     ``c_eq = 4 mu_k N / (pi omega a)``: in non-dimensional form the amplitude solves
     ``((1 - Omega^2) a)^2 + (2 zeta Omega a + 4 r / pi)^2 = A^2`` and
@@ -612,7 +619,7 @@ def _unbounded_verdict(model, track, nd, G):
     near = math.hypot(1.0 - nd.Omega**2, 2.0 * nd.zeta * nd.Omega) < 2e-4
     if not (near and nd.r < 0.25 * math.pi * G1):
         return None
-    from .steady import steady_state
+    from ..steady import steady_state
 
     ss = steady_state(model, track)
     if not ss.converged and ss.message.startswith("unbounded"):
