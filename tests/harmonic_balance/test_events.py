@@ -622,8 +622,7 @@ def test_two_stick_where_the_motion_never_sticks_is_rejected():
 def test_events_out_of_order_are_a_reported_violation():
     # zero-length stick intervals at the reversals of the 2 mm pure-slip motion (the
     # natural start of a topology switch): Newton moves the events out of order.
-    # Documented: a violated assumption is reported ("events out of order"), not raised
-    # (until the harmonic_balance fix of 18:3x UTC this raised ValidationError("bounds")).
+    # Documented: a violated assumption is reported ("events out of order"), not raised.
     freq, amp = 6.0, 2e-3
     m = Y25
     ss = _steady(freq, amp)

@@ -65,13 +65,12 @@ SX step function with ``if_else`` switching, folded over the samples by
 The nonsmooth system is solved by MINPACK's Powell hybrid method
 (``scipy.optimize.root(method="hybr")``) with that Jacobian: a plain damped Newton with
 a residual line search stalls on the switching kinks in stick-slip, the trust-region
-dogleg does not (measured). ``Status.CONVERGED`` means ``max |R| <= tol``, checked here.
-Globalisation, measured on 15 Y25 points (3..12 Hz, pure sliding and stick-slip): a
-failed solve is retried with ``4 eps`` and continued back to ``eps``; if that fails, a
-ladder of harmonic counts ``1, 3, 7, 15, 25, 50, ..., H`` is climbed, each rung's solution
-(its own default ``eps``) the next one's guess. For ``H > 25`` without a user guess the
-ladder is climbed directly. Converged: 15/15 at H = 7 and 15, 14/15 at H = 25, 13/15
-at H = 50 (the failures are stick-slip points close to A = 1, reported as such).
+dogleg does not. ``Status.CONVERGED`` means ``max |R| <= tol``, checked here.
+Globalisation: a failed solve is retried with ``4 eps`` and continued back to ``eps``;
+if that fails, a ladder of harmonic counts ``1, 3, 7, 15, 25, 50, ..., H`` is climbed,
+each rung's solution (its own default ``eps``) the next one's guess. For ``H > 25``
+without a user guess the ladder is climbed directly. What still fails is reported as
+not converged (stick-slip points close to ``A = 1`` are the hard ones).
 
 Why velocity level by default. With ``mu_s > mu_k`` the force drops at each
 breakaway, and the band-limited ``f_lin`` carries that drop smeared over ``~pi/H``.
@@ -79,25 +78,21 @@ At displacement level the test that keeps a slip going reads
 ``s (Delta f_lin + eps Delta x) >= 0`` per sample; right after a breakaway
 ``Delta x`` is second order (the slip starts from rest) while ``Delta f_lin`` points
 backwards, so the contact re-sticks spuriously unless ``eps`` is huge, and a huge
-``eps`` makes stick infeasible for a truncated series. Measured on the Y25 wagon
-(H = 7 and 25, ``eps`` = 1e2..1e5): the displacement form converges in pure sliding,
-but in stick-slip (6 Hz/566 um, 9 Hz/300 um) it converges only for some ``eps``, and
-then with the stick fraction off by 0.07..0.5 (u1 off by 10..220 %); the velocity
-form converges for both with ``eps ~ 100`` and the stick fraction within 0.03.
+``eps`` makes stick infeasible for a truncated series. The displacement form therefore
+converges in pure sliding but in stick-slip only for some ``eps`` and with a wrong
+stick fraction; the velocity form converges for both with ``eps ~ 100``.
 
-Accuracy (measured against the exact steady state; table in ``tests/harmonic_balance/test_dlft.py``).
-The balance is truncated (no tail), so in pure sliding the error falls like the
-classical AFT, about ``1/H`` (u1 at 6 Hz/1 mm: 3.2e-2, 1.0e-2, 5.6e-3 at H = 7, 25, 50).
-In stick-slip the DLFT is limited by the smeared ``f_lin`` at the transitions: at
-H = 25 rms and peaks of ``z''`` and ``dQ`` are within 0.6 %, the stick fraction within
-0.03, but the first harmonic at 6 Hz/566 um (A - 1 = 0.0046, a 29 um motion) is off by
-26 %. ``eps`` trades convergence for accuracy there: a larger ``eps`` breaks away on the
-series' velocity ripple and shortens the stick; at H = 50 only ``eps >~ 300`` converged
-(smaller ones stall at a residual ~1e-3, the fixed point sitting on a switching
-discontinuity), so the default rule's ``eps = 400`` makes H = 50 *less* accurate than
-H = 25 in stick-slip (u1 at 566 um: +63 % against +26 %). Metrics (rms, peak,
-stick fraction) come from the time samples, with the sampled, cell-averaged force:
-``z''`` and ``dQ`` keep their jumps (no Gibbs ringing), the peaks are sample maxima.
+Accuracy. The balance is truncated (no tail), so in pure sliding the error falls like
+the classical AFT, about ``1/H``. In stick-slip the DLFT is limited by the smeared
+``f_lin`` at the transitions: rms and peaks of ``z''`` and ``dQ`` are close, the stick
+fraction within a few hundredths, but the first harmonic just above breakaway (a small
+motion) can be off by tens of per cent. ``eps`` trades convergence for accuracy there:
+a larger ``eps`` breaks away on the series' velocity ripple and shortens the stick,
+and at ``H = 50`` only large ``eps`` converge, so the default rule makes ``H = 50``
+less accurate than ``H = 25`` in stick-slip. The figures are asserted in
+``tests/harmonic_balance/test_dlft.py`` (and printed by ``benchmarks/hb.py``). Metrics
+(rms, peak, stick fraction) come from the time samples, with the sampled,
+cell-averaged force: ``z''`` and ``dQ`` keep their jumps (no Gibbs ringing), the peaks are sample maxima.
 
 Stability. The DLFT has no event unknowns; its stick/slip pattern is read off its
 samples (:func:`segments_of_dlft`: the labelled stick runs with their sub-sample
@@ -296,8 +291,8 @@ def default_samples(H: int) -> int:
 
 
 def default_epsilon(H: int) -> float:
-    """Default Dynamic Lagrangian parameter: ``max(100, 0.16 H^2)`` (measured: at
-    ``H = 50`` stick-slip needs ``eps ~ 400``, at ``H <= 25`` ``100`` suffices)."""
+    """Default Dynamic Lagrangian parameter: ``max(100, 0.16 H^2)`` (stick-slip needs
+    a larger ``eps`` as ``H`` grows: ``~ 400`` at ``H = 50``, ``100`` up to ``H = 25``)."""
     return float(max(100.0, 0.16 * H * H))
 
 

@@ -700,12 +700,40 @@ def newton(funs, z0, Pv, tol, max_iter, floor=None) -> "NewtonResult":
       what limits the balance near a resonance of the linear part where the harmonic's
       own forcing vanishes (a symmetric orbit at ``n Omega = 1``, ``n`` even): the
       terms stay small but ``J`` grows like ``1 / |1 - n^2 Omega^2|``.
+
+    Once ``|R| <= sqrt(tol)``, a full step is expected to land within ``tol``
+    (quadratic convergence): it is evaluated without its Jacobian, which is formed
+    only when that step has not converged.
+
+    Parameters
+    ----------
+    funs : tuple
+        casadi Functions ``(z, P) -> (R, dR/dz)`` and ``(z, P) -> R``.
+    z0 : array_like
+    Pv : array_like
+        The parameters, fixed during the solve.
+    tol : float
+        Converged when ``max |R| <= tol``.
+    max_iter : int
+        Newton steps.
+    floor : callable, optional
+        ``z -> `` the rounding scale of the residual (:func:`rounding_scale`).
     """
-    fun, fres = funs[0], funs[1]
+    import casadi as ca
+
+    P = ca.DM(np.asarray(Pv, dtype=float))  # converted once: the parameters do not change
+
+    def full(zv):
+        rv, Jv = funs[0](zv, P)
+        return rv.full().ravel(), Jv.full()
+
+    def fres(zv, _):
+        return funs[1](zv, P).full().ravel()
+
+    quick = math.sqrt(tol)
     z = np.array(z0, dtype=float)
     nev = 1
-    r, J = fun(z, Pv)
-    r = np.asarray(r, dtype=float).ravel()
+    r, J = full(z)
     nr = float(np.max(np.abs(r))) if r.size else 0.0
     for it in range(max_iter + 1):
         if not np.isfinite(nr):
@@ -718,18 +746,29 @@ def newton(funs, z0, Pv, tol, max_iter, floor=None) -> "NewtonResult":
             dz = np.linalg.solve(np.asarray(J, dtype=float), -r)
         except np.linalg.LinAlgError:
             return NewtonResult(z, nr, it, nev, False, "singular Jacobian")
-        # the full Newton step, evaluated with its Jacobian (reused next iteration);
-        # backtracking with residual-only evaluations when it does not descend
+        # the full Newton step, evaluated with its Jacobian (reused next iteration) --
+        # or without it when the step is expected to converge; backtracking with
+        # residual-only evaluations when it does not descend
         zn = z + dz
-        rn, Jn = fun(zn, Pv)
-        nev += 1
-        rn = np.asarray(rn, dtype=float).ravel()
-        nrn = float(np.max(np.abs(rn))) if np.all(np.isfinite(rn)) else math.inf
+        if nr <= quick:
+            rn, Jn = fres(zn, Pv), None
+            nev += 1
+            nrn = float(np.max(np.abs(rn))) if np.all(np.isfinite(rn)) else math.inf
+            if nrn <= tol:
+                z, r, nr = zn, rn, nrn
+                continue
+            if nrn < nr * (1 - 1e-4):
+                rn, Jn = full(zn)
+                nev += 1
+        else:
+            rn, Jn = full(zn)
+            nev += 1
+            nrn = float(np.max(np.abs(rn))) if np.all(np.isfinite(rn)) else math.inf
         if not nrn < nr * (1 - 1e-4):
             lam = 0.5
             for _ in range(19):
                 zn = z + lam * dz
-                rn = np.asarray(fres(zn, Pv), dtype=float).ravel()
+                rn = fres(zn, Pv)
                 nev += 1
                 nrn = float(np.max(np.abs(rn))) if np.all(np.isfinite(rn)) else math.inf
                 if nrn < nr * (1 - 1e-4 * lam):
@@ -752,9 +791,8 @@ def newton(funs, z0, Pv, tol, max_iter, floor=None) -> "NewtonResult":
                     return NewtonResult(z, nr, it, nev, True,
                                         f"converged to the rounding floor (residual {nr:.3g}, eps |J| |z| = {jz:.3g})")
                 return NewtonResult(z, nr, it, nev, False, f"no descent (residual stuck at {nr:.3g})")
-            rn, Jn = fun(zn, Pv)
+            rn, Jn = full(zn)
             nev += 1
-            rn = np.asarray(rn, dtype=float).ravel()
             nrn = float(np.max(np.abs(rn)))
         z, r, J, nr = zn, rn, Jn, nrn
     return NewtonResult(z, nr, max_iter, nev, False, f"no convergence in {max_iter} iterations (residual {nr:.3g})")

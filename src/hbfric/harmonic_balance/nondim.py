@@ -162,19 +162,19 @@ def check_not_resonant(nd: NonDim, freq_hz: float | None = None):
     error of the reconstruction, with the relative distance
     ``d = |D_n| / 2`` (``~ |n Omega - 1|`` for ``c = 0``).
 
-    Rule (tailed balance, Y25 with ``c = 0``, ``n`` = 1, 2, 3, stick-slip and pure
-    slip; ``benchmarks/hb_resonance.py``):
+    Rule (the tailed balance; the errors per distance are printed by
+    ``benchmarks/hb_resonance.py``):
 
     - ``d < RESONANCE_GUARD = 1e-8``: refused here (:class:`SolverError`
       ``"resonance"``), with the frequency a relative ``RESONANCE_SUGGESTED_SHIFT = 1e-6``
       away from the resonance as the alternative (or the exact time domain, which has
       no such singularity).
-    - ``d >= 1e-8``: Newton converges (mostly to the rounding floor of :func:`_newton`)
-      and the error against the exact steady state is the balance's error away from
-      resonance (its ``H``-dependent truncation, ~1e-8 in stick-slip at H = 25) plus
-      at most about ``3e-15 / d`` (u1, rms and peaks of z'' and dQ, peak u): at H = 25
-      at most 2.9e-7 at ``d = 1e-8``, 4.3e-8 at ``1e-7``, 1.8e-8 at ``1e-6``.
-    - At small ``H`` (7, 13) Newton from the exact steady state's events may fail for
+    - ``d >= 1e-8``: Newton converges (mostly to the rounding floor of
+      :func:`hbfric.harmonic_balance.events.newton`) and the error against the exact
+      steady state is the balance's error away from resonance (its ``H``-dependent
+      truncation) plus at most about ``3e-15 / d`` (u1, rms and peaks of z'' and dQ,
+      peak u).
+    - At small ``H`` Newton from the exact steady state's events may fail for
       ``d <= 1e-7`` (its basin shrinks with ``d`` while the truncation moves the
       events); such a failure is reported as not converged, with this advice.
     """
