@@ -188,7 +188,7 @@ def _wheel_unloading(out) -> None:
     q = out.get("dq_over_q0")
     flag = bool(q is not None and math.isfinite(q) and q >= 1.0)
     out["wheel_unloading"] = flag
-    solved = out.get("status", "converged") in ("converged", "inconsistent")
+    solved = out.get("success") or out.get("status") == "inconsistent"
     if flag and solved:
         print(f"hbfric: warning: dQ/Q0 = {q:.3g} >= 1: the wheel unloads completely, where the model's "
               "permanent wheel-rail contact no longer holds (check --amp is in metres)", file=sys.stderr)
