@@ -143,21 +143,21 @@ def stick_slip_components(a, theta, alpha, beta, k, mu_k_N, omega):
     return _df.stick_slip_equivalent(a, theta, alpha, beta, k, mu_k_N, omega)
 
 
-def _check(osc, freq_hz):
-    if not isinstance(osc, Oscillator):
-        raise ValidationError("oscillator", osc, "must be an hbfric.model.Oscillator")
+def _check(model, freq_hz):
+    if not isinstance(model, Oscillator):
+        raise ValidationError("model", model, "must be an hbfric.model.Oscillator")
     f = float(freq_hz)
     if not (math.isfinite(f) and f > 0):
         raise ValidationError("freq_hz", freq_hz, "must be a finite number > 0")
     return 2.0 * math.pi * f
 
 
-def stick_slip_branch(osc: Oscillator, freq_hz: float, theta):
+def stick_slip_branch(model: Oscillator, freq_hz: float, theta):
     """The stick-slip describing-function branch in closed form, parametrised by ``theta``.
 
     Parameters
     ----------
-    osc : Oscillator
+    model : Oscillator
     freq_hz : float
     theta : float or array
         Stick angle per half period (rad), in ``(0, pi)``.
@@ -168,31 +168,31 @@ def stick_slip_branch(osc: Oscillator, freq_hz: float, theta):
         ``theta``, ``amplitude_m`` (``a``), ``phase_rad`` (``u ~ a cos(omega t - phase)``),
         ``P`` (forcing amplitude ``M omega^2 eta0``, N), ``amp_m`` (``eta0``), ``A``.
     """
-    w = _check(osc, freq_hz)
+    w = _check(model, freq_hz)
     th = np.asarray(theta, dtype=float)
-    a, al, be = _df.stick_slip_branch(th, osc.M, osc.c, osc.k, w, osc.kinetic_friction,
-                                      osc.static_friction)
+    a, al, be = _df.stick_slip_branch(th, model.M, model.c, model.k, w, model.kinetic_friction,
+                                      model.static_friction)
     P = np.hypot(al, be)
     return {"theta": th, "amplitude_m": a, "phase_rad": np.arctan2(al, be), "P": P,
-            "amp_m": P / (osc.M * w * w), "A": P / osc.static_friction}
+            "amp_m": P / (model.M * w * w), "A": P / model.static_friction}
 
 
-def _stick_consistent(osc, a, al, be, theta) -> bool:
+def _stick_consistent(model, a, al, be, theta) -> bool:
     # while stuck at +a on [0, theta]: -fs < F(tau) <= fs, with breakaway at theta
     tau = np.linspace(0.0, theta, 257)[:-1]
-    F = -osc.k * a + al * np.cos(tau) + be * np.sin(tau)
-    fs = osc.static_friction
+    F = -model.k * a + al * np.cos(tau) + be * np.sin(tau)
+    fs = model.static_friction
     holds = bool(np.all(F <= fs * (1 + 1e-9)))  # never pushed past static friction upwards
     first = bool(np.all(F[1:] > -fs * (1 - 1e-9)))  # breakaway at theta is the first crossing
     return holds and first
 
 
-def describing_response(osc: Oscillator, freq_hz: float, amp_m: float) -> DescribingPoint:
+def describing_response(model: Oscillator, freq_hz: float, amp_m: float) -> DescribingPoint:
     """The single-harmonic describing-function steady state for ``eta = amp_m sin(2 pi freq_hz t)``.
 
     Parameters
     ----------
-    osc : Oscillator
+    model : Oscillator
     freq_hz : float
         Excitation frequency (Hz), > 0.
     amp_m : float
@@ -211,12 +211,12 @@ def describing_response(osc: Oscillator, freq_hz: float, amp_m: float) -> Descri
         ``P > 4 mu_k N / pi`` (no finite steady state; ``.reached`` is a point with
         amplitude ``inf``), ``"no_solution"`` if the stick-slip branch has no root.
     """
-    w = _check(osc, freq_hz)
+    w = _check(model, freq_hz)
     eta0 = float(amp_m)
     if not (math.isfinite(eta0) and eta0 >= 0):
         raise ValidationError("amp_m", amp_m, "must be a finite number >= 0")
-    M, c, k = osc.M, osc.c, osc.k
-    fk, fs = osc.kinetic_friction, osc.static_friction
+    M, c, k = model.M, model.c, model.k
+    fk, fs = model.kinetic_friction, model.static_friction
     P = M * w * w * eta0
     A = P / fs
     if P <= fs:
@@ -264,10 +264,10 @@ def describing_response(osc: Oscillator, freq_hz: float, amp_m: float) -> Descri
     a, al, be = (float(v) for v in _df.stick_slip_branch(th, M, c, k, w, fk, fs))
     keq, ceq = (float(v) for v in _df.stick_slip_equivalent(a, th, al, be, k, fk, w))
     return DescribingPoint(float(freq_hz), eta0, A, "stick-slip", a, math.atan2(al, be), float(th),
-                           keq, ceq, _stick_consistent(osc, a, al, be, th))
+                           keq, ceq, _stick_consistent(model, a, al, be, th))
 
 
-def describing_curve(osc: Oscillator, freq_hz, amp_m) -> dict:
+def describing_curve(model: Oscillator, freq_hz, amp_m) -> dict:
     """The describing-function response over a sweep (``freq_hz`` and ``amp_m`` broadcast).
 
     Returns
@@ -281,7 +281,7 @@ def describing_curve(osc: Oscillator, freq_hz, amp_m) -> dict:
     pts = []
     for fi, ei in zip(f.ravel(), e.ravel()):
         try:
-            pts.append(describing_response(osc, fi, ei))
+            pts.append(describing_response(model, fi, ei))
         except SolverError as err:  # unbounded / no solution: keep the sweep, mark the point
             pts.append(err.reached)
     out = {}
