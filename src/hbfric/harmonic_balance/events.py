@@ -65,6 +65,7 @@ import functools
 import math
 import time
 from dataclasses import dataclass, field, replace
+from typing import NamedTuple
 
 import numpy as np
 
@@ -104,13 +105,42 @@ def n_unknowns(topology: Topology) -> int:
     return sum(3 if k is STICK_EVENT else 1 for k, _ in topology.events)
 
 
-def _pieces(topology: Topology, z, r, xs_cache=None):
-    """Bounds, levels, stick flags of the piecewise friction force for unknowns ``z``,
-    and the event table ``[(kind, s_after, index_of_first_unknown)]``."""
+class EventSlot(NamedTuple):
+    """One event of a topology and where its unknowns start in ``z``."""
+
+    kind: EventKind
+    s_after: int
+    index: int
+
+
+class Pieces(NamedTuple):
+    """The piecewise friction force of event unknowns ``z`` (non-dimensional).
+
+    Attributes
+    ----------
+    bounds : list
+        The piece boundaries in rad of ``tau``, in topology order, closed by
+        ``bounds[0] + 2 pi`` (numbers or casadi scalars).
+    levels : list
+        The force of each piece: ``s r`` while slipping in direction ``s``, ``-x_s`` on a
+        stick (where the force is ``g - x_s``).
+    stick : list of bool
+        Whether each piece is a stick.
+    table : list of EventSlot
+    """
+
+    bounds: list
+    levels: list
+    stick: list
+    table: list
+
+
+def _pieces(topology: Topology, z, r) -> Pieces:
+    """The :class:`Pieces` of unknowns ``z`` with friction ratio ``r``."""
     bounds, levels, stick, table = [], [], [], []
     j = 0
     for kind, s in topology.events:
-        table.append((kind, s, j))
+        table.append(EventSlot(kind, s, j))
         if kind == STICK_EVENT:
             bounds += [z[j], z[j + 1]]
             levels += [-z[j + 2], s * r]
@@ -122,7 +152,7 @@ def _pieces(topology: Topology, z, r, xs_cache=None):
             stick.append(False)
             j += 1
     bounds.append(z[0] + TWO_PI)
-    return bounds, levels, stick, table
+    return Pieces(bounds, levels, stick, table)
 
 
 # ----------------------------------------------------------------------------------

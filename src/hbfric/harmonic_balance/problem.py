@@ -177,7 +177,7 @@ class EventBalance:
         if self.topology.locked:
             return None
         zc = np.array(z, float)
-        for kind, _, j in _ev._pieces(self.topology, list(zc), 0.0)[3]:
+        for kind, _, j in _ev._pieces(self.topology, list(zc), 0.0).table:
             if kind is EventKind.STICK:
                 zc[j + 1] = max(zc[j + 1], zc[j])
         return _ev._Evaluator(self.options.harmonics, self.topology, zc, self.nondim(p), self.options.tail)
@@ -189,7 +189,7 @@ class EventBalance:
         the motion would stick there)."""
         ev = None
         out = []
-        for kind, _, j in _ev._pieces(self.topology, [float(v) for v in z], 0.0)[3]:
+        for kind, _, j in _ev._pieces(self.topology, [float(v) for v in z], 0.0).table:
             if kind is EventKind.STICK:
                 out.append(float(z[j + 1] - z[j]))
             else:
