@@ -37,8 +37,8 @@ from dataclasses import dataclass
 import numpy as np
 from scipy.optimize import brentq, minimize_scalar
 
-from .._generated import describing as _df
 from ..errors import SolverError, ValidationError
+from ..kernels import describing as _df
 from ..model import Oscillator
 
 __all__ = [

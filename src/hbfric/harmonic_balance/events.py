@@ -70,19 +70,19 @@ from typing import NamedTuple
 import numpy as np
 
 from .. import metrics, stability
-from .._generated import fourier as _fourier
-from .._generated import tails as _tails
-from .._generated._ns import NUMPY, casadi_namespace
 from ..errors import SolverError, ValidationError
-from ..validation import check_fields
+from ..kernels import fourier as _fourier
+from ..kernels import tails as _tails
+from ..kernels.namespace import NUMPY, casadi_namespace
 from ..model import Oscillator, Track
 from ..solution import TWO_PI, Event, EventKind, Method, PeriodicSolution, Status, Topology
+from ..validation import check_fields
+from .guesses import guess_from_steady_state, guess_from_trajectory
 from .nondim import MAX_PERIOD_MULTIPLE, NonDim, nondimensional  # noqa: F401 (MAX_PERIOD_MULTIPLE re-exported)
 from .nondim import check_not_resonant as _check_not_resonant
 from .nondim import check_period_multiple as _period_multiple
 from .nondim import g as _g
 from .nondim import resonance_hint as _resonance_hint
-from .guesses import guess_from_steady_state, guess_from_trajectory
 
 _NonDim = NonDim
 
