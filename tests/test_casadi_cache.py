@@ -9,7 +9,7 @@ import numpy as np
 import pytest
 
 from hbfric import casadi_cache
-from hbfric import harmonic_balance as hbm
+from hbfric.harmonic_balance import events as hbm
 
 
 @pytest.fixture

@@ -35,7 +35,6 @@ import math
 from dataclasses import dataclass
 
 import numpy as np
-from scipy.optimize import brentq, minimize_scalar
 
 from ..errors import SolverError, ValidationError
 from ..kernels import describing as _df
@@ -211,6 +210,8 @@ def describing_response(model: Oscillator, freq_hz: float, amp_m: float) -> Desc
         ``P > 4 mu_k N / pi`` (no finite steady state; ``.reached`` is a point with
         amplitude ``inf``), ``"no_solution"`` if the stick-slip branch has no root.
     """
+    from scipy.optimize import brentq, minimize_scalar  # only here: a branch run needs no scipy
+
     w = _check(model, freq_hz)
     eta0 = float(amp_m)
     if not (math.isfinite(eta0) and eta0 >= 0):
