@@ -10,7 +10,8 @@ import hbfric
 from hbfric.continuation import AmplitudeLens, EventHBProblem
 from hbfric.continuation.events import locate_monitor, switch_event
 from hbfric.continuation.options import DEFAULT_HB
-from hbfric.harmonic_balance import REVERSAL, STICK_EVENT, Topology, guess_from_steady_state
+from hbfric.harmonic_balance import Topology, guess_from_steady_state
+from hbfric.harmonic_balance.events import REVERSAL, STICK_EVENT
 from hbfric.steady import steady_state
 
 from den_hartog import no_stick_threshold_amplitude

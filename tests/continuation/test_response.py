@@ -67,7 +67,7 @@ from den_hartog import for_model, no_stick_threshold_amplitude
 Y25 = hbfric.preset("y25-empty")
 
 # rms z'' and rms dQ vs the time domain: measured <= 2.7e-9 (the HB's stick-slip error at
-# H = 25, see test_harmonic_balance.py); 1e-7 keeps a factor ~40 of margin and is still
+# H = 25, see tests/harmonic_balance/test_events.py); 1e-7 keeps a factor ~40 of margin and is still
 # 10^4 times tighter than the 0.1 %.
 RTOL_RMS = 1e-7
 # |X_1(u)|: measured <= 4.4e-8 (the most sensitive metric in stick-slip near A = 1).

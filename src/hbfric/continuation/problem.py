@@ -32,10 +32,11 @@ from typing import Protocol, runtime_checkable
 
 import numpy as np
 
-from .. import harmonic_balance as hbm
+from ..harmonic_balance import events as hbm
 from .. import stability
 from ..errors import ValidationError
-from ..harmonic_balance import STICK_EVENT, HBOptions, Topology
+from ..harmonic_balance import HBOptions, Topology
+from ..solution import EventKind
 from ..model import Oscillator
 from ..solution import PeriodicSolution
 from .lenses import ParameterLens
@@ -206,7 +207,7 @@ class EventHBProblem:
         ``lambda`` over its range."""
         s = []
         for kind, _ in self.topology.events:
-            s += [1.0, 1.0, 1.0] if kind == STICK_EVENT else [1.0]
+            s += [1.0, 1.0, 1.0] if kind == EventKind.STICK else [1.0]
         return np.array(s + [1.0 / self.lam_scale])
 
     def rounding_scale(self, z, lam) -> float:
@@ -230,7 +231,7 @@ class EventHBProblem:
     # ------------------------------------------------------------ topology
     def event_index(self, i: int) -> int:
         """Position in ``z`` of the first unknown of event ``i``."""
-        return sum(3 if k == STICK_EVENT else 1 for k, _ in self.topology.events[:i])
+        return sum(3 if k == EventKind.STICK else 1 for k, _ in self.topology.events[:i])
 
     def evaluator(self, z, lam):
         return hbm._Evaluator(self.hb.harmonics, self.topology, np.asarray(z, float), self._nd(lam), self.hb.tail)
@@ -256,14 +257,14 @@ class EventHBProblem:
         zc = np.array(z, float)
         j = 0
         for kind, _ in self.topology.events:
-            if kind == STICK_EVENT:
+            if kind == EventKind.STICK:
                 zc[j + 1] = max(zc[j + 1], zc[j])
                 j += 3
             else:
                 j += 1
         j = 0
         for kind, _ in self.topology.events:
-            if kind == STICK_EVENT:
+            if kind == EventKind.STICK:
                 out.append(float(z[j + 1] - z[j]))
                 j += 3
             else:
@@ -318,7 +319,7 @@ class EventHBProblem:
         tau_b, phases, u_at = [], [], []
         j = 0
         for kind, sgn in topo.events:
-            if kind == STICK_EVENT:
+            if kind == EventKind.STICK:
                 tau_b += [z[j], z[j + 1]]
                 phases += [stability.STICK, sgn]
                 u_at += [z[j + 2] * zl, z[j + 2] * zl]

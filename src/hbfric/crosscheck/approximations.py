@@ -17,7 +17,7 @@ import math
 
 import numpy as np
 
-from ..describing import describing_response
+from ..harmonic_balance import describing_response
 from ..errors import SolverError
 from ..harmonic_balance import HBOptions, guess_from_steady_state, solve_hb
 from ..model import Oscillator, Track
