@@ -12,7 +12,7 @@ What is measured (``time.perf_counter``):
   per-point metrics (reconstruction, rms/peaks, harmonics) shown separately
   (``Branch.meta["timing_s"]["metrics"]``); the warm runs include the time-domain seeds
   the continuation itself uses (one per segment);
-* ``td``: :func:`hbfric.steady.steady_state` at every amplitude of the branch (the same
+* ``td``: :func:`hbfric.timedomain.steady_state` at every amplitude of the branch (the same
   points), summed; median over ``--td-repeats`` passes;
 * ratios ``td / warm`` per point (all points; and over the points that need a solve,
   i.e. not locked, where the locked stretch is exact and nearly free in both);
@@ -50,7 +50,7 @@ import numpy as np
 
 import hbfric
 from hbfric.continuation import continue_amplitude
-from hbfric.steady import steady_state
+from hbfric.timedomain import steady_state
 from hbfric.study import default_study
 
 

@@ -55,7 +55,7 @@ import numpy as np
 import hbfric
 from hbfric import harmonic_balance as hbm
 from hbfric.harmonic_balance import HBOptions, guess_from_steady_state, solve_hb
-from hbfric.steady import steady_state
+from hbfric.timedomain import steady_state
 
 POINTS = (("pure slip", 6.0, 1e-3), ("stick-slip", 6.0, 566e-6))
 HS = (7, 13, 25, 49)

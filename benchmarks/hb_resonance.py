@@ -22,7 +22,7 @@ import math
 from hbfric import Track, preset
 from hbfric.errors import SolverError
 from hbfric.harmonic_balance import HBOptions, solve_hb
-from hbfric.steady import steady_state
+from hbfric.timedomain import steady_state
 
 CASES = [  # (n, eta0 in m, what it is)
     (1, 2.3e-3, "bounded stick-slip at resonance (F/P0 > pi/4)"),

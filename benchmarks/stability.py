@@ -24,7 +24,8 @@ import statistics
 import time
 
 import hbfric
-from hbfric import stability, steady
+from hbfric import stability
+from hbfric.timedomain import shooting as steady
 from hbfric.model import Track
 
 Y25 = hbfric.preset("y25-empty")

@@ -1,8 +1,8 @@
 """Benchmark: time per periodic steady state, closed form versus ``solve_ivp``.
 
 For a fixed grid of (frequency, non-dimensional amplitude A) points of the
-``y25-empty`` preset, times :func:`hbfric.steady.steady_state` (Newton shooting on the
-exact event map) and :func:`hbfric.ivp.steady_state_ivp` (DOP853 + events, iterated
+``y25-empty`` preset, times :func:`hbfric.timedomain.steady_state` (Newton shooting on the
+exact event map) and :func:`hbfric.timedomain.steady_state_ivp` (DOP853 + events, iterated
 period by period) in the same run, and reports
 
 * the median and percentiles of the closed-form time per steady state,
@@ -44,9 +44,9 @@ import warnings
 import numpy as np
 
 import hbfric
-from hbfric.ivp import simulate_ivp, steady_state_ivp
+from hbfric.timedomain import simulate_ivp, steady_state_ivp
 from hbfric.model import Track
-from hbfric.steady import steady_state
+from hbfric.timedomain import steady_state
 from hbfric.timedomain import simulate
 
 FREQS = (4.0, 6.0, 9.0, 12.0)

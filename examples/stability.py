@@ -14,7 +14,7 @@ from pathlib import Path
 
 from hbfric import Track, continue_amplitude, preset
 from hbfric.plotting import multiplier_figure, response_figure, save
-from hbfric.steady import steady_state
+from hbfric.timedomain import steady_state
 
 out = Path(sys.argv[1] if len(sys.argv) > 1 else "stability")
 out.mkdir(parents=True, exist_ok=True)

@@ -307,7 +307,7 @@ def test_steady_peak_in_the_end_cell_of_a_piece(capsys, overrides, freq, amp, ke
     from dense_reference import dense_peak_abs
 
     from hbfric import Track, preset
-    from hbfric.steady import steady_state
+    from hbfric.timedomain import steady_state
 
     code, out, err = run(capsys, "steady", *overrides, "--freq", freq, "--amp", amp, "--json", "-")
     assert code == 0, err

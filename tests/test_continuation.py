@@ -3,8 +3,8 @@ depend on it.
 
 References
 ----------
-* The exact time-domain steady state (:func:`hbfric.steady.steady_state`, converged to
-  a scaled residual of 1e-11, checked against Den Hartog to 1e-9 in test_steady.py).
+* The exact time-domain steady state (:func:`hbfric.timedomain.steady_state`, converged to
+  a scaled residual of 1e-11, checked against Den Hartog to 1e-9 in tests/timedomain/test_shooting.py).
 * Den Hartog's closed-form non-stop solution and its no-stick threshold amplitude
   (``tests/den_hartog.py``, independent of the package).
 * A closed-form stick-slip orbit written here (``_fold_closed_form``: the slip ODE
@@ -57,7 +57,7 @@ from scipy.optimize import brentq, minimize_scalar
 
 import hbfric
 from hbfric.continuation import COLUMNS, Branch, ContinuationOptions, continue_amplitude, continue_frequency
-from hbfric.steady import steady_state
+from hbfric.timedomain import steady_state
 from hbfric.timedomain import simulate
 
 from den_hartog import for_model, no_stick_threshold_amplitude
@@ -495,7 +495,7 @@ def test_range_validation_names_the_field():
 # --------------------------------------------------------------------------------
 # stability along a branch
 # --------------------------------------------------------------------------------
-# Independent references: the exact time-domain periodic orbit (hbfric.steady, Newton
+# Independent references: the exact time-domain periodic orbit (hbfric.timedomain, Newton
 # shooting on the event map) for the multipliers, and long time-domain runs from rest
 # (hbfric.timedomain.simulate) for which orbit the wagon settles on.
 #
@@ -616,7 +616,7 @@ def test_preset_symmetry_breaking_located_and_confirmed_by_the_time_domain(freq,
     symmetric orbit's half-period multiplier crosses -1 within 1e-8 of it, and long
     runs from rest 2 % below settle on the symmetric orbit (two sticks) and 2 % above
     on a stable orbit with one stick that a switched branch of the result follows."""
-    from hbfric.steady import SteadyOptions
+    from hbfric.timedomain import SteadyOptions
 
     b = _preset_branch(freq)
     assert b.stop_reason == "end of range", b.message
@@ -720,7 +720,7 @@ def test_period_doubling_located_and_confirmed_by_the_time_domain(pd_run):
     the attractor) has its multiplier cross -1 within 1e-8 Hz of it (measured 1.2e-10),
     and long runs (1000 T) started on the period-1 orbit settle on period 1 below it
     (multiplier -0.97 there) and on period 2 above it."""
-    from hbfric.steady import SteadyOptions
+    from hbfric.timedomain import SteadyOptions
 
     _, b = pd_run
     model = Y25.with_(mu_s=0.3, mu_k=0.1)
@@ -757,7 +757,7 @@ def test_period2_branch_switched_saved_and_matching_the_exact_period2_attractor(
     (measured <= 6e-11, 2e-8, 1.4e-9 relative and 3e-7 absolute)."""
     import json
 
-    from hbfric.steady import SteadyOptions
+    from hbfric.timedomain import SteadyOptions
 
     path, b = pd_run
     model = Y25.with_(mu_s=0.3, mu_k=0.1)

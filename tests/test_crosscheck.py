@@ -3,7 +3,7 @@ docstrings and against physics that does not depend on it.
 
 References
 ----------
-* The exact time-domain steady state (:func:`hbfric.steady.steady_state`), which the
+* The exact time-domain steady state (:func:`hbfric.timedomain.steady_state`), which the
   module runs itself; here its *classification* (locked / stick-slip / slip) is the
   truth the flags must follow.
 * Den Hartog's closed-form non-stop solution and its no-stick threshold
@@ -45,7 +45,7 @@ from hbfric.cli import main
 from hbfric.continuation import Branch, continue_amplitude
 from hbfric.errors import ValidationError
 from hbfric.model import Track, preset
-from hbfric.steady import steady_state
+from hbfric.timedomain import steady_state
 
 MODEL = preset("y25-empty")
 
@@ -592,7 +592,7 @@ def test_breakaway_point_of_branch_started_at_one_is_valid():
 # the exact side is the attractor reached from rest
 # ----------------------------------------------------------------------------------
 # Each reproducer's attractor is confirmed by an independent long run of the exact
-# switching solver from rest (hbfric.timedomain.simulate), read without hbfric.steady:
+# switching solver from rest (hbfric.timedomain.simulate), read without the shooting:
 # stroboscopic samples x(t_end - j T) and the event kinds of the last period.
 #
 # Measured when these tests were written:
@@ -607,7 +607,7 @@ def test_breakaway_point_of_branch_started_at_one_is_valid():
 #   difference wanders between 0.04 and 3.8 with no sign of settling; peak |u| stays
 #   below 2.9 z_l.
 from hbfric.harmonic_balance import HBOptions, guess_from_steady_state, solve_hb  # noqa: E402
-from hbfric.steady import SteadyOptions  # noqa: E402
+from hbfric.timedomain import SteadyOptions  # noqa: E402
 from hbfric.timedomain import simulate  # noqa: E402
 
 import dataclasses  # noqa: E402

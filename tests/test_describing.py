@@ -141,7 +141,7 @@ def test_describing_function_is_the_classical_approximation_of_the_exact_steady_
     # the baseline the multi-harmonic balance must beat: in pure sliding at 6 Hz, 2 mm the
     # describing function is within a few per cent of the exact first harmonic (measured
     # +1.8 %); in stick-slip it is far off (6 Hz, 566 um: a factor of about 3.5)
-    steady = pytest.importorskip("hbfric.steady")
+    steady = pytest.importorskip("hbfric.timedomain")
     ex = steady.steady_state(Y25, Track.harmonic(2e-3, 6.0))
     df = dfm.describing_response(Y25, 6.0, 2e-3)
     assert df.amplitude_m / ex.u1_amplitude - 1 == pytest.approx(0.018, abs=0.005)

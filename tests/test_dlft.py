@@ -1,6 +1,6 @@
 """Tests of :func:`hbfric.dlft.solve_dlft` (AFT harmonic balance, Dynamic Lagrangian).
 
-Reference: the exact time-domain periodic steady state (:func:`hbfric.steady.steady_state`,
+Reference: the exact time-domain periodic steady state (:func:`hbfric.timedomain.steady_state`,
 good to ~1e-11), on the seed's Y25 wagon. The DLFT is a *truncated* balance with a
 sampled force, so it is judged by how close it gets and how its error falls as H and
 N grow; the tolerances below are the measured errors (default options: eps =
@@ -52,7 +52,7 @@ import pytest
 
 import hbfric
 from hbfric.dlft import DLFTOptions, DLFTSolution, default_epsilon, default_samples, solve_dlft
-from hbfric.steady import steady_state
+from hbfric.timedomain import steady_state
 
 Y25 = hbfric.preset("y25-empty")
 KEYS = ("u1_amplitude", "rms_acc", "peak_acc", "rms_dq", "peak_dq")

@@ -177,7 +177,7 @@ def test_options_and_inputs_are_built_or_refused_with_validation_error(h, tol, t
     from hbfric.continuation import ContinuationOptions
     from hbfric.dlft import DLFTOptions
     from hbfric.harmonic_balance import HBOptions
-    from hbfric.steady import SteadyOptions
+    from hbfric.timedomain import SteadyOptions
 
     make = {
         "hb": lambda: HBOptions(harmonics=h, tol=tol, tail=tail),

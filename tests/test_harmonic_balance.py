@@ -6,8 +6,8 @@ References
 * Den Hartog's exact non-stop steady state (``tests/den_hartog.py``, an independent
   closed form): peak displacement, reversal phases, first harmonics of ``u`` and of the
   friction force, peak acceleration ``(k U + F)/M``.
-* The exact time-domain steady state (:func:`hbfric.steady.steady_state`), converged to
-  a scaled residual of 1e-11 and good to ~1e-11 relative (``tests/test_steady.py``
+* The exact time-domain steady state (:func:`hbfric.timedomain.steady_state`), converged to
+  a scaled residual of 1e-11 and good to ~1e-11 relative (``tests/timedomain/test_shooting.py``
   checks it against Den Hartog to 1e-9).
 * The stick law of the model (``READING-NOTES.md``): while stuck ``z'' = eta''`` and
   ``F = -(k u_s + M eta'')`` with ``|F| <= mu_s N``; locked for ``A <= 1``.
@@ -69,7 +69,7 @@ from hbfric.harmonic_balance import (
     solve_hb,
 )
 from hbfric.errors import SolverError, ValidationError
-from hbfric.steady import steady_state
+from hbfric.timedomain import steady_state
 from hbfric import harmonic_balance as hbm
 
 from den_hartog import for_model, max_friction_ratio, no_stick_threshold_amplitude
@@ -82,7 +82,7 @@ SLIP_POINTS = [(4.5, 2e-3), (6.0, 1e-3), (6.0, 2e-3), (9.0, 0.5e-3), (12.0, 0.3e
 STICK_POINTS = [(6.0, 566e-6), (9.0, 300e-6)]
 
 # Pure sliding, tailed: measured <= 4e-13 at every H (module docstring). The reference
-# is good to ~1e-11 and test_steady.py holds it to 1e-9 against Den Hartog; 1e-9 is
+# is good to ~1e-11 and tests/timedomain/test_shooting.py holds it to 1e-9 against Den Hartog; 1e-9 is
 # therefore the tightest tolerance that tests the HB and not the reference.
 TOL_SLIP_TAILED = 1e-9
 
@@ -1074,7 +1074,7 @@ def test_period_multiple_needs_enough_harmonics_and_a_guess():
 
 
 def test_default_guess_of_a_period_two_attractor_comes_from_the_steady_state():
-    # hbfric.steady.steady_state returns the period-2 attractor: solve_hb with
+    # hbfric.timedomain.steady_state returns the period-2 attractor: solve_hb with
     # period_multiple=2 and no guess starts from it and finds the same orbit as the
     # guess from this file's own run (to the H = 16 accuracy measured above)
     track = hbfric.Track.harmonic(MU3.amplitude_for_ratio(4.0, 1.2), 1.2)

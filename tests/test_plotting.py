@@ -126,7 +126,7 @@ def test_unknown_quantity(stick_slip):
 # -- harmonic balance over one period ------------------------------------------------------
 def test_hb_period_figure_has_difference_panels(wagon, tmp_path):
     from hbfric.harmonic_balance import HBOptions, solve_hb
-    from hbfric.steady import steady_state
+    from hbfric.timedomain import steady_state
 
     track = Track.harmonic(566e-6, 6.0)
     sol = solve_hb(wagon, track, HBOptions(harmonics=7, tail=False))
@@ -302,7 +302,7 @@ def test_hb_period_figure_draws_one_orbit_period_of_a_period2_solution(wagon, tm
     that of the balance, measured 1.5e-10 m, only where the base-frequency instants are
     used)."""
     from hbfric.harmonic_balance import HBOptions, solve_hb
-    from hbfric.steady import steady_state
+    from hbfric.timedomain import steady_state
 
     model = wagon.with_(mu_s=0.3, mu_k=0.1)
     f = 1.2

@@ -22,9 +22,9 @@ import pytest
 
 import hbfric
 from hbfric import stability as st
-from hbfric.ivp import simulate_ivp
+from hbfric.timedomain import simulate_ivp
 from hbfric.model import Harmonic, Track
-from hbfric.steady import SteadyOptions, steady_state
+from hbfric.timedomain import SteadyOptions, steady_state
 from hbfric.timedomain import simulate
 
 Y25 = hbfric.preset("y25-empty")

@@ -21,7 +21,7 @@ __version__ = "0.1.0"
 
 _LAZY = {
     "simulate": ("timedomain", "simulate"),
-    "steady_state": ("steady", "steady_state"),
+    "steady_state": ("timedomain", "steady_state"),
     "solve_hb": ("harmonic_balance", "solve_hb"),
     "HBOptions": ("harmonic_balance", "HBOptions"),
     "Topology": ("harmonic_balance", "Topology"),

@@ -318,7 +318,7 @@ _RESULT_KEYS = ("A", "rms_acc_m_s2", "peak_acc_m_s2", "rms_dq_N", "peak_dq_N", "
 
 
 def cmd_steady(args) -> int:
-    from .steady import SteadyOptions, steady_state
+    from .timedomain import SteadyOptions, steady_state
 
     _check_outputs(args, ("plot", "json"))
     if args.freq is None or args.amp is None:
@@ -334,9 +334,9 @@ def cmd_steady(args) -> int:
         _finite_summary(out, _RESULT_KEYS, "steady state")
     _wheel_unloading(out)
     if args.starts > 1:
-        from .steady import find_attractors
+        from .timedomain import find_attractors
 
-        from .steady import mirror_of
+        from .timedomain import mirror_of
 
         found = [a for a in find_attractors(model, track, options=opts, n_starts=args.starts) if a.success]
         out["attractors"] = []
@@ -393,7 +393,7 @@ def cmd_hb(args) -> int:
     _wheel_unloading(out)
     if args.plot and sol.converged and hasattr(sol, "evaluate"):
         from .plotting import hb_period_figure, save
-        from .steady import steady_state
+        from .timedomain import steady_state
 
         save(hb_period_figure(sol, exact=steady_state(model, track)), args.plot, "--plot")
     if args.json:

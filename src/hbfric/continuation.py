@@ -811,7 +811,7 @@ def _trace(eng: _Engine, lam, lam_to, direction, start=None, lam_back=None):
                 eng.note("breakaway", lam_lock, "the holding force reaches mu_s N: the suspension starts to slip")
                 lam = lam_lock * (1 + 1e-9 * direction) if lam_lock != 0 else 1e-9 * direction
                 continue
-            from .steady import steady_state
+            from .timedomain import steady_state
 
             ss = steady_state(model, param.track(lam))
             if not ss.success:
@@ -1427,7 +1427,7 @@ def _locate_crossing(eng, topo, za, lam_a, zb, lam_b, key):
 def _unbounded_ahead(eng, lam, direction):
     """When the branch cannot go on: the exact time domain's verdict just ahead, if it
     finds no finite steady state there (resonance with too little friction)."""
-    from .steady import steady_state
+    from .timedomain import steady_state
 
     for frac in (1e-6, 1e-4, 1e-3):
         lam2 = lam + direction * frac * max(abs(lam), 1e-12)

@@ -2,7 +2,7 @@
 stick-slip map.
 
 This module owns the verdict on an approximation: for a point (or every point of a
-branch) it runs the exact time-domain periodic steady state (:mod:`hbfric.steady`) at
+branch) it runs the exact time-domain periodic steady state (:mod:`hbfric.timedomain`) at
 the same parameters and compares the first harmonic of ``u`` (amplitude and phase),
 rms and peak of ``z''`` and ``dQ``, the stick fraction and the transition instants. Each
 point gets a flag:
@@ -19,9 +19,9 @@ point gets a flag:
   little friction): there is no steady state to compare with (``exact solve failed``
   when the time-domain solver itself fails).
 
-The exact side is the orbit the motion reaches *from rest* (:func:`hbfric.steady.steady_state`);
+The exact side is the orbit the motion reaches *from rest* (:func:`hbfric.timedomain.steady_state`);
 with ``attractors=True`` also the coexisting attractors from other initial states
-(:func:`hbfric.steady.find_attractors`), and the approximation is then judged against
+(:func:`hbfric.timedomain.find_attractors`), and the approximation is then judged against
 the one it matches best (``matched_attractor``; 0 is the one reached from rest).
 
 The approximations that can be checked: the event-based HB (tailed or truncated,
@@ -640,7 +640,7 @@ class CrossCheck:
 def _spread_states(model: Oscillator, track: Track, n: int):
     """``n`` initial deflections at rest (m, m/s) spread over ``+-3`` times the larger of
     the lock zone and the frictionless response ``M omega^2 eta0 / |k - M omega^2|``
-    (capped at 1000 lock zones), the spread :func:`hbfric.steady.find_attractors` uses."""
+    (capped at 1000 lock zones), the spread :func:`hbfric.timedomain.find_attractors` uses."""
     h = track.primary
     w = h.omega
     X = model.M * w * w * h.amp_m / max(abs(model.k - model.M * w * w), 1e-300 * model.k)
@@ -651,7 +651,7 @@ def _spread_states(model: Oscillator, track: Track, n: int):
 def exact_attractors(model: Oscillator, track: Track, n_starts: int = 1, options=None) -> tuple:
     """The exact results at one point: the one reached from rest first, then (with
     ``n_starts > 1``) the distinct attractors from ``n_starts - 1`` further initial
-    states (:func:`hbfric.steady.find_attractors`), and at most one failed search per
+    states (:func:`hbfric.timedomain.find_attractors`), and at most one failed search per
     verdict not already given from rest.
 
     Parameters
@@ -661,7 +661,7 @@ def exact_attractors(model: Oscillator, track: Track, n_starts: int = 1, options
         Initial states in all, rest included (1..64).
     options : SteadyOptions, optional
     """
-    from .steady import _same_orbit, find_attractors, steady_state
+    from .timedomain import same_orbit, find_attractors, steady_state
 
     if isinstance(n_starts, bool) or int(n_starts) != n_starts or not 1 <= n_starts <= 64:
         raise ValidationError("n_starts", n_starts, "must be an integer in 1..64")
@@ -670,7 +670,7 @@ def exact_attractors(model: Oscillator, track: Track, n_starts: int = 1, options
         return tuple(out)
     for s in find_attractors(model, track, _spread_states(model, track, int(n_starts) - 1), options):
         if s.success:
-            if not any(o.success and _same_orbit(s, o) for o in out):
+            if not any(o.success and same_orbit(s, o) for o in out):
                 out.append(s)
         elif not any((not o.success) and _failure_flag(o) == _failure_flag(s) for o in out):
             out.append(s)
@@ -683,7 +683,7 @@ def _hb_guess(model, track, states):
     finds, stable or not (what a period-``T`` balance can converge to there); ``None``
     when there is none."""
     from .harmonic_balance import guess_from_steady_state
-    from .steady import SteadyOptions, steady_state
+    from .timedomain import SteadyOptions, steady_state
 
     for s in states:
         if s.success and s.period_multiple == 1:
@@ -911,7 +911,7 @@ def no_stick_threshold(model: Oscillator, freq_hz: float) -> float:
     """
     if model.c != 0:
         raise ValidationError("c", model.c, "the closed-form no-stick threshold holds for c = 0 only")
-    from .steady import den_hartog_terms
+    from .timedomain import den_hartog_terms
 
     w = 2 * math.pi * float(freq_hz)
     Om = w / model.omega0
@@ -925,7 +925,7 @@ def no_stick_threshold(model: Oscillator, freq_hz: float) -> float:
 
 
 def _sticks(model, freq_hz, amp_m) -> bool:
-    from .steady import steady_state
+    from .timedomain import steady_state
 
     ss = steady_state(model, Track.harmonic(amp_m, freq_hz))
     if not ss.success:

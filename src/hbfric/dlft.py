@@ -627,7 +627,7 @@ def _unbounded_verdict(model, track, nd, G):
     near = math.hypot(1.0 - nd.Omega**2, 2.0 * nd.zeta * nd.Omega) < 2e-4
     if not (near and nd.r < 0.25 * math.pi * G1):
         return None
-    from .steady import steady_state
+    from .timedomain import steady_state
 
     ss = steady_state(model, track)
     if not ss.success and ss.message.startswith("unbounded"):

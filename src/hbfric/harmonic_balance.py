@@ -1066,14 +1066,14 @@ def _check_not_resonant(nd: _NonDim, freq_hz: float | None = None):
     if dist >= RESONANCE_GUARD:
         return
     component, where = _resonance_words(n, nd.period_multiple)
-    suggestion = "use hbfric.steady.steady_state (the exact time-domain steady state)"
+    suggestion = "use hbfric.timedomain.steady_state (the exact time-domain steady state)"
     reached = {"n": n, "relative_distance": dist, "period_multiple": nd.period_multiple}
     if freq_hz is not None:
         f_res = freq_hz / q
         side = 1.0 if freq_hz >= f_res else -1.0
         f_new = f_res * (1.0 + side * RESONANCE_SUGGESTED_SHIFT)
         reached.update(resonance_freq_hz=f_res, suggested_freq_hz=f_new)
-        suggestion = (f"use 'hbfric steady' / hbfric.steady.steady_state (the exact time-domain steady state), "
+        suggestion = (f"use 'hbfric steady' / hbfric.timedomain.steady_state (the exact time-domain steady state), "
                       f"or move the frequency to {f_new:.12g} Hz (a relative {RESONANCE_SUGGESTED_SHIFT:g} from "
                       f"the resonance, where the harmonic balance is as accurate as away from it)")
     raise SolverError(
@@ -1119,7 +1119,7 @@ def _resonance_hint(nd: _NonDim, freq_hz: float) -> str:
     f_res = freq_hz / (n * nd.Omega)
     component, _ = _resonance_words(n, nd.period_multiple)
     return (f" (within a relative {dist:.2g} of the resonance with {component}, at {f_res:.12g} Hz, where "
-            f"the balance is ill-conditioned: use 'hbfric steady' / hbfric.steady.steady_state, or more harmonics)")
+            f"the balance is ill-conditioned: use 'hbfric steady' / hbfric.timedomain.steady_state, or more harmonics)")
 
 
 def solve_events(topology: Topology, z0, nd: _NonDim, options: HBOptions):
@@ -1183,7 +1183,7 @@ def solve_hb(
         raise ValidationError("harmonics", opts.harmonics, f"must be >= the highest excitation order {max(nd.p)} "
                               f"(in multiples of omega / period_multiple)")
     if topology is None or guess is None:
-        from .steady import steady_state
+        from .timedomain import steady_state
 
         ss = steady_state(model, track)
         if not ss.success:

@@ -29,7 +29,7 @@ import numpy as np
 import pytest
 
 import hbfric
-from hbfric.steady import steady_state
+from hbfric.timedomain import steady_state
 from hbfric.timedomain import simulate
 
 from den_hartog import no_stick_threshold_amplitude

@@ -1,4 +1,4 @@
-"""Tests of :func:`hbfric.steady.steady_state` against physics that does not depend on it.
+"""Tests of :func:`hbfric.timedomain.steady_state` against physics that does not depend on it.
 
 References: Den Hartog's exact non-stop solution (``tests/den_hartog.py``, derived there),
 the energy balance of the equation of motion, the half-period symmetry of the
@@ -21,7 +21,7 @@ import numpy as np
 import pytest
 
 import hbfric
-from hbfric.steady import SteadyOptions, steady_state
+from hbfric.timedomain import SteadyOptions, steady_state
 
 from den_hartog import for_model, max_friction_ratio, no_stick_threshold_amplitude, nonstop_solution
 

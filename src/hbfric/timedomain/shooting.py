@@ -39,14 +39,15 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from . import metrics
-from . import stability
-from .errors import SolverError, ValidationError
-from .validation import check_fields
-from .model import Oscillator, Track
-from .solution import Event, EventKind, Method, PeriodicSolution, Status, Topology
-from .stability import Floquet
-from .timedomain import EV_BREAKAWAY, EV_REVERSAL, EV_STICK, STICK, SolverOptions, Trajectory, simulate
+from .. import metrics
+from .. import stability
+from ..errors import SolverError, ValidationError
+from ..validation import check_fields
+from ..model import Oscillator, Track
+from ..solution import Event, EventKind, Method, PeriodicSolution, Status, Topology
+from ..stability import Floquet
+from .closed_form import SolverOptions, simulate
+from .driver import EV_BREAKAWAY, EV_REVERSAL, EV_STICK, STICK, Trajectory
 
 
 @dataclass(frozen=True)
@@ -113,11 +114,11 @@ class SteadyOptions:
 @dataclass(frozen=True)
 class ShootingDetail:
     """What only a time-domain solution has (the :attr:`PeriodicSolution.detail` of
-    :func:`steady_state` and :func:`hbfric.ivp.steady_state_ivp`).
+    :func:`steady_state` and :func:`hbfric.timedomain.steady_state_ivp`).
 
     Attributes
     ----------
-    trajectory : Trajectory or IvpTrajectory
+    trajectory : Trajectory
         The motion over one orbit period ``[t_section, t_section + P]``.
     t_section : float
         Start of that period (s): a slip end (or the start of a locked period).
@@ -459,7 +460,7 @@ def steady_state(model: Oscillator, track: Track, options: SteadyOptions | None 
     if not isinstance(track, Track):
         raise ValidationError("track", track, "must be an hbfric.Track")
     if not isinstance(opts, SteadyOptions):
-        raise ValidationError("options", opts, "must be an hbfric.steady.SteadyOptions")
+        raise ValidationError("options", opts, "must be an hbfric.timedomain.SteadyOptions")
     for name, val in (("u0", u0), ("v0", v0), ("t0", t0)):
         if isinstance(val, bool) or not isinstance(val, (int, float)) or not math.isfinite(val):
             raise ValidationError(name, val, "must be a finite number")
@@ -654,7 +655,7 @@ def find_attractors(model: Oscillator, track: Track, initial_states=None, option
         if not ss.success:
             failed.setdefault(ss.message.split(" (")[0], ss)
             continue
-        if not any(_same_orbit(ss, o) for o in found):
+        if not any(same_orbit(ss, o) for o in found):
             found.append(ss)
     return found + list(failed.values())
 
@@ -671,7 +672,7 @@ def mirror_of(a: PeriodicSolution, b: PeriodicSolution, rtol: float = 1e-6) -> b
                 and not np.all(np.abs(a.u_harmonics[:3] - b.u_harmonics[:3]) <= scale))
 
 
-def _same_orbit(a: PeriodicSolution, b: PeriodicSolution, rtol: float = 1e-6) -> bool:
+def same_orbit(a: PeriodicSolution, b: PeriodicSolution, rtol: float = 1e-6) -> bool:
     if a.period_multiple != b.period_multiple or a.locked != b.locked:
         return False
     if a.locked:
@@ -758,9 +759,6 @@ def _growth(peaks, T: float):
     return None
 
 
-_KINDS = {EV_STICK: EventKind.STICK, EV_REVERSAL: EventKind.REVERSAL, EV_BREAKAWAY: EventKind.BREAKAWAY}
-
-
 def _topology_of(traj, t_sec: float, P: float, locked: bool) -> Topology:
     """The stick/slip sequence of the segments over ``[t_sec, t_sec + P]``."""
     if locked:
@@ -832,7 +830,7 @@ def solution_of_trajectory(model, track, T, k, t_sec, traj, n_harmonics: int, *,
         # the section itself is a slip end: it opens the list
         tr_t = [t_sec] + tr_t
         tr_k = [EV_STICK if traj.seg_phase[0] == STICK else EV_REVERSAL] + tr_k
-    events = tuple(Event(omega_b * t_, _KINDS[k_]) for t_, k_ in zip(tr_t, tr_k))
+    events = tuple(Event(omega_b * t_, EventKind(k_)) for t_, k_ in zip(tr_t, tr_k))
     return PeriodicSolution(
         model=model,
         track=track,
@@ -872,5 +870,5 @@ def _reduce(model, track, T, k, t_sec, traj, opts, status, res, iters, was_sym, 
                                   locked=locked, floquet=floquet, symmetric=was_sym, periods_run=periods_run)
 
 
-__all__ = ["SteadyOptions", "ShootingDetail", "steady_state", "find_attractors", "mirror_of", "SolverError",
-           "EV_BREAKAWAY", "solution_of_trajectory"]
+__all__ = ["SteadyOptions", "ShootingDetail", "steady_state", "find_attractors", "mirror_of", "same_orbit", "den_hartog_terms",
+           "solution_of_trajectory"]

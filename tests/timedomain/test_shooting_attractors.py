@@ -17,7 +17,7 @@ import pytest
 import hbfric
 from hbfric import metrics
 from hbfric.model import Track
-from hbfric.steady import SteadyOptions, find_attractors, steady_state
+from hbfric.timedomain import SteadyOptions, find_attractors, steady_state
 from hbfric.timedomain import STICK, simulate
 
 Y25 = hbfric.preset("y25-empty")
@@ -164,7 +164,7 @@ def test_cli_steady_reports_stability_and_coexisting_attractors(capsys):
 def test_a_failing_switching_solver_is_a_failed_solve_not_a_crash(monkeypatch):
     # the switching loop raises SolverError on a Zeno cascade or its event budget;
     # steady_state reports it as a failed solve (status FAILED) with the reason
-    from hbfric import steady as steady_mod
+    from hbfric.timedomain import shooting as steady_mod
     from hbfric.errors import SolverError
 
     real = steady_mod.simulate
@@ -205,7 +205,7 @@ def test_an_asymmetric_attractor_comes_with_its_mirror_image():
     track = Track.harmonic(0.027043735178734735, 1.5)
     found = [a for a in find_attractors(Y25, track, n_starts=9) if a.success]
     assert len(found) == 2 and all(a.stable and a.stick_intervals_per_period == 1 for a in found)
-    from hbfric.steady import mirror_of
+    from hbfric.timedomain import mirror_of
 
     assert mirror_of(found[1], found[0]) and not mirror_of(found[0], found[0])
     # independent: the mirror image of the run from rest, -u(t + T/2), matches the other attractor

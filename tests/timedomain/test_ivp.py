@@ -1,5 +1,5 @@
 """Closed form (:func:`hbfric.timedomain.simulate`) versus the independent ``solve_ivp``
-path (:func:`hbfric.ivp.simulate_ivp`), and the ``solve_ivp`` path on its own.
+path (:func:`hbfric.timedomain.simulate_ivp`), and the ``solve_ivp`` path on its own.
 
 Tolerance of the cross-check: the issue asks for event times and ``u`` at the events
 to 1e-9 relative or better. Times are compared relative to the shortest period
@@ -19,9 +19,9 @@ import pytest
 
 import hbfric
 from hbfric.errors import SolverError, ValidationError
-from hbfric.ivp import _decide, simulate_ivp, steady_state_ivp
+from hbfric.timedomain import simulate_ivp, steady_state_ivp
 from hbfric.model import Harmonic, Track
-from hbfric.steady import steady_state
+from hbfric.timedomain import steady_state
 from hbfric.timedomain import EV_REVERSAL, EV_STICK, STICK, initial_phase, simulate
 
 Y25 = hbfric.preset("y25-empty")
@@ -98,7 +98,7 @@ def test_dither_keeps_moving():
 
 
 def test_phase_decision_matches_timedomain():
-    # the ivp path restates initial_phase for any excitation: it must decide the same
+    # the ivp path decides by the same rule and the same hold-force sum: it must decide the same
     # for states inside, outside and exactly on the static-friction boundary
     model = Y25
     track = Track.harmonic(700e-6, 6.0)
@@ -112,15 +112,21 @@ def test_phase_decision_matches_timedomain():
         cases.append((t, (-model.static_friction - model.M * edd(t)) / model.k, 0.0))
     n_stick = 0
     # on the boundary the decision is made by the last bit of the hold force: both paths
-    # take it from the same sum (timedomain._Constants.hold_scalar) against the same
-    # static limit (FmuS_hold: mu_s N plus 8 ulp of rounding)
-    from hbfric.timedomain import _Constants
+    # take it from the same sum against the same static limit (mu_s N plus 8 ulp of
+    # rounding), and both apply the driver's rule
+    from hbfric.timedomain.closed_form import ClosedForm, SolverOptions
+    from hbfric.timedomain.driver import decide
+    from hbfric.timedomain.ivp import _hold_sum
 
-    cst = _Constants(model, track)
+    cf = ClosedForm(model, track, SolverOptions())
+    hold = _hold_sum(model, track)
+    limit = model.static_friction * (1.0 + 8.0 * np.finfo(float).eps)
+    assert cf.static_limit == limit
     for t, u, v in cases:
         w = 2 * math.pi * 6.0
         rate = -model.M * 700e-6 * w**3 * math.cos(w * t)
-        ph = _decide(cst.hold_scalar(u, t), rate, v, cst.FmuS_hold)
+        assert hold(u, t) == cf.hold(u, t)
+        ph = decide(hold(u, t), rate, v, limit)
         assert ph == initial_phase(model, track, t, u, v)
         n_stick += ph == STICK
     assert 0 < n_stick < len(cases)  # both outcomes exercised
