@@ -33,6 +33,7 @@ keeps the suspension locked).
 
 from __future__ import annotations
 
+import functools
 import math
 from dataclasses import dataclass, field, replace
 from typing import Iterable
@@ -302,6 +303,12 @@ class Harmonic:
         return 2.0 * math.pi * self.freq_hz
 
 
+def _derivative_order(derivative) -> int:
+    if isinstance(derivative, bool) or not isinstance(derivative, int) or not 0 <= derivative <= 8:
+        raise ValidationError("derivative", derivative, "must be an integer in 0..8")
+    return derivative
+
+
 @dataclass(frozen=True)
 class Track:
     """The track irregularity as a sum of sinusoids, ``eta(t) = sum_j a_j sin(w_j t + phi_j)``.
@@ -364,45 +371,58 @@ class Track:
         """The first (primary) component, or ``None`` on a flat track."""
         return self.components[0] if self.components else None
 
-    def _arrays(self):
-        a = [c.amp_m for c in self.components]
-        w = [c.omega for c in self.components]
-        p = [c.phase_rad for c in self.components]
-        return a, w, p
+    @functools.cached_property
+    def _terms(self) -> tuple:
+        """``(a_j, w_j, phi_j)`` of each component (m, rad/s, rad)."""
+        return tuple((c.amp_m, c.omega, c.phase_rad) for c in self.components)
+
+    def displacement(self, t, derivative: int = 0):
+        """The track displacement or one of its time derivatives, ``d^n eta / dt^n``
+        (m/s^n, ``n = derivative`` in 0..8)::
+
+            eta^(n)(t) = sum_j a_j w_j^n sin(w_j t + phi_j + n pi / 2).
+
+        ``t`` (s) a float gives a float, summed component by component in the track's
+        order (the sum every stick/slip decision compares with ``mu_s N``); an array
+        gives an array. This is the one place the forcing is evaluated.
+        """
+        n = _derivative_order(derivative)
+        sign = -1.0 if n % 4 >= 2 else 1.0
+        if isinstance(t, (float, int)) and not isinstance(t, bool):
+            trig = math.cos if n % 2 else math.sin
+            acc = 0.0
+            for a, w, p in self._terms:
+                acc += sign * (a * w**n) * trig(w * t + p)
+            return acc
+        import numpy as np
+
+        trig = np.cos if n % 2 else np.sin
+        t = np.asarray(t, dtype=float)
+        out = np.zeros_like(t)
+        for a, w, p in self._terms:
+            out = out + sign * (a * w**n) * trig(w * t + p)
+        return out
+
+    def max_displacement(self, derivative: int = 0) -> float:
+        """Upper bound of ``|d^n eta / dt^n|`` over all ``t``: ``sum_j a_j w_j^n``."""
+        n = _derivative_order(derivative)
+        return float(sum(a * w**n for a, w, _ in self._terms))
 
     def eta(self, t):
         """Track displacement ``eta(t)`` (m); ``t`` scalar or array (s)."""
-        import numpy as np
-
-        t = np.asarray(t, dtype=float)
-        out = np.zeros_like(t)
-        for c in self.components:
-            out = out + c.amp_m * np.sin(c.omega * t + c.phase_rad)
-        return out
+        return self.displacement(t, 0)
 
     def eta_dot(self, t):
         """Track velocity ``eta'(t)`` (m/s)."""
-        import numpy as np
-
-        t = np.asarray(t, dtype=float)
-        out = np.zeros_like(t)
-        for c in self.components:
-            out = out + c.amp_m * c.omega * np.cos(c.omega * t + c.phase_rad)
-        return out
+        return self.displacement(t, 1)
 
     def eta_ddot(self, t):
         """Track acceleration ``eta''(t)`` (m/s^2)."""
-        import numpy as np
-
-        t = np.asarray(t, dtype=float)
-        out = np.zeros_like(t)
-        for c in self.components:
-            out = out - c.amp_m * c.omega**2 * np.sin(c.omega * t + c.phase_rad)
-        return out
+        return self.displacement(t, 2)
 
     def max_inertia_force(self, M: float) -> float:
         """Upper bound of ``|M eta''(t)|`` over all t (N): ``M sum_j a_j w_j^2``."""
-        return M * sum(c.amp_m * c.omega**2 for c in self.components)
+        return M * self.max_displacement(2)
 
     def as_list(self) -> list[dict]:
         return [

@@ -121,35 +121,28 @@ class _Constants:
         self.a = np.array([cc.amp_m for cc in comps], dtype=float)
         self.w = np.array([cc.omega for cc in comps], dtype=float)
         self.phi = np.array([cc.phase_rad for cc in comps], dtype=float)
-        self.Fj = self.a * self.w**2  # -eta'' = sum F_j sin(w_j t + phi_j)
+        self.Fj = self.a * self.w**2  # -eta'' = sum F_j sin(w_j t + phi_j), the slip's forcing
         wmax = max([self.w0] + list(self.w))
         self.w_max = wmax
-        self.inertia_max = M * float(np.sum(self.Fj))
+        self.inertia_max = track.max_inertia_force(M)
 
     def eta_ddot(self, t):
-        t = np.asarray(t, dtype=float)
-        if self.a.size == 0:
-            return np.zeros_like(t)
-        return -np.sin(np.multiply.outer(t, self.w) + self.phi) @ self.Fj
+        """``eta''(t)`` on an array (m/s^2), :meth:`hbfric.model.Track.displacement`."""
+        return self.track.displacement(np.asarray(t, dtype=float), 2)
 
     def eta_dddot(self, t):
-        t = np.asarray(t, dtype=float)
-        if self.a.size == 0:
-            return np.zeros_like(t)
-        return -np.cos(np.multiply.outer(t, self.w) + self.phi) @ (self.Fj * self.w)
+        """``eta'''(t)`` (m/s^3): an array for an array, a float for a float."""
+        return self.track.displacement(t, 3)
 
     def hold_force(self, u, t):
         """``h = k u + M eta''(t)``: a stuck state needs ``F = -h``."""
         return self.k * u + self.M * self.eta_ddot(t)
 
     def hold_scalar(self, u: float, t: float) -> float:
-        """:meth:`hold_force` for one time, summed in the same order by every decision
-        (stick or slip, breakaway instant, breakaway direction), so that they agree
-        to the last bit."""
-        h = self.k * u
-        for Fj, wj, pj in zip(self.Fj, self.w, self.phi):
-            h -= self.M * Fj * math.sin(wj * t + pj)
-        return h
+        """:meth:`hold_force` for one time, from the track's scalar sum (the one every
+        decision uses: stick or slip, breakaway instant, breakaway direction), so that
+        they agree to the last bit."""
+        return self.k * u + self.M * self.track.displacement(float(t), 2)
 
 
 class _SlipPiece:
@@ -321,8 +314,9 @@ class _StickEvent(EventFunction):
         self.p = piece
         cst = piece.cst
         self.FmuS = cst.FmuS_hold
-        self.b2 = cst.M * float(np.sum(cst.Fj * cst.w**2))
-        self.b3 = cst.M * float(np.sum(cst.Fj * cst.w**3))
+        # |q''| <= M max|eta^(4)|, |q^(3)| <= M max|eta^(5)|
+        self.b2 = cst.M * cst.track.max_displacement(4)
+        self.b3 = cst.M * cst.track.max_displacement(5)
 
     def q_dq(self, tau):
         h = self.p.hold(tau)
@@ -338,7 +332,8 @@ class _StickEvent(EventFunction):
         h = float(self.p.hold(np.array([0.0]))[0])
         cst = self.p.cst
         sg = 1.0 if h >= 0 else -1.0
-        d2 = sg * cst.M * float(np.sum(cst.Fj * cst.w**2 * np.sin(cst.w * self.p.t0 + cst.phi)))
+        # q = mu_s N - sg h, and h'' = M eta^(4) while h keeps its sign
+        d2 = -sg * cst.M * cst.track.displacement(float(self.p.t0), 4)
         return float(dq[0]), d2, None  # q'(0), q''(0)
 
     def bound2(self, tau_max):
@@ -376,7 +371,7 @@ class ClosedForm:
         return self.cst.hold_scalar(u, t)
 
     def hold_rate(self, t: float) -> float:
-        return float(self.cst.M * self.cst.eta_dddot(t))
+        return self.cst.M * self.cst.eta_dddot(float(t))
 
     def permanent(self, u: float) -> bool:
         """``k |u| + max |M eta''| < mu_s N``: the stick never ends."""

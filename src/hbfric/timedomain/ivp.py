@@ -53,26 +53,6 @@ RESIDUAL_NORM_IVP = ("estimated distance to the fixed point of the stroboscopic 
 # ----------------------------------------------------------------------------------
 # excitation
 # ----------------------------------------------------------------------------------
-def _track_functions(track: Track):
-    """Scalar ``eta''(t)`` and ``eta'''(t)`` of a sum of sinusoids (plain floats: the
-    integrator calls them one time at a time)."""
-    comps = [(c.amp_m * c.omega**2, c.omega, c.phase_rad) for c in track.components]
-
-    def edd(t):
-        acc = 0.0
-        for F, w, p in comps:
-            acc -= F * math.sin(w * t + p)
-        return acc
-
-    def eddd(t):
-        acc = 0.0
-        for F, w, p in comps:
-            acc -= F * w * math.cos(w * t + p)
-        return acc
-
-    return edd, eddd
-
-
 class _Excitation:
     """``eta''`` on arrays from the scalar function the integrator uses."""
 
@@ -278,8 +258,13 @@ def simulate_ivp(
     k, M = model.k, model.M
     w_list = [model.omega0] + [cc.omega for cc in track.components]
     if eta_ddot is None:
-        edd, eddd = _track_functions(track)
-        bound = sum(cc.amp_m * cc.omega**2 for cc in track.components)
+        def edd(t):
+            return track.displacement(t, 2)
+
+        def eddd(t):
+            return track.displacement(t, 3)
+
+        bound = track.max_displacement(2)
         # the decisions use the closed-form path's hold-force sum (the model's
         # switching rule, bit for bit), so the two paths take the same branch on a
         # stick/slip boundary
@@ -302,15 +287,12 @@ def simulate_ivp(
 
 
 def _hold_sum(model: Oscillator, track: Track):
-    """``k u + M eta''(t)`` for one time, summed as the closed-form path sums it."""
-    comps = [(c.amp_m * c.omega**2, c.omega, c.phase_rad) for c in track.components]
+    """``k u + M eta''(t)`` for one time, from the track's scalar sum (the one the
+    closed-form path decides with)."""
     k, M = model.k, model.M
 
     def hold(u, t):
-        h = k * u
-        for Fj, wj, pj in comps:
-            h -= M * Fj * math.sin(wj * t + pj)
-        return h
+        return k * u + M * track.displacement(float(t), 2)
 
     return hold
 

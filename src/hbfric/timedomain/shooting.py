@@ -47,7 +47,7 @@ from ..model import Oscillator, Track
 from ..solution import Event, EventKind, Method, PeriodicSolution, Status, Topology
 from ..stability import Floquet
 from .closed_form import SolverOptions, simulate
-from .driver import EV_BREAKAWAY, EV_REVERSAL, EV_STICK, STICK, Trajectory
+from .driver import EV_REVERSAL, EV_STICK, STICK, Trajectory
 
 
 @dataclass(frozen=True)
@@ -158,13 +158,28 @@ class ShootingDetail:
 RESIDUAL_NORM = "|t' - t_e - k T| / T + |u' - u_e| / z_l (scaled period-map residual)"
 
 
-class _Counter:
-    """Residual evaluations of a search (each map evaluation or run-in period counts one)."""
+@dataclass
+class _Problem:
+    """One steady-state search: its inputs, the track period ``T`` (s) and the residual
+    evaluations so far (each map evaluation or run-in period counts one)."""
 
-    __slots__ = ("n",)
+    model: Oscillator
+    track: Track
+    T: float
+    opts: SteadyOptions
+    evaluations: int = 0
 
-    def __init__(self):
-        self.n = 0
+    def simulate(self, duration: float, t0: float, u0: float, v0: float = 0.0) -> Trajectory:
+        return simulate(self.model, self.track, duration, u0=u0, v0=v0, t0=t0, options=self.opts.solver)
+
+    def solution(self, k: int, t_sec: float, traj, *, status: Status, message: str, residual: float,
+                 iterations: int = 0, locked: bool = False, floquet=None, symmetric: bool = False,
+                 periods_run: int = 0) -> PeriodicSolution:
+        """The :class:`PeriodicSolution` of the period ``[t_sec, t_sec + k T]`` of ``traj``."""
+        return solution_of_trajectory(self.model, self.track, self.T, k, t_sec, traj, self.opts.n_harmonics,
+                                      status=status, message=message, residual=residual, iterations=iterations,
+                                      evaluations=self.evaluations, locked=locked, floquet=floquet,
+                                      symmetric=symmetric, periods_run=periods_run)
 
 
 def _period_of(track: Track) -> float:
@@ -195,22 +210,21 @@ class _Map:
     """The event map ``(t_e, u_e) -> (t', u')`` over ``span`` periods, with sign ``sym``
     (``-1``: the half-period map of a symmetric orbit), and its exact Jacobian."""
 
-    def __init__(self, model, track, T, span, sym, opts, counter: _Counter | None = None):
-        self.model, self.track, self.T = model, track, T
-        self.counter = counter if counter is not None else _Counter()
-        self.span, self.sym, self.opts = span, sym, opts
-        self.zl = model.lock_zone
-        self.linear = stability.LinearPart(model, track)
+    def __init__(self, prob: _Problem, span: float, sym: float):
+        self.prob = prob
+        self.model, self.track, self.T = prob.model, prob.track, prob.T
+        self.span, self.sym = span, sym
+        self.zl = prob.model.lock_zone
+        self.linear = stability.LinearPart(prob.model, prob.track)
 
     def __call__(self, x, jacobian: bool = False):
         """Scaled residual ``[(t' - t_e - span T) / T, (u' - sym u_e) / z_l]`` and, with
         ``jacobian``, its Jacobian in the scaled unknowns ``(t_e / T, u_e / z_l)``;
         ``(None, None)`` when no slip end follows."""
         te, ue = float(x[0]), float(x[1])
-        self.counter.n += 1
+        self.prob.evaluations += 1
         target = te + self.span * self.T
-        traj = simulate(self.model, self.track, (self.span + 0.25) * self.T, u0=ue, v0=0.0, t0=te,
-                        options=self.opts)
+        traj = self.prob.simulate((self.span + 0.25) * self.T, te, ue)
         ts, us = _slip_ends(traj)
         if len(ts) == 0:
             return None, None
@@ -302,18 +316,19 @@ class _Orbit:
     settled: bool = False  # taken from a run-in that repeats itself (no Newton)
 
 
-def _solve_orbit(x0, model, track, T, k, sym, opts, counter: _Counter | None = None):
+def _solve_orbit(prob: _Problem, x0, k: int, sym: bool):
     """Newton on the period-``k`` map (``sym``: the half-period symmetric map, k = 1)
     from the section guess ``x0``; the orbit verified over its whole period and its
     multipliers computed. Returns ``(orbit, why)``: ``orbit`` is ``None`` when Newton
     fails or the orbit does not close, and ``why`` then says so."""
+    model, T, opts = prob.model, prob.T, prob.opts
     span, sgn = (0.5, -1.0) if sym else (float(k), 1.0)
-    fmap = _Map(model, track, T, span, sgn, opts.solver, counter)
+    fmap = _Map(prob, span, sgn)
     x, res, it, ok = _newton(fmap, x0, opts.tol, opts.max_newton)
     if not ok:
         return None, f"Newton on the period-{k} map did not converge: residual {res:.3g} after {it} iterations"
     P = k * T
-    traj = simulate(model, track, P, u0=x[1], v0=0.0, t0=x[0], options=opts.solver)
+    traj = prob.simulate(P, x[0], x[1])
     fres = abs(traj.final_u - x[1]) / model.lock_zone + abs(traj.final_v) / (2 * math.pi / T * model.lock_zone)
     if not fres <= max(opts.tol, 10 * res) * 10:
         return None, f"the symmetric orbit does not close on the full period (residual {fres:.3g})"
@@ -404,10 +419,11 @@ def _reached(run: Trajectory, orb: _Orbit, T: float, zl: float, reach_tol: float
     return bool(rate <= lam**0.8 and np.max(d[: J // 2 + 1]) < d[-1])
 
 
-def _settled(run: Trajectory, T: float, opts, model):
+def _settled(prob: _Problem, run: Trajectory):
     """The run's last period as an orbit when its last slip end repeats one period
     earlier to ``tol`` (Newton can fail where the map is ill-conditioned, e.g. a
     breakaway grazing the forcing's maximum just above A = 1)."""
+    T, opts, model = prob.T, prob.opts, prob.model
     ts, us = _slip_ends(run)
     if not len(ts):
         return None
@@ -418,7 +434,7 @@ def _settled(run: Trajectory, T: float, opts, model):
     rres = abs(ts[-1] - ts[j] - T) / T + abs(us[-1] - us[j]) / model.lock_zone
     if rres > opts.tol:
         return None
-    traj = simulate(model, run.track, T, u0=us[-1], v0=0.0, t0=ts[-1], options=opts.solver)
+    traj = prob.simulate(T, float(ts[-1]), float(us[-1]))
     fl = stability.floquet_of_trajectory(traj, float(ts[-1]), T)
     return _Orbit(float(ts[-1]), float(us[-1]), 1, rres, 0, False, traj, fl, settled=True)
 
@@ -467,21 +483,22 @@ def steady_state(model: Oscillator, track: Track, options: SteadyOptions | None 
     T = _period_of(track)
     # the range the search is bounded for (its run-in is counted in periods)
     model.check_excitation(track.primary.freq_hz, amp_m=track.primary.amp_m)
+    prob = _Problem(model, track, T, opts)
     try:
-        return _search(model, track, T, opts, float(u0), float(v0), float(t0))
+        return _search(prob, float(u0), float(v0), float(t0))
     except SolverError as exc:
         # the switching itself failed (zeno, event budget): a failed solve, not a crash
         reached = getattr(exc, "reached", None) or {}
         t_fail = float(reached.get("t", t0))
-        traj = simulate(model, track, T, u0=u0, v0=v0, t0=t0, options=opts.solver)
-        return _reduce(model, track, T, 1, t0, traj, opts, Status.FAILED, math.inf, 0, False,
-                       f"the time-domain solver failed at t = {t_fail:.6g} s: {exc}", False, None, 0, 0)
+        traj = prob.simulate(T, float(t0), float(u0), float(v0))
+        return prob.solution(1, t0, traj, status=Status.FAILED, residual=math.inf,
+                             message=f"the time-domain solver failed at t = {t_fail:.6g} s: {exc}")
 
 
-def _search(model, track, T, opts, u0, v0, t0) -> PeriodicSolution:
+def _search(prob: _Problem, u0: float, v0: float, t0: float) -> PeriodicSolution:
+    model, track, T, opts = prob.model, prob.track, prob.T, prob.opts
     use_sym = (len(track.components) == 1) if opts.symmetric is None else bool(opts.symmetric)
     zl = model.lock_zone
-    cnt = _Counter()
     unstable: list[_Orbit] = []
     candidates: list[_Orbit] = []
     at_rest = u0 == 0.0 and v0 == 0.0
@@ -489,10 +506,10 @@ def _search(model, track, T, opts, u0, v0, t0) -> PeriodicSolution:
     if x_dh is not None:
         # a non-stop orbit exists in closed form: Newton starts on it; it is accepted
         # only once the run-in from the initial state is seen to approach it
-        orb, _ = _solve_orbit(x_dh, model, track, T, 1, True, opts, cnt)
+        orb, _ = _solve_orbit(prob, x_dh, 1, True)
         if orb is not None:
             if not opts.attractor:
-                return _result(model, track, T, opts, orb, "converged (half-period symmetric map)", 0, cnt)
+                return _result(prob, orb, "converged (half-period symmetric map)", 0)
             (candidates if orb.floquet.stable else unstable).append(orb)
     t_cur, u_cur, v_cur = t0, u0, v0
     n_run, total = opts.run_in_periods, 0
@@ -503,23 +520,23 @@ def _search(model, track, T, opts, u0, v0, t0) -> PeriodicSolution:
         n_run = min(n_run, opts.max_run_in_periods - total)
         run = simulate(model, track, n_run * T, u0=u_cur, v0=v_cur, t0=t_cur, options=opts.solver)
         total += n_run
-        cnt.n += n_run
+        prob.evaluations += n_run
         last = run.events.t > run.t_end - T
         if not np.any(last) and run.seg_phase[-1] == STICK:
             # no event over the last whole period and stuck: the locked steady state
-            traj = simulate(model, track, T, u0=run.final_u, v0=0.0, t0=run.t_end - T, options=opts.solver)
-            return _reduce(model, track, T, 1, run.t_end - T, traj, opts, Status.CONVERGED, 0.0, 0, False,
-                           "locked: the suspension does not slip (A <= 1 or enough static friction)", True,
-                           stability.floquet_of_trajectory(traj, run.t_end - T, T), total, cnt.n)
+            traj = prob.simulate(T, run.t_end - T, run.final_u)
+            return prob.solution(1, run.t_end - T, traj, status=Status.CONVERGED, residual=0.0, locked=True,
+                                 message="locked: the suspension does not slip (A <= 1 or enough static friction)",
+                                 floquet=stability.floquet_of_trajectory(traj, run.t_end - T, T), periods_run=total)
         peaks += _period_peaks(run, T)
         growth = _growth(peaks, T)
         if growth is not None:
-            return _failure(model, track, T, opts, run, growth, total, cnt)
+            return _failure(prob, run, growth, total)
         approaching = False
         for orb in candidates:
             d = _distances(run, orb, T, zl, max(1, int((run.t_end - run.t0) / (orb.k * T) + 1e-9)))
             if _reached(run, orb, T, zl, opts.reach_tol, d):
-                return _result(model, track, T, opts, orb, _converged_message(orb, total), total, cnt)
+                return _result(prob, orb, _converged_message(orb, total), total)
             approaching = approaching or bool(d[0] < 0.75 * d[-1])
         ts, us = _slip_ends(run)
         if len(ts) and not approaching:
@@ -533,21 +550,21 @@ def _search(model, track, T, opts, u0, v0, t0) -> PeriodicSolution:
                 ks = [1] + [k for k in ks if k != 1]
             tries = ([(1, True)] if use_sym and 1 in ks else []) + [(k, False) for k in ks]
             for k, sym in tries:
-                orb, why = _solve_orbit(x0, model, track, T, k, sym, opts, cnt)
+                orb, why = _solve_orbit(prob, x0, k, sym)
                 if orb is None and k == 1 and not sym:
-                    orb = _settled(run, T, opts, model)
+                    orb = _settled(prob, run)
                 if orb is None:
                     last_failure = why or last_failure
                     continue
                 if not opts.attractor:
-                    return _result(model, track, T, opts, orb, _converged_message(orb, total), total, cnt)
+                    return _result(prob, orb, _converged_message(orb, total), total)
                 if not orb.floquet.stable:
                     unstable.append(orb)
                     if sym:
                         use_sym = False  # the symmetric family is not the attractor here
                     continue
                 if _reached(run, orb, T, zl, opts.reach_tol):
-                    return _result(model, track, T, opts, orb, _converged_message(orb, total), total, cnt)
+                    return _result(prob, orb, _converged_message(orb, total), total)
                 # stable but not (yet) seen reached: watch it over the next run-ins,
                 # and look for the orbit the run may be heading to instead
                 if not any(_same_section(orb, c, T, zl) for c in candidates):
@@ -561,7 +578,7 @@ def _search(model, track, T, opts, u0, v0, t0) -> PeriodicSolution:
         u = unstable[-1]
         message += (f" (an unstable period-{u.k} orbit exists: max |Floquet multiplier| "
                     f"{u.floquet.max_abs:.4g})")
-    return _failure(model, track, T, opts, run, message, total, cnt)
+    return _failure(prob, run, message, total)
 
 
 def _same_section(a: _Orbit, b: _Orbit, T: float, zl: float) -> bool:
@@ -583,21 +600,24 @@ def _converged_message(orb: _Orbit, total: int) -> str:
     return f"converged ({how}); stable, reached from the initial state after {total} periods"
 
 
-def _result(model, track, T, opts, orb: _Orbit, message: str, total: int, cnt: _Counter) -> PeriodicSolution:
-    if not opts.attractor:
+def _result(prob: _Problem, orb: _Orbit, message: str, total: int) -> PeriodicSolution:
+    """The converged answer: the orbit ``orb`` found after ``total`` periods of run-in."""
+    if not prob.opts.attractor:
         message = (f"periodic orbit ({'stable' if orb.floquet.stable else 'UNSTABLE'}, max |Floquet multiplier| "
                    f"{orb.floquet.max_abs:.4g}); attractor search off")
-    return _reduce(model, track, T, orb.k, orb.t_section, orb.trajectory, opts, Status.CONVERGED, orb.residual,
-                   orb.iterations, orb.symmetric, message, False, orb.floquet, total, cnt.n)
+    return prob.solution(orb.k, orb.t_section, orb.trajectory, status=Status.CONVERGED, message=message,
+                         residual=orb.residual, iterations=orb.iterations, floquet=orb.floquet,
+                         symmetric=orb.symmetric, periods_run=total)
 
 
-def _failure(model, track, T, opts, run, message, total, cnt: _Counter) -> PeriodicSolution:
+def _failure(prob: _Problem, run: Trajectory, message: str, total: int) -> PeriodicSolution:
     """The run-in's last period as the (unconverged) answer."""
+    T = prob.T
     ts, us = _slip_ends(run)
     t_sec = ts[-1] - T if len(ts) else run.t_end - T
     t_sec = max(t_sec, run.t0)
     e = run.evaluate([t_sec])
-    traj = simulate(model, track, T, u0=float(e.u[0]), v0=float(e.v[0]), t0=t_sec, options=opts.solver)
+    traj = prob.simulate(T, t_sec, float(e.u[0]), float(e.v[0]))
     if message.startswith("unbounded"):
         status = Status.UNBOUNDED
     elif message.startswith("no periodic attractor"):
@@ -605,8 +625,7 @@ def _failure(model, track, T, opts, run, message, total, cnt: _Counter) -> Perio
     else:
         status = Status.NOT_CONVERGED
         message = f"not converged within {total} periods of run-in: {message}"
-    return _reduce(model, track, T, 1, t_sec, traj, opts, status, math.inf, 0, False, message, False, None, total,
-                   cnt.n)
+    return prob.solution(1, t_sec, traj, status=status, message=message, residual=math.inf, periods_run=total)
 
 
 def find_attractors(model: Oscillator, track: Track, initial_states=None, options: SteadyOptions | None = None,
@@ -861,13 +880,6 @@ def solution_of_trajectory(model, track, T, k, t_sec, traj, n_harmonics: int, *,
         detail=ShootingDetail(traj, float(t_sec), float(P), bool(symmetric), int(periods_run),
                               int(rhs_evaluations)),
     )
-
-
-def _reduce(model, track, T, k, t_sec, traj, opts, status, res, iters, was_sym, message, locked, floquet,
-            periods_run, evaluations) -> PeriodicSolution:
-    return solution_of_trajectory(model, track, T, k, t_sec, traj, opts.n_harmonics, status=status,
-                                  message=message, residual=res, iterations=iters, evaluations=evaluations,
-                                  locked=locked, floquet=floquet, symmetric=was_sym, periods_run=periods_run)
 
 
 __all__ = ["SteadyOptions", "ShootingDetail", "steady_state", "find_attractors", "mirror_of", "same_orbit", "den_hartog_terms",
