@@ -13,7 +13,8 @@ period by period) in the same run, and reports
   each method's own convergence measure, so the ratio is read at a known, equal
   accuracy.
 
-Targets: median < 2 ms per steady state, ratio >= 20.
+Targets: median < 2 ms per steady state, ratio >= 20; stick-slip points within 2x of
+pure-slip points (ratio of the per-point medians of the two classes, one run).
 
 Usage::
 
@@ -108,6 +109,8 @@ def run(freqs, amps, repeats, ivp_repeats, ivp_rtol, ivp_tol):
                     "closed_converged": bool(a.success),
                     "closed_residual": float(a.residual),
                     "closed_iterations": int(a.iterations),
+                    "closed_evaluations": int(a.evaluations),
+                    "closed_periods_run": int(a.detail.periods_run),
                     "ivp_converged": bool(b.success),
                     "ivp_error_estimate": float(b.residual),
                     "ivp_periods": int(b.detail.periods_run),
@@ -159,6 +162,19 @@ def report(rows, all_closed, repeats, ivp_repeats, ivp_rtol, ivp_tol):
     print(f"own convergence: closed residual <= {max(r['closed_residual'] for r in rows):.1e} "
           f"(tol 1e-11), ivp estimated error <= {max(r['ivp_error_estimate'] for r in rows):.1e} "
           f"(tol {ivp_tol:g})")
+    stick = [r for r in rows if r["stick_fraction"] > 0]
+    slip = [r for r in rows if r["stick_fraction"] == 0]
+    if stick and slip:
+        ms_st = statistics.median([r["closed_ms"] for r in stick])
+        ms_sl = statistics.median([r["closed_ms"] for r in slip])
+        print(f"stick-slip points ({len(stick)}): median {ms_st:.2f} ms, run-in "
+              f"{statistics.median([r['closed_periods_run'] for r in stick]):.0f} periods, "
+              f"{statistics.median([r['closed_evaluations'] for r in stick]):.0f} evaluations; "
+              f"pure-slip points ({len(slip)}): median {ms_sl:.2f} ms, run-in "
+              f"{statistics.median([r['closed_periods_run'] for r in slip]):.0f} periods, "
+              f"{statistics.median([r['closed_evaluations'] for r in slip]):.0f} evaluations")
+        print(f"target stick-slip within 2x of pure slip: {'met' if ms_st <= 2.0 * ms_sl else 'NOT met'} "
+              f"(ratio of medians {ms_st / ms_sl:.2f})")
     med = statistics.median(ms)
     print(f"target median < 2 ms: {'met' if med < 2.0 else 'NOT met'} ({med:.2f} ms); "
           f"target ratio >= 20: {'met' if statistics.median(ratios) >= 20 else 'NOT met'} "

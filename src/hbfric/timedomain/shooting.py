@@ -265,26 +265,37 @@ def _fd_jacobian(fmap: _Map, x, r):
     return J
 
 
-def _newton(fmap: _Map, x0, tol, max_iter):
+@dataclass(frozen=True)
+class _NewtonResult:
+    """The end of a Newton solve: the section ``x = (t_e, u_e)`` (s, m), the scaled
+    residual reached, the iterations taken and whether ``residual <= tol``."""
+
+    x: np.ndarray
+    residual: float
+    iterations: int
+    converged: bool
+
+
+def _newton(fmap: _Map, x0, tol, max_iter) -> _NewtonResult:
     """Damped Newton on the scaled event map with its exact Jacobian; returns
-    ``(x, residual, iterations, converged)``."""
+    a :class:`_NewtonResult`."""
     x = np.array(x0, dtype=float)
     scale = np.array([fmap.T, fmap.zl])
     r, J = fmap(x, jacobian=True)
     if r is None:
-        return x, math.inf, 0, False
+        return _NewtonResult(x, math.inf, 0, False)
     for it in range(1, max_iter + 1):
         nr = float(np.sum(np.abs(r)))
         if nr <= tol:
-            return x, nr, it - 1, True
+            return _NewtonResult(x, nr, it - 1, True)
         if J is None:
             J = _fd_jacobian(fmap, x, r)
             if J is None:
-                return x, nr, it, False
+                return _NewtonResult(x, nr, it, False)
         try:
             dxs = np.linalg.solve(J, -r)  # scaled step
         except np.linalg.LinAlgError:
-            return x, nr, it, False
+            return _NewtonResult(x, nr, it, False)
         lam, accepted = 1.0, False
         for _ in range(12):
             xn = x + lam * dxs * scale
@@ -294,10 +305,10 @@ def _newton(fmap: _Map, x0, tol, max_iter):
                 break
             lam *= 0.5
         if not accepted:
-            return x, nr, it, False
+            return _NewtonResult(x, nr, it, False)
         x, r, J = xn, rn, Jn
     nr = float(np.sum(np.abs(r)))
-    return x, nr, max_iter, nr <= tol
+    return _NewtonResult(x, nr, max_iter, nr <= tol)
 
 
 @dataclass(frozen=True)
@@ -324,7 +335,8 @@ def _solve_orbit(prob: _Problem, x0, k: int, sym: bool):
     model, T, opts = prob.model, prob.T, prob.opts
     span, sgn = (0.5, -1.0) if sym else (float(k), 1.0)
     fmap = _Map(prob, span, sgn)
-    x, res, it, ok = _newton(fmap, x0, opts.tol, opts.max_newton)
+    nw = _newton(fmap, x0, opts.tol, opts.max_newton)
+    x, res, it, ok = nw.x, nw.residual, nw.iterations, nw.converged
     if not ok:
         return None, f"Newton on the period-{k} map did not converge: residual {res:.3g} after {it} iterations"
     P = k * T
