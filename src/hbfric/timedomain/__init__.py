@@ -11,7 +11,8 @@ Layout (each module imports only those before it):
   event map (:func:`steady_state`, :func:`find_attractors`), returning
   :class:`hbfric.solution.PeriodicSolution`;
 - :mod:`~hbfric.timedomain.ivp`: the independent ``solve_ivp`` phase integrator
-  (:func:`simulate_ivp`, :func:`steady_state_ivp`), the cross-check of the closed form.
+  (:func:`simulate_ivp`, :func:`steady_state_ivp`), the cross-check of the closed form;
+  imported on first use (it needs ``scipy.integrate``, which the closed form does not).
 """
 
 from .closed_form import SolverOptions, initial_phase, simulate
@@ -28,7 +29,6 @@ from .driver import (
     Trajectory,
     TrajectoryState,
 )
-from .ivp import simulate_ivp, steady_state_ivp
 from .shooting import (
     ShootingDetail,
     SteadyOptions,
@@ -64,3 +64,14 @@ __all__ = [
     "steady_state",
     "steady_state_ivp",
 ]
+
+
+_LAZY_IVP = ("simulate_ivp", "steady_state_ivp")
+
+
+def __getattr__(name):
+    if name in _LAZY_IVP:
+        from . import ivp
+
+        return getattr(ivp, name)
+    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")

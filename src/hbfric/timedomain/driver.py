@@ -266,7 +266,7 @@ class Trajectory:
         v = np.empty_like(t)
         a = np.empty_like(t)
         F = np.empty_like(t)
-        for j in np.unique(idx):
+        for j in sorted(set(idx.tolist())):  # not np.unique: it imports numpy.ma
             sel = idx == j
             u[sel], v[sel], a[sel], F[sel] = self._pieces[j].state(t[sel], edd[sel])
         z_acc = a + edd

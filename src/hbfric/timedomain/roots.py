@@ -18,7 +18,7 @@ from __future__ import annotations
 import math
 
 import numpy as np
-from scipy.optimize import brentq
+from ..brent import brentq
 
 __all__ = ["EventFunction", "first_zero"]
 
