@@ -408,7 +408,7 @@ class Branch:
         """
         from pathlib import Path
 
-        from . import files
+        from .io import files
 
         csv_path = files.check_writable(csv_path, "csv")
         json_path = files.check_writable(json_path or str(csv_path) + ".json", "json")
@@ -445,7 +445,7 @@ class Branch:
     @classmethod
     def load(cls, csv_path, json_path=None) -> "Branch":
         """Read a branch written by :meth:`save` (the pair is verified by
-        :func:`hbfric.files.read_pair`; a damaged file raises ValidationError)."""
+        :func:`hbfric.io.read_pair`; a damaged file raises ValidationError)."""
         try:
             return cls._load(csv_path, json_path)
         except (KeyError, ValueError, TypeError, AttributeError) as exc:
@@ -460,7 +460,7 @@ class Branch:
         import io
         from pathlib import Path
 
-        from . import files
+        from .io import files
 
         p = Path(csv_path)
         text, side = files.read_pair(csv_path, json_path, "branch")
@@ -974,7 +974,7 @@ def _branch_of(eng: _Engine, stop, message, lam_range, t_start, switched=(), ext
     cols = {k: np.array([r[k] for r in eng.rows], dtype=object if k == "topology" else None) for k in COLUMNS}
     cols["stable"] = np.array([bool(r["stable"]) for r in eng.rows], dtype=bool)
     opt_meta = dict(opts.__dict__)
-    from .files import versions
+    from .io import versions
 
     versions_now = versions()  # before the total time is taken: the total includes it
     meta = {
