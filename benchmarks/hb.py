@@ -56,7 +56,7 @@ import hbfric
 from hbfric.harmonic_balance import events as hbm
 from hbfric.harmonic_balance import HBOptions, guess_from_steady_state, solve_hb
 from hbfric.solution import Status
-from hbfric.steady import steady_state
+from hbfric.timedomain import steady_state
 
 POINTS = (("pure slip", 6.0, 1e-3), ("stick-slip", 6.0, 566e-6))
 HS = (7, 13, 25, 49)

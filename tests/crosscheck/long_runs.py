@@ -1,5 +1,5 @@
 """Independent references for the cross-check tests: long runs of the exact switching
-solver (:func:`hbfric.timedomain.simulate`) read without :mod:`hbfric.steady` --
+solver (:func:`hbfric.timedomain.simulate`) read without :mod:`hbfric.timedomain.shooting` --
 stroboscopic samples ``x(t_end - j T)`` and the event kinds of the last period.
 
 Measured when these references were written:

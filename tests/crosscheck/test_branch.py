@@ -38,7 +38,7 @@ from hbfric.crosscheck.branch import PointJob, branch_point, check_point
 from hbfric.errors import ValidationError
 from hbfric.io import save_result
 from hbfric.model import Track, preset
-from hbfric.steady import steady_state
+from hbfric.timedomain import steady_state
 from hbfric.timedomain import simulate
 
 from .long_runs import MU3, strobe_repeat

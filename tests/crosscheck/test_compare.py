@@ -3,11 +3,11 @@ docstrings and against physics that does not depend on it.
 
 References
 ----------
-* The exact time-domain steady state (:func:`hbfric.steady.steady_state`): compared
+* The exact time-domain steady state (:func:`hbfric.timedomain.steady_state`): compared
   with itself it is ``valid`` with zero differences, and each field moved off it by a
   stated amount moves the verdict at the stated tolerance.
 * Long runs of the exact switching solver from rest and from deflected starts
-  (:func:`hbfric.timedomain.simulate`, read without :mod:`hbfric.steady`): the
+  (:func:`hbfric.timedomain.simulate`, read without :mod:`hbfric.timedomain.shooting`): the
   attractor each reproducer's exact side reports (``long_runs.py``).
 
 Measured when these tests were written (y25-empty unless named):
@@ -36,7 +36,7 @@ from hbfric.errors import ValidationError
 from hbfric.harmonic_balance import HBOptions, guess_from_steady_state, solve_hb
 from hbfric.model import Track, preset
 from hbfric.solution import Event, EventKind, Status, Topology
-from hbfric.steady import SteadyOptions, steady_state
+from hbfric.timedomain import SteadyOptions, steady_state
 from hbfric.timedomain import simulate
 
 from .long_runs import MU3, TRACK_15, strobe_repeat

@@ -32,7 +32,8 @@ import time
 
 import numpy as np
 
-from .. import stability, steady
+from .. import stability
+from ..timedomain import solution_of_trajectory, steady_state
 from ..errors import SolverError, ValidationError
 from ..model import Oscillator
 from ..solution import PeriodicSolution, Status
@@ -184,7 +185,7 @@ class ShootingProblem:
     # -------------------------------------------------------------- record
     def record(self, z, lam, iterations: int = 0, residual: float = 0.0) -> PeriodicSolution:
         """The orbit through the section ``z`` as a :class:`PeriodicSolution`
-        (:func:`hbfric.steady.solution_of_trajectory`: exact per-segment quadratures of
+        (:func:`hbfric.timedomain.solution_of_trajectory`: exact per-segment quadratures of
         the closed-form motion over one period), with the multipliers of the exact
         monodromy."""
         t0 = time.perf_counter()
@@ -195,7 +196,7 @@ class ShootingProblem:
         te, ue = float(z[0]) / omega, float(z[1]) * self.zl
         traj = simulate(self.model, track, P, u0=ue, v0=0.0, t0=te, options=self.solver)
         fl = stability.floquet_of_trajectory(traj, te, P)
-        sol = steady.solution_of_trajectory(
+        sol = solution_of_trajectory(
             self.model, track, T, self.k, te, traj, self.harmonics, status=Status.CONVERGED,
             message="continued by shooting", residual=float(residual), residual_norm=RESIDUAL_NORM,
             iterations=int(iterations), evaluations=int(iterations), floquet=fl)
@@ -205,7 +206,7 @@ class ShootingProblem:
 
 def section_of(prob: ShootingProblem, ss: PeriodicSolution, lam: float):
     """The section ``z`` of an exact steady state (a time-domain solution with its
-    :class:`~hbfric.steady.ShootingDetail`), corrected by the problem's Newton at
+    :class:`~hbfric.timedomain.ShootingDetail`), corrected by the problem's Newton at
     ``lambda``; returns ``(z, converged)``. Raises SolverError when the state does not
     move or is not of period 1."""
     if not ss.success or ss.locked or int(ss.period_multiple) != 1:
@@ -230,7 +231,7 @@ def continue_shooting(model: Oscillator, lens: ParameterLens, lam_from: float, l
     t_start = time.perf_counter()
     timers = Timers()
     prob = ShootingProblem(model, lens, lam_to - lam_from, opts.hb.tol, opts.hb.harmonics, timers=timers)
-    z0, ok = section_of(prob, steady.steady_state(model, lens.track(lam_from)), lam_from)
+    z0, ok = section_of(prob, steady_state(model, lens.track(lam_from)), lam_from)
     if not ok:
         raise SolverError(f"the shooting Newton does not converge at {lens.name} = {lam_from:.6g}")
     rows = []

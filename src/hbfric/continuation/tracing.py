@@ -20,7 +20,7 @@ import time
 
 import numpy as np
 
-from .. import steady
+from ..timedomain import steady_state
 from ..harmonic_balance import Topology
 from ..model import Oscillator
 from ..solution import EventKind
@@ -182,7 +182,7 @@ def trace(eng: Engine, lam, lam_to, direction, start=None, lam_back=None):
                 eng.note("breakaway", lam_lock, "the holding force reaches mu_s N: the suspension starts to slip")
                 lam = lam_lock * (1 + 1e-9 * direction) if lam_lock != 0 else 1e-9 * direction
                 continue
-            ss = steady.steady_state(model, lens.track(lam))
+            ss = steady_state(model, lens.track(lam))
             if not ss.success:
                 if ss.message.startswith("unbounded"):
                     return STOP_UNBOUNDED, ss.message
@@ -233,7 +233,7 @@ def unbounded_ahead(eng, lam, direction):
     for frac in (1e-6, 1e-4, 1e-3):
         lam2 = lam + direction * frac * max(abs(lam), 1e-12)
         try:
-            ss = steady.steady_state(eng.model, eng.lens.track(lam2))
+            ss = steady_state(eng.model, eng.lens.track(lam2))
         except Exception:  # noqa: BLE001 - a failed probe is no verdict
             continue
         if not ss.success and ss.message.startswith("unbounded"):

@@ -22,7 +22,7 @@ from ..errors import SolverError
 from ..harmonic_balance import HBOptions, guess_from_steady_state, solve_hb
 from ..model import Oscillator, Track
 from ..solution import Method, PeriodicSolution, Status, Topology
-from ..steady import SteadyOptions, steady_state
+from ..timedomain import SteadyOptions, steady_state
 from ..validation import MAX_HARMONICS
 
 __all__ = ["describing_solution", "hb_solution", "slip_only_solution", "unsolved"]

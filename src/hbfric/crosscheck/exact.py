@@ -1,6 +1,6 @@
 """The exact side of a point: the periodic steady state the motion reaches from rest
-(:func:`hbfric.steady.steady_state`) and, on request, the coexisting attractors from
-other initial states (:func:`hbfric.steady.find_attractors`)."""
+(:func:`hbfric.timedomain.steady_state`) and, on request, the coexisting attractors from
+other initial states (:func:`hbfric.timedomain.find_attractors`)."""
 
 from __future__ import annotations
 
@@ -8,7 +8,7 @@ import numpy as np
 
 from ..errors import ValidationError
 from ..model import Oscillator, Track
-from ..steady import find_attractors, steady_state
+from ..timedomain import find_attractors, steady_state
 from .compare import failure_flag, same_orbit
 
 __all__ = ["attractor_starts", "exact_attractors", "initial_states"]

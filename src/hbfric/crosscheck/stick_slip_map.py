@@ -17,7 +17,7 @@ import numpy as np
 from ..errors import HbfricError, ValidationError
 from ..model import Oscillator, Track
 from ..parallel import parallel_map
-from ..steady import den_hartog_terms, steady_state
+from ..timedomain import den_hartog_terms, steady_state
 from .approximations import describing_solution, hb_solution, slip_only_solution
 from .compare import (ATTRACTOR_VALUES, EXACT_FAILED, INVALID, Tolerances, classify_attractors, compare,
                       distinct_attractors, exact_topology, half_wave_symmetric)

@@ -906,7 +906,7 @@ def solve_hb(
         raise ValidationError("harmonics", opts.harmonics, f"must be >= the highest excitation order {max(nd.p)} "
                               f"(in multiples of omega / period_multiple)")
     if topology is None or guess is None:
-        from ..steady import steady_state
+        from ..timedomain import steady_state
 
         ss = steady_state(model, track)
         if not ss.success:
