@@ -34,17 +34,28 @@ it reports
 
 Target: a tailed event point at H = 25 in under 0.2 ms (Newton solve).
 
+``--accuracy-table`` prints instead the README's accuracy table (markdown, no timing):
+the relative error of ``|X_1(u)|`` and of rms z'' against the exact steady state for
+the points and variants of :data:`ACCURACY_ROWS` at H = 7 and 25. Each figure is the
+measured error rounded *up* to two significant digits (the error is at most the figure,
+and more than the figure minus one unit of its last digit); an error below
+:data:`ROUNDING_FLOOR` is quoted ``< 1e-14``: the balance is exact there and what is
+left is rounding. ``tests/test_readme_accuracy.py`` asserts the README's table is this
+output and each figure at the accuracy it quotes.
+
 Usage::
 
     python benchmarks/hb.py                 # 20 repeats per cell
     python benchmarks/hb.py --repeats 5 --H 7 25
     python benchmarks/hb.py --json out.json
+    python benchmarks/hb.py --accuracy-table
 """
 
 from __future__ import annotations
 
 import argparse
 import json
+import math
 import platform
 import statistics
 import sys
@@ -197,6 +208,64 @@ def run(Hs, repeats, td_repeats, jit=True):
     return rows, td, why
 
 
+#: (label, track amplitude m, frequency Hz, quantity) of the README's accuracy table
+ACCURACY_ROWS = (
+    ("6 Hz, 2 mm (pure slip), u1", 2e-3, 6.0, "u1_amplitude"),
+    ("6 Hz, 1 mm (pure slip), u1", 1e-3, 6.0, "u1_amplitude"),
+    ("6 Hz, 566 um (stick-slip), u1", 566e-6, 6.0, "u1_amplitude"),
+    ("6 Hz, 566 um, rms z''", 566e-6, 6.0, "rms_acc"),
+)
+ACCURACY_HS = (7, 25)
+ACCURACY_VARIANTS = (("tailed", True), ("truncated", False))
+#: errors below this are rounding (the tailed balance is exact in pure slip)
+ROUNDING_FLOOR = 1e-14
+
+
+def accuracy_errors(model=None):
+    """``{(row label, variant, H): relative error}`` of the HB against the exact steady
+    state, ``|q_HB / q_exact - 1|`` for the quantity ``q`` of each row of
+    :data:`ACCURACY_ROWS` (HB started from the steady state's topology and events, as
+    ``solve_hb`` does by default)."""
+    model = model or hbfric.preset("y25-empty")
+    out, steady = {}, {}
+    for label, amp, f, key in ACCURACY_ROWS:
+        track = hbfric.Track.harmonic(amp, f)
+        if (amp, f) not in steady:
+            steady[(amp, f)] = steady_state(model, track)
+        ss = steady[(amp, f)]
+        topo, z0 = guess_from_steady_state(ss)
+        for variant, tail in ACCURACY_VARIANTS:
+            for H in ACCURACY_HS:
+                sol = solve_hb(model, track, HBOptions(harmonics=H, tail=tail), topology=topo, guess=z0)
+                if not (sol.converged and sol.consistent):
+                    raise RuntimeError(f"{label}, {variant}, H = {H}: {sol.message}")
+                out[(label, variant, H)] = abs(getattr(sol, key) / getattr(ss, key) - 1.0)
+    return out
+
+
+def quote_error(err):
+    """The figure quoted for a measured error: rounded up to two significant digits
+    (``'9.6e-7'``), or ``'< 1e-14'`` below :data:`ROUNDING_FLOOR`."""
+    if err < ROUNDING_FLOOR:
+        return "< 1e-14"
+    e = math.floor(math.log10(err))
+    m = math.ceil(round(err / 10.0 ** (e - 1), 9)) / 10.0  # mantissa in [1, 10], one decimal, rounded up
+    if m >= 10.0:
+        m, e = m / 10.0, e + 1
+    return f"{m:.1f}e{e}"
+
+
+def accuracy_table(errors):
+    """The README's accuracy table (markdown lines) from :func:`accuracy_errors`."""
+    lines = ["| point | variant | " + " | ".join(f"H = {H}" for H in ACCURACY_HS) + " |",
+             "|---|---|" + "---|" * len(ACCURACY_HS)]
+    for label, *_ in ACCURACY_ROWS:
+        for i, (variant, _) in enumerate(ACCURACY_VARIANTS):
+            cells = [quote_error(errors[(label, variant, H)]) for H in ACCURACY_HS]
+            lines.append("| " + " | ".join([label if i == 0 else "", variant, *cells]).lstrip() + " |")
+    return "\n".join(lines)
+
+
 def _fmt(x, spec, width):
     if x is None or (isinstance(x, float) and not np.isfinite(x)):
         return f"{'-':>{width}}"
@@ -250,7 +319,12 @@ def main(argv=None):
     p.add_argument("--H", type=int, nargs="+", default=list(HS), help="harmonics")
     p.add_argument("--json", metavar="PATH", help="write the raw numbers")
     p.add_argument("--no-jit", dest="jit", action="store_false", help="skip the JIT-compiled row (H = 25)")
+    p.add_argument("--accuracy-table", action="store_true",
+                   help="print the README's accuracy table (markdown) and nothing else")
     args = p.parse_args(argv)
+    if args.accuracy_table:
+        print(accuracy_table(accuracy_errors()))
+        return
     if args.repeats < 1 or args.td_repeats < 1:
         p.error("--repeats and --td-repeats must be >= 1")
     rows, td, why = run(tuple(args.H), args.repeats, args.td_repeats, args.jit)

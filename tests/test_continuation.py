@@ -48,7 +48,6 @@ tailed), which the tolerances below are built on:
 
 from __future__ import annotations
 
-import functools
 import math
 
 import numpy as np
@@ -88,14 +87,12 @@ def _label(ss) -> str:
     return "slip" if n == 0 else f"stick-slip({n})"
 
 
-@functools.lru_cache(maxsize=None)
-def _default_branch(freq):
-    return continue_amplitude(Y25, freq, 0.0, 5.0)
+def _default_branch(solved, freq):
+    return solved(continue_amplitude, Y25, freq, 0.0, 5.0)
 
 
-@functools.lru_cache(maxsize=None)
-def _steady(model, amp, freq):
-    return steady_state(model, hbfric.Track.harmonic(amp, freq))
+def _steady(solved, model, amp, freq):
+    return solved(steady_state, model, hbfric.Track.harmonic(amp, freq))
 
 
 def _threshold_A(freq, model=Y25):
@@ -108,8 +105,8 @@ def _threshold_A(freq, model=Y25):
 # amplitude branches of the default study
 # --------------------------------------------------------------------------------
 @pytest.mark.parametrize("freq", [6.0, 9.0])
-def test_default_branch_range_topology_and_special_points(freq):
-    b = _default_branch(freq)
+def test_default_branch_range_topology_and_special_points(freq, solved):
+    b = _default_branch(solved, freq)
     A = b["A"]
     A_star = _threshold_A(freq)
     assert b.stop_reason == "end of range"
@@ -145,14 +142,14 @@ def test_default_branch_range_topology_and_special_points(freq):
 
 
 @pytest.mark.parametrize("freq", [6.0, 9.0])
-def test_default_branch_matches_time_domain_at_every_point(freq):
-    b = _default_branch(freq)
+def test_default_branch_matches_time_domain_at_every_point(freq, solved):
+    b = _default_branch(solved, freq)
     A_star = _threshold_A(freq)
     checked = 0
     for i in range(len(b)):
         if b["A"][i] == 0.0:
             continue
-        ss = _steady(Y25, float(b["amp_m"][i]), freq)
+        ss = _steady(solved, Y25, float(b["amp_m"][i]), freq)
         assert ss.converged
         ctx = (freq, b["A"][i], b["topology"][i])
         if abs(b["A"][i] / A_star - 1) > 1e-8:  # away from the located change itself
@@ -171,13 +168,13 @@ def test_default_branch_matches_time_domain_at_every_point(freq):
 
 
 @pytest.mark.parametrize("freq", [6.0, 9.0])
-def test_no_stick_threshold_matches_den_hartog(freq):
+def test_no_stick_threshold_matches_den_hartog(freq, solved):
     """The located "stick vanishes" point vs Den Hartog's closed-form threshold.
 
     The issue asks for 1e-6 relative. At the located point the motion is pure slip, where
     the tailed HB is exact to rounding, and the secant stops at |monitor| < 1e-13: measured
     1.3e-12 (6 Hz) and 3.4e-13 (9 Hz), so 1e-9 is asserted."""
-    b = _default_branch(freq)
+    b = _default_branch(solved, freq)
     (tc,) = [s for s in b.special if s.kind == "topology change"]
     A_star = _threshold_A(freq)
     assert tc.A == pytest.approx(A_star, rel=1e-9)
@@ -215,7 +212,7 @@ def _friction_over_resonant_forcing(model, amp):
     return model.mu_k * model.N / (model.M * model.omega0**2 * amp)
 
 
-def test_frequency_branch_with_enough_friction_stays_bounded_through_resonance():
+def test_frequency_branch_with_enough_friction_stays_bounded_through_resonance(solved):
     amp = 2e-3
     assert _friction_over_resonant_forcing(Y25, amp) > math.pi / 4  # 0.93
     b = continue_frequency(Y25, amp, 2.0, 6.0)
@@ -229,7 +226,7 @@ def test_frequency_branch_with_enough_friction_stays_bounded_through_resonance()
     assert np.max(b["u1_amplitude_m"]) < 5e-3
     # the exact motion sticks at resonance: locked there (A(f0) = 0.89 < 1), the branch's
     # locked stretch covers f0, and the time domain agrees
-    ss0 = _steady(Y25, amp, Y25.f0)
+    ss0 = _steady(solved, Y25, amp, Y25.f0)
     assert ss0.converged and ss0.locked
     (brk,) = [s for s in b.special if s.kind == "breakaway"]
     assert brk.parameter > Y25.f0 * 1.01
@@ -238,7 +235,7 @@ def test_frequency_branch_with_enough_friction_stays_bounded_through_resonance()
     assert set(b["topology"]) == {"locked", "stick-slip(2)", "slip"}
     n_dh = 0
     for i in range(len(b)):
-        ss = _steady(Y25, amp, float(f[i]))
+        ss = _steady(solved, Y25, amp, float(f[i]))
         ctx = (f[i], b["topology"][i])
         assert ss.converged, ctx
         located = any(abs(f[i] / s.parameter - 1) < 1e-8 for s in b.special)
@@ -282,13 +279,13 @@ def test_frequency_branch_with_too_little_friction_is_unbounded(model, amp):
         assert abs(b.u_harmonics[i][1] / dh.u_first_harmonic() - 1) < RTOL_DH, f[i]
 
 
-def test_frequency_branch_through_resonance_in_stick_slip():
+def test_frequency_branch_through_resonance_in_stick_slip(solved):
     """Enough friction (0.81 > pi/4) but A(f0) = 1.03: the exact motion sticks twice a
     period at resonance, where the condensed balance has 1/(1 - Omega^2) factors. The
     branch must pass f0 and keep matching the time domain (measured 1.8e-9)."""
     amp = 2.3e-3
     assert _friction_over_resonant_forcing(Y25, amp) > math.pi / 4
-    ss0 = _steady(Y25, amp, Y25.f0)
+    ss0 = _steady(solved, Y25, amp, Y25.f0)
     assert ss0.converged and _label(ss0) == "stick-slip(2)"
     b = continue_frequency(Y25, amp, 2.99, 3.05)
     assert b.stop_reason == "end of range", b.message
@@ -298,7 +295,7 @@ def test_frequency_branch_through_resonance_in_stick_slip():
     assert np.all(b["topology"] == "stick-slip(2)") and np.all(b["consistent"])
     assert np.max(b["u1_amplitude_m"]) < 1e-3  # bounded (measured 0.79 mm)
     for i in range(0, len(b), 3):
-        ss = _steady(Y25, amp, float(f[i]))
+        ss = _steady(solved, Y25, amp, float(f[i]))
         assert ss.converged and _label(ss) == "stick-slip(2)", f[i]
         assert b["rms_acc_m_s2"][i] == pytest.approx(ss.rms_acc, rel=RTOL_RMS), f[i]
         assert b["rms_dq_N"][i] == pytest.approx(ss.rms_dq, rel=RTOL_RMS), f[i]
@@ -454,8 +451,8 @@ def test_branch_save_load_round_trip(tmp_path):
     assert csv2.read_text() == csv_path.read_text()
 
 
-def test_branch_save_load_frequency_branch_and_missing_file(tmp_path):
-    b = _default_branch(9.0)
+def test_branch_save_load_frequency_branch_and_missing_file(tmp_path, solved):
+    b = _default_branch(solved, 9.0)
     p, jp = b.save(tmp_path / "b9.csv", tmp_path / "side.json")
     _assert_same_branch(b, Branch.load(p, jp))
     with pytest.raises(hbfric.ValidationError) as e:
@@ -538,11 +535,11 @@ def _on(branch, A):
 
 
 @pytest.mark.parametrize("freq", [6.0, 9.0])
-def test_default_branches_stay_stable_and_match_the_time_domain_multipliers(freq):
+def test_default_branches_stay_stable_and_match_the_time_domain_multipliers(freq, solved):
     """Fig. 8's branches: every point stable, no bifurcation, nothing switched; the
     multipliers equal those of the exact time-domain orbit (reached from rest) at a
     few points in stick-slip and in pure slip."""
-    b = _default_branch(freq)
+    b = _default_branch(solved, freq)
     assert np.all(b["stable"])
     assert b.bifurcations() == [] and b.switched == ()
     locked = b["topology"] == "locked"
@@ -550,7 +547,7 @@ def test_default_branches_stay_stable_and_match_the_time_domain_multipliers(freq
     rows = [i for i in range(len(b)) if not locked[i]][::12]
     assert len(rows) >= 3
     for i in rows:
-        ss = _steady(Y25, float(b["amp_m"][i]), freq)
+        ss = _steady(solved, Y25, float(b["amp_m"][i]), freq)
         assert ss.converged and ss.stable
         assert _label(ss) == b["topology"][i]
         assert b["max_abs_multiplier"][i] == pytest.approx(ss.max_abs_multiplier, abs=ATOL_MULT)
@@ -559,7 +556,6 @@ def test_default_branches_stay_stable_and_match_the_time_domain_multipliers(freq
         assert np.allclose(lam_b, lam_t, atol=ATOL_MULT)
 
 
-@functools.lru_cache(maxsize=None)
 def _cli_branch(tmpdir):
     """Issue reproducer: ``hbfric continue --mu-s 0.3 --mu-k 0.1 --freq 1.5 --A-from 1 --A-to 2``."""
     from pathlib import Path
@@ -604,26 +600,22 @@ def test_reproducer_symmetric_branch_unstable_past_symmetry_breaking_and_asymmet
         assert x1 == pytest.approx(u1, rel=RTOL_U1_INTERP)
 
 
-@functools.lru_cache(maxsize=None)
-def _preset_branch(freq):
-    return continue_amplitude(Y25, freq, 1.0, 5.0)
+def _preset_branch(solved, freq):
+    return solved(continue_amplitude, Y25, freq, 1.0, 5.0)
 
 
-@pytest.mark.parametrize("freq, A_sb", [(1.5, 2.5111143150), (2.0 * 0.8, 2.2402186967)])
-def test_preset_symmetry_breaking_located_and_confirmed_by_the_time_domain(freq, A_sb):
+@pytest.mark.parametrize("freq", [1.5, 2.0 * 0.8])
+def test_preset_symmetry_breaking_located_and_confirmed_by_the_time_domain(freq, solved):
     """Y25 at 1.5 and 1.6 Hz: the continuation locates where the symmetric orbit loses
-    stability (regression values A_sb). Independent confirmation: the time-domain
+    stability (its located A is a regression value, tests/regression). Independent: the time-domain
     symmetric orbit's half-period multiplier crosses -1 within 1e-8 of it, and long
     runs from rest 2 % below settle on the symmetric orbit (two sticks) and 2 % above
     on a stable orbit with one stick that a switched branch of the result follows."""
     from hbfric.steady import SteadyOptions
 
-    b = _preset_branch(freq)
+    b = _preset_branch(solved, freq)
     assert b.stop_reason == "end of range", b.message
     (sb,) = [s for s in b.special if s.kind == "symmetry-breaking"]
-    # regression value, at the location target (1e-8): the corrector's acceptance at
-    # the rounding floor moves the located point by ~1e-9
-    assert sb.A == pytest.approx(A_sb, rel=1e-8)
     opts = SteadyOptions(attractor=False, symmetric=True)
     mus = []
     for A in (sb.A * (1 - 1e-8), sb.A * (1 + 1e-8)):
@@ -676,26 +668,8 @@ def test_switch_branches_off_and_option_validation():
 # ----------------------------------------------------------------------------------
 # period doubling and the period-2 branch
 # ----------------------------------------------------------------------------------
-#: mu_s = 0.3, mu_k = 0.1, eta0 = 0.25 m, continued over 0.6..0.7 Hz: the asymmetric
-#: three-stick orbit (reached past a non-smooth fold at 0.6136 Hz) loses stability at a
-#: period doubling, where a stable period-2 branch with six sticks per 2 T starts
-#: (supercritical). H = 50: at H = 25 the balance's truncation moves the located point
-#: by 1.5e-8 Hz from the exact one, at H = 50 by 1.2e-10 Hz.
-PD_ARGS = ["--mu-s", "0.3", "--mu-k", "0.1", "--amp", "0.25", "--freq-from", "0.6", "--freq-to", "0.7",
-           "--harmonics", "50"]
-#: regression value (this continuation, H = 50): where the multiplier reaches -1
-PD_FREQ_HZ = 0.6825935508070088
-
-
-@pytest.fixture(scope="module")
-def pd_run(tmp_path_factory):
-    from hbfric.cli import main
-
-    out = tmp_path_factory.mktemp("pd")
-    path = out / "pd.csv"
-    rc = main(["continue", *PD_ARGS, "--csv", str(path), "--plot", str(out / "pd.png")])
-    assert rc == 0
-    return path, Branch.load(path)
+# The period-doubling run (shared_runs.PD_ARGS, H = 50) is the session fixture ``pd_run``
+# of tests/conftest.py; its located frequency is pinned in tests/regression.
 
 
 def _u_of(branch, i, t):
@@ -715,8 +689,8 @@ def _on_period1_orbit(b, f):
 
 
 def test_period_doubling_located_and_confirmed_by_the_time_domain(pd_run):
-    """The located period doubling (regression value PD_FREQ_HZ): the multiplier is -1
-    there. Independent: the exact time domain's period-1 orbit (Newton shooting, not
+    """The located period doubling (its frequency is a regression value,
+    tests/regression): the multiplier is -1 there. Independent: the exact time domain's period-1 orbit (Newton shooting, not
     the attractor) has its multiplier cross -1 within 1e-8 Hz of it (measured 1.2e-10),
     and long runs (1000 T) started on the period-1 orbit settle on period 1 below it
     (multiplier -0.97 there) and on period 2 above it."""
@@ -725,7 +699,6 @@ def test_period_doubling_located_and_confirmed_by_the_time_domain(pd_run):
     _, b = pd_run
     model = Y25.with_(mu_s=0.3, mu_k=0.1)
     (pd,) = [s for s in b.special if s.kind == "period-doubling" and "jumps" not in s.detail]
-    assert pd.parameter == pytest.approx(PD_FREQ_HZ, rel=1e-9)  # regression value
     lam = np.array([complex(*m) for m in pd.multipliers])
     assert np.min(np.abs(lam + 1)) < 1e-9
     t_s, u_s = _on_period1_orbit(b, pd.parameter)
@@ -767,7 +740,8 @@ def test_period2_branch_switched_saved_and_matching_the_exact_period2_attractor(
     (p2,) = b.switched
     assert p2.meta["name"] == "period2" and p2.meta["period_multiple"] == 2
     assert p2.meta["switched_from"]["kind"] == "period-doubling"
-    assert p2["freq_hz"][0] == pytest.approx(PD_FREQ_HZ, rel=1e-9)
+    (pd,) = [s for s in b.special if s.kind == "period-doubling" and "jumps" not in s.detail]
+    assert p2["freq_hz"][0] == pytest.approx(pd.parameter, rel=1e-9)
     assert p2["freq_hz"][1] > p2["freq_hz"][0]  # supercritical: the period-2 orbits lie above
     assert np.all(p2["stable"][1:])
     assert np.all(p2["topology"] == "stick-slip(6)")  # three sticks per track period, twice
@@ -776,7 +750,7 @@ def test_period2_branch_switched_saved_and_matching_the_exact_period2_attractor(
     f = p2["freq_hz"]
     rows = [i for i in range(1, len(p2)) if f[i - 1] < f[i] and 0.6827 < f[i] < fold.parameter]
     assert len(rows) >= 5
-    t_s, u_s = _on_period1_orbit(b, PD_FREQ_HZ)
+    t_s, u_s = _on_period1_orbit(b, pd.parameter)
     for i in rows[::2][:3]:
         ss = steady_state(model, hbfric.Track.harmonic(0.25, f[i]), SteadyOptions(symmetric=False),
                           u0=u_s, v0=0.0, t0=t_s)

@@ -139,12 +139,13 @@ def test_generated_describing_functions_take_casadi_symbols():
 
 def test_describing_function_is_the_classical_approximation_of_the_exact_steady_state():
     # the baseline the multi-harmonic balance must beat: in pure sliding at 6 Hz, 2 mm the
-    # describing function is within a few per cent of the exact first harmonic (measured
-    # +1.8 %); in stick-slip it is far off (6 Hz, 566 um: a factor of about 3.5)
+    # describing function is within a few per cent of the exact first harmonic (+1.8 %:
+    # a regression value, tests/regression/test_describing.py); in stick-slip it is far
+    # off (6 Hz, 566 um: a factor of about 3.5)
     steady = pytest.importorskip("hbfric.steady")
     ex = steady.steady_state(Y25, Track.harmonic(2e-3, 6.0))
     df = dfm.describing_response(Y25, 6.0, 2e-3)
-    assert df.amplitude_m / ex.u1_amplitude - 1 == pytest.approx(0.018, abs=0.005)
+    assert 0.0 < df.amplitude_m / ex.u1_amplitude - 1 < 0.05
 
 
 def test_exact_resonance_without_damping_is_unbounded_and_damping_bounds_it():

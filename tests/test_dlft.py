@@ -44,7 +44,6 @@ the peaks converge only like ~1/N (peak z'' at 566 um: -4.7e-2 at N = 128, -6.6e
 
 from __future__ import annotations
 
-import functools
 import math
 
 import numpy as np
@@ -58,17 +57,21 @@ Y25 = hbfric.preset("y25-empty")
 KEYS = ("u1_amplitude", "rms_acc", "peak_acc", "rms_dq", "peak_dq")
 
 
-@functools.lru_cache(maxsize=None)
-def _exact(amp, freq):
-    return steady_state(Y25, hbfric.Track.harmonic(amp, freq))
+def _exact(solved, amp, freq):
+    """The exact steady state (once per session: the ``solved`` fixture)."""
+    return solved(steady_state, Y25, hbfric.Track.harmonic(amp, freq))
 
 
-@functools.lru_cache(maxsize=None)
-def _dlft(amp, freq, H, samples=None, epsilon=None, subsample=True, formulation="velocity"):
+def _dlft_point(solved, amp, freq, H, samples, epsilon, subsample, formulation):
     opts = DLFTOptions(harmonics=H, samples=samples, epsilon=epsilon, subsample=subsample, formulation=formulation)
     # H = 50 starts from the converged H = 25 point (continuation in H, as a user would)
-    guess = _dlft(amp, freq, 25) if H == 50 and samples is None and epsilon is None else None
+    guess = _dlft(solved, amp, freq, 25) if H == 50 and samples is None and epsilon is None else None
     return solve_dlft(Y25, hbfric.Track.harmonic(amp, freq), opts, guess=guess)
+
+
+def _dlft(solved, amp, freq, H, samples=None, epsilon=None, subsample=True, formulation="velocity"):
+    """The DLFT point, once per session."""
+    return solved(_dlft_point, solved, amp, freq, H, samples, epsilon, subsample, formulation)
 
 
 def _rel(sol, ref, key):
@@ -86,8 +89,8 @@ SLIP_TOL_H25 = {
 
 
 @pytest.mark.parametrize("amp", [1e-3, 2e-3])
-def test_pure_sliding_matches_exact_at_H25(amp):
-    ref, sol = _exact(amp, 6.0), _dlft(amp, 6.0, 25)
+def test_pure_sliding_matches_exact_at_H25(amp, solved):
+    ref, sol = _exact(solved, amp, 6.0), _dlft(solved, amp, 6.0, 25)
     assert sol.converged and sol.residual <= 1e-9, sol.message
     assert ref.stick_fraction == 0.0
     for key, tol in SLIP_TOL_H25[amp].items():
@@ -102,10 +105,10 @@ def test_pure_sliding_matches_exact_at_H25(amp):
 
 
 @pytest.mark.parametrize("amp", [1e-3, 2e-3])
-def test_pure_sliding_converges_in_H(amp):
-    ref = _exact(amp, 6.0)
+def test_pure_sliding_converges_in_H(amp, solved):
+    ref = _exact(solved, amp, 6.0)
     Hs = (7, 15, 25, 50)
-    sols = [_dlft(amp, 6.0, H) for H in Hs]
+    sols = [_dlft(solved, amp, 6.0, H) for H in Hs]
     assert all(s.converged for s in sols), [s.message for s in sols]
     e_u1 = [abs(_rel(s, ref, "u1_amplitude")) for s in sols]
     # u1 error falls monotonically (measured 3.2e-2 .. 5.6e-3 at 1 mm, 4.7e-3 .. 3.3e-4 at 2 mm)
@@ -131,8 +134,8 @@ STICK_TOL_H25 = {
 
 
 @pytest.mark.parametrize("amp,freq", list(STICK_TOL_H25))
-def test_stick_slip_matches_exact_at_H25(amp, freq):
-    ref, sol = _exact(amp, freq), _dlft(amp, freq, 25)
+def test_stick_slip_matches_exact_at_H25(amp, freq, solved):
+    ref, sol = _exact(solved, amp, freq), _dlft(solved, amp, freq, 25)
     assert sol.converged and sol.residual <= 1e-9, sol.message
     assert sol.periodic
     assert ref.stick_intervals_per_period == 2
@@ -152,47 +155,47 @@ def test_stick_slip_matches_exact_at_H25(amp, freq):
 
 
 @pytest.mark.parametrize("amp,freq", list(STICK_TOL_H25))
-def test_stick_slip_improves_with_H_at_fixed_eps(amp, freq):
+def test_stick_slip_improves_with_H_at_fixed_eps(amp, freq, solved):
     # at fixed eps = 100 the stick-slip error falls from H = 7 to 25 (measured u1:
     # 13 % -> 2.9 % at 9 Hz, 90 % -> 26 % at 566 um; stick fraction error 0.122 -> 0.032
     # at 566 um); at H = 50 the default eps rises (see the module docstring)
-    ref = _exact(amp, freq)
-    lo, hi = _dlft(amp, freq, 7, epsilon=100.0), _dlft(amp, freq, 25, epsilon=100.0)
+    ref = _exact(solved, amp, freq)
+    lo, hi = _dlft(solved, amp, freq, 7, epsilon=100.0), _dlft(solved, amp, freq, 25, epsilon=100.0)
     assert lo.converged and hi.converged
     assert abs(_rel(hi, ref, "u1_amplitude")) < abs(_rel(lo, ref, "u1_amplitude")) / 2.5
     assert abs(hi.stick_fraction - ref.stick_fraction) <= abs(lo.stick_fraction - ref.stick_fraction) + 1e-3
     # every metric within 3 % at H = 50 (default eps; measured worst 2.2e-2, peak dQ at 566 um)
-    top = _dlft(amp, freq, 50)
+    top = _dlft(solved, amp, freq, 50)
     assert top.converged, top.message
     for key in KEYS[1:]:
         assert abs(_rel(top, ref, key)) < 3e-2, key
 
 
-def test_converges_in_samples():
+def test_converges_in_samples(solved):
     # H = 25, 9 Hz / 300 um: u1 relative change from N to 2048 measured 3.6e-3 (128),
     # 1.7e-3 (256), 3e-4 (512), 1e-4 (1024): settles like ~1/N^2 past 256
     amp, freq = 300e-6, 9.0
-    u1 = {N: _dlft(amp, freq, 25, samples=N).u1_amplitude for N in (128, 512, 2048)}
-    assert all(_dlft(amp, freq, 25, samples=N).converged for N in u1)
+    u1 = {N: _dlft(solved, amp, freq, 25, samples=N).u1_amplitude for N in (128, 512, 2048)}
+    assert all(_dlft(solved, amp, freq, 25, samples=N).converged for N in u1)
     assert abs(u1[512] / u1[2048] - 1) < 1e-3
     assert abs(u1[512] / u1[2048] - 1) < abs(u1[128] / u1[2048] - 1)
 
 
-def test_subsample_breakaway_sharpens_peaks():
+def test_subsample_breakaway_sharpens_peaks(solved):
     # 566 um, H = 25, N = 256: peak z'' error -2.8e-3 with the sub-sample breakaway,
     # -4.3e-2 with the plain sampled law (measured)
-    ref = _exact(566e-6, 6.0)
-    sub = _dlft(566e-6, 6.0, 25, samples=256)
-    plain = _dlft(566e-6, 6.0, 25, samples=256, subsample=False)
+    ref = _exact(solved, 566e-6, 6.0)
+    sub = _dlft(solved, 566e-6, 6.0, 25, samples=256)
+    plain = _dlft(solved, 566e-6, 6.0, 25, samples=256, subsample=False)
     assert sub.converged and plain.converged
     assert abs(_rel(sub, ref, "peak_acc")) < 5e-3
     assert abs(_rel(sub, ref, "peak_acc")) < abs(_rel(plain, ref, "peak_acc")) / 3
 
 
-def test_harmonics_are_consistent_with_the_balance():
+def test_harmonics_are_consistent_with_the_balance(solved):
     # at convergence the DFT of the corrected force closes the balance: z'' and dQ
     # harmonics follow from u and F (M z'' = -(k u + F), dQ = m eta'' + M z'')
-    sol = _dlft(300e-6, 9.0, 25)
+    sol = _dlft(solved, 300e-6, 9.0, 25)
     m = Y25
     w = sol.omega
     n = np.arange(len(sol.u_harmonics))
@@ -202,7 +205,7 @@ def test_harmonics_are_consistent_with_the_balance():
     eta[1] = -1j * sol.track.primary.amp_m  # amp sin(w t) = Re(-i amp e^{i w t})
     dq = m.m * (-(n * w) ** 2) * eta + m.M * sol.acc_harmonics
     np.testing.assert_allclose(sol.dq_harmonics, dq, atol=1e-9 * np.max(np.abs(dq)))
-    ref = _exact(300e-6, 9.0)
+    ref = _exact(solved, 300e-6, 9.0)
     # first harmonic of z'' within 2 % of the exact one (measured 0.3 %)
     assert abs(abs(sol.acc_harmonics[1]) / abs(ref.acc_harmonics[1]) - 1) < 2e-2
     assert sol.dq_over_q0 == pytest.approx(sol.peak_dq / m.Q0)
@@ -231,8 +234,8 @@ def test_locked_state_for_A_at_most_one(A):
             assert getattr(sol, key) == pytest.approx(getattr(ref, key), rel=1e-9)
 
 
-def test_just_above_breakaway_is_not_locked():
-    sol = _dlft(566e-6, 6.0, 25)
+def test_just_above_breakaway_is_not_locked(solved):
+    sol = _dlft(solved, 566e-6, 6.0, 25)
     assert sol.A > 1 and sol.topology != "locked" and sol.stick_fraction < 1
 
 
@@ -247,41 +250,41 @@ def test_defaults():
     assert o.n_samples == 1024 and o.epsilon == 400.0
 
 
-def test_summary_has_the_keys_of_the_event_hb():
+def test_summary_has_the_keys_of_the_event_hb(solved):
     from hbfric.harmonic_balance import HBOptions, solve_hb
 
     hb = solve_hb(Y25, hbfric.Track.harmonic(2e-3, 6.0), HBOptions(harmonics=7))
-    sol = _dlft(2e-3, 6.0, 7)
+    sol = _dlft(solved, 2e-3, 6.0, 7)
     s = sol.summary()
     assert set(s) == set(hb.summary())
     assert s["method"] == "dlft" and s["harmonics"] == 7 and s["converged"] is True
     assert s["u1_amplitude_m"] == sol.u1_amplitude
-    stick = _dlft(300e-6, 9.0, 25).summary()
+    stick = _dlft(solved, 300e-6, 9.0, 25).summary()
     assert stick["topology"] == "stick-slip(2)" and stick["event_kinds"] == ["stick", "breakaway"] * 2
 
 
-def test_guess_forms_and_continuation():
-    base = _dlft(300e-6, 9.0, 25)
+def test_guess_forms_and_continuation(solved):
+    base = _dlft(solved, 300e-6, 9.0, 25)
     tr = hbfric.Track.harmonic(300e-6, 9.0)
     for g in (base, base.u_harmonics, base.z):
         sol = solve_dlft(Y25, tr, DLFTOptions(harmonics=25), guess=g)
         assert sol.converged and sol.iterations <= 10  # residual evaluations (measured 5)
         assert sol.u1_amplitude == pytest.approx(base.u1_amplitude, rel=1e-9)
     # a time-domain steady state is a guess too
-    sol = solve_dlft(Y25, tr, DLFTOptions(harmonics=25), guess=_exact(300e-6, 9.0))
+    sol = solve_dlft(Y25, tr, DLFTOptions(harmonics=25), guess=_exact(solved, 300e-6, 9.0))
     assert sol.converged
     assert sol.u1_amplitude == pytest.approx(base.u1_amplitude, rel=1e-6)
 
 
-def test_displacement_formulation():
+def test_displacement_formulation(solved):
     # Nacivet's displacement-level prediction converges in pure sliding (eps = 1e5;
     # measured u1 error +2.2e-3 at H = 25) ...
-    ref = _exact(2e-3, 6.0)
-    sol = _dlft(2e-3, 6.0, 25, epsilon=1e5, formulation="displacement")
+    ref = _exact(solved, 2e-3, 6.0)
+    sol = _dlft(solved, 2e-3, 6.0, 25, epsilon=1e5, formulation="displacement")
     assert sol.converged, sol.message
     assert abs(_rel(sol, ref, "u1_amplitude")) < 4e-3
     # ... and, whatever it reaches in stick-slip, a failure is reported, never hidden
-    st = _dlft(300e-6, 9.0, 7, epsilon=1e3, formulation="displacement")
+    st = _dlft(solved, 300e-6, 9.0, 7, epsilon=1e3, formulation="displacement")
     assert st.converged == (st.residual <= st.options.tol)
     if not st.converged:
         assert "not converged" in st.message
@@ -359,7 +362,7 @@ ROBUST_POINTS = [(6, 566e-6), (6, 570e-6), (6, 600e-6), (6, 620e-6), (6, 660e-6)
                  (9, 350e-6), (6, 1e-3), (6, 2e-3), (6, 841e-6), (9, 500e-6), (4, 2e-3), (3, 3e-3), (12, 200e-6)]
 
 
-def test_default_start_converges_over_a_grid_of_points():
+def test_default_start_converges_over_a_grid_of_points(solved):
     # measured: 15/15 converge at H = 15 from the default guess (14/15 at H = 25: 9 Hz
     # at 260 um, A = 1.04, fails and says so); each label is checked against the
     # exact steady state: stick-slip where it sticks, slip where it does not (the
@@ -368,7 +371,7 @@ def test_default_start_converges_over_a_grid_of_points():
     for f, a in ROBUST_POINTS:
         sol = solve_dlft(Y25, hbfric.Track.harmonic(a, f), DLFTOptions(harmonics=15))
         assert sol.converged, (f, a, sol.message)
-        ref = _exact(a, float(f))
+        ref = _exact(solved, a, float(f))
         expect = f"stick-slip({ref.stick_intervals_per_period})" if ref.stick_fraction > 0 else "slip"
         # near the stick/no-stick boundary the label is not reliable: at 9 Hz / 350 um
         # (exact stick fraction 0.10) the DLFT sticks 0.040 at H = 15, i.e. two runs of
@@ -389,12 +392,12 @@ def test_default_start_converges_over_a_grid_of_points():
 # Bounds ~2x.
 @pytest.mark.parametrize("amp,freq,tol", [(2e-3, 6.0, 1e-3), (1e-3, 6.0, 1.2e-2), (300e-6, 9.0, 7e-3),
                                           (566e-6, 6.0, 0.13)])
-def test_floquet_multipliers_against_the_exact_orbit(amp, freq, tol):
+def test_floquet_multipliers_against_the_exact_orbit(amp, freq, tol, solved):
     from hbfric import stability
 
-    ss = _exact(amp, freq)
+    ss = _exact(solved, amp, freq)
     ref = stability.floquet_of_trajectory(ss.trajectory, ss.t_section, ss.period)
-    sol = _dlft(amp, freq, 25)
+    sol = _dlft(solved, amp, freq, 25)
     assert sol.converged and sol.floquet is not None
     d = float(np.max(np.abs(np.sort_complex(sol.floquet_multipliers) - np.sort_complex(ref.multipliers))))
     assert d < tol, d
@@ -404,10 +407,10 @@ def test_floquet_multipliers_against_the_exact_orbit(amp, freq, tol):
     assert len(s["floquet_multipliers"]) == 2
 
 
-def test_segments_follow_the_stick_slip_pattern():
+def test_segments_follow_the_stick_slip_pattern(solved):
     from hbfric.dlft import segments_of_dlft
 
-    sol = _dlft(300e-6, 9.0, 25)
+    sol = _dlft(solved, 300e-6, 9.0, 25)
     segs = segments_of_dlft(sol)
     assert [s.phase for s in segs].count(0) == 2 and len(segs) == 4
     T = 1 / 9.0
@@ -415,7 +418,7 @@ def test_segments_follow_the_stick_slip_pattern():
     assert all(a.t1 == b.t0 for a, b in zip(segs, segs[1:]))
     stuck = sum(s.t1 - s.t0 for s in segs if s.phase == 0) / T
     assert abs(stuck - sol.stick_fraction) < 0.02  # the reversals' short stuck runs are not sticks
-    slip = [s.phase for s in _dlft(2e-3, 6.0, 25).floquet and segments_of_dlft(_dlft(2e-3, 6.0, 25))]
+    slip = [s.phase for s in _dlft(solved, 2e-3, 6.0, 25).floquet and segments_of_dlft(_dlft(solved, 2e-3, 6.0, 25))]
     assert sorted(slip) == [-1, 1]
 
 

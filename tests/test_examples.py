@@ -42,7 +42,15 @@ def test_crosscheck_example(tmp_path, name):
 
 def test_stability_example_locates_the_symmetry_breaking_and_the_attractor(tmp_path):
     out = _run("stability.py", "st", cwd=tmp_path)
-    assert "symmetry-breaking  A = 2.51111" in out  # regression value (tests/test_continuation.py confirms it)
+    (sb_line,) = [ln for ln in out.splitlines() if ln.startswith("symmetry-breaking  A = ")]
+    A_sb = float(sb_line.split()[3])
+    # regression value, not a confirmation: the located A of tests/regression/golden.json
+    # (its own branch runs to A = 5, this one to 4: the same point within the 1e-8 it is
+    # located to); tests/test_continuation.py confirms it with the exact time domain
+    from regression.make_golden import load
+
+    golden = load()["continuation.symmetry_breaking_A_y25_1p5Hz"]
+    assert A_sb == pytest.approx(golden["value"], rel=golden["rel"])
     lines = [ln for ln in out.splitlines() if ln.startswith("from rest")]
     assert "2 stick interval(s)" in lines[0] and "1 stick interval(s)" in lines[1]
     for f in ("branch_1.5Hz.csv", "branch_1.5Hz_asym.csv", "response_1.5Hz.png", "multipliers_1.5Hz.png"):

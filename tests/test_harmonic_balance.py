@@ -51,7 +51,6 @@ point, and from 1e-8 on the HB converges (``harmonic_balance._check_not_resonant
 
 from __future__ import annotations
 
-import functools
 import json
 import math
 
@@ -94,18 +93,22 @@ def _track(freq, amp):
     return hbfric.Track.harmonic(amp, freq)
 
 
-@functools.lru_cache(maxsize=None)
-def _steady(freq, amp):
-    ss = steady_state(Y25, _track(freq, amp))
+def _steady(solved, freq, amp):
+    """The exact steady state (once per session: the ``solved`` fixture)."""
+    ss = solved(steady_state, Y25, _track(freq, amp))
     assert ss.converged, ss.message
     return ss
 
 
-@functools.lru_cache(maxsize=None)
-def _hb(freq, amp, H, tail=True):
-    """HB from the exact steady state's topology and events (the documented default)."""
-    topo, z = guess_from_steady_state(_steady(freq, amp))
+def _hb_point(solved, freq, amp, H, tail):
+    topo, z = guess_from_steady_state(_steady(solved, freq, amp))
     return solve_hb(Y25, _track(freq, amp), HBOptions(harmonics=H, tail=tail), topology=topo, guess=z)
+
+
+def _hb(solved, freq, amp, H, tail=True):
+    """HB from the exact steady state's topology and events (the documented default),
+    once per session."""
+    return solved(_hb_point, solved, freq, amp, H, tail)
 
 
 def _rel(a, b):
@@ -200,10 +203,10 @@ def test_pure_slip_matches_den_hartog(freq, amp):
 
 
 @pytest.mark.parametrize("freq,amp", SLIP_POINTS)
-def test_pure_slip_tailed_matches_exact_steady_state_at_every_H(freq, amp):
-    ss = _steady(freq, amp)
+def test_pure_slip_tailed_matches_exact_steady_state_at_every_H(freq, amp, solved):
+    ss = _steady(solved, freq, amp)
     for H in H_LIST:
-        sol = _hb(freq, amp, H)
+        sol = _hb(solved, freq, amp, H)
         assert sol.converged and sol.consistent, (H, sol.message, sol.violations)
         e = _errors(sol, ss)
         assert max(e.values()) < TOL_SLIP_TAILED, (H, e)
@@ -211,10 +214,10 @@ def test_pure_slip_tailed_matches_exact_steady_state_at_every_H(freq, amp):
         assert max(e.values()) < 1e-5
 
 
-def test_default_solve_takes_topology_and_guess_from_the_time_domain():
+def test_default_solve_takes_topology_and_guess_from_the_time_domain(solved):
     for freq, amp in [(6.0, 1e-3), (6.0, 566e-6)]:
         auto = solve_hb(Y25, _track(freq, amp), HBOptions(harmonics=25))
-        ref = _hb(freq, amp, 25)
+        ref = _hb(solved, freq, amp, 25)
         assert auto.topology == ref.topology
         assert auto.converged and auto.consistent
         np.testing.assert_allclose(auto.event_tau, ref.event_tau, rtol=0, atol=1e-10)
@@ -234,9 +237,9 @@ ORDER_BAND = (0.85, 1.15)
 
 
 @pytest.mark.parametrize("freq,amp", SLIP_POINTS + STICK_POINTS)
-def test_plain_variant_converges_with_order_one(freq, amp):
-    ss = _steady(freq, amp)
-    errs = [_errors(_hb(freq, amp, H, tail=False), ss) for H in H_LIST]
+def test_plain_variant_converges_with_order_one(freq, amp, solved):
+    ss = _steady(solved, freq, amp)
+    errs = [_errors(_hb(solved, freq, amp, H, tail=False), ss) for H in H_LIST]
     for e in errs:
         assert 0 < e["u1"]  # the plain balance is not exact
     for key in ("u1", "events"):
@@ -248,23 +251,23 @@ def test_plain_variant_converges_with_order_one(freq, amp):
 
 
 @pytest.mark.parametrize("freq,amp", SLIP_POINTS + STICK_POINTS)
-def test_tailed_error_far_below_plain_at_every_H(freq, amp):
+def test_tailed_error_far_below_plain_at_every_H(freq, amp, solved):
     # measured ratio tailed/plain <= 1e-5 for every metric at every H (largest: the
     # peak of z'' at 9 Hz, 300 um, H = 7: 3.4e-8 vs 3.9e-3); 1e-4 leaves a factor 10.
-    ss = _steady(freq, amp)
+    ss = _steady(solved, freq, amp)
     for H in H_LIST:
-        et = _errors(_hb(freq, amp, H, tail=True), ss)
-        ep = _errors(_hb(freq, amp, H, tail=False), ss)
+        et = _errors(_hb(solved, freq, amp, H, tail=True), ss)
+        ep = _errors(_hb(solved, freq, amp, H, tail=False), ss)
         for key in ("u1", "rms_acc", "peak_acc", "rms_dq", "peak_dq", "events", "spectra"):
             # floor 1e-12: the tailed error may be at rounding level
             assert et[key] <= max(1e-4 * ep[key], 1e-12), (H, key, et[key], ep[key])
 
 
-def test_plain_variant_reproduces_the_issues_truncation_numbers():
+def test_plain_variant_reproduces_the_issues_truncation_numbers(solved):
     # peer codes measured the classical truncated balance (exact sign friction,
     # 2^18 samples) at 6 Hz, 2 mm: |X_1(u)| off by +0.47 % (H = 7), +0.17 % (21),
     # +0.09 % (41). The plain variant is that same truncated balance without sampling.
-    ss = _steady(6.0, 2e-3)
+    ss = _steady(solved, 6.0, 2e-3)
     topo, z = guess_from_steady_state(ss)
     for H, pct in [(7, 0.47), (21, 0.17), (41, 0.09)]:
         sol = solve_hb(Y25, _track(6.0, 2e-3), HBOptions(harmonics=H, tail=False), topology=topo, guess=z)
@@ -284,10 +287,10 @@ TOL_STICK_H25 = {"spectra": 1e-6, "u1": 1e-6, "rms_acc": 1e-7, "peak_acc": 1e-7,
 
 
 @pytest.mark.parametrize("freq,amp", STICK_POINTS)
-def test_stick_slip_tailed_matches_exact_steady_state(freq, amp):
-    ss = _steady(freq, amp)
+def test_stick_slip_tailed_matches_exact_steady_state(freq, amp, solved):
+    ss = _steady(solved, freq, amp)
     assert ss.stick_intervals_per_period == 2
-    sol = _hb(freq, amp, 25)
+    sol = _hb(solved, freq, amp, 25)
     assert sol.converged and sol.consistent, (sol.message, sol.violations)
     assert sol.topology.label == "stick-slip(2)" and sol.stick_intervals_per_period == 2
     assert sol.event_kind.count("stick") == 2 and sol.event_kind.count("breakaway") == 2
@@ -317,9 +320,9 @@ def test_stick_slip_tailed_matches_exact_steady_state(freq, amp):
 
 
 @pytest.mark.parametrize("freq,amp", STICK_POINTS)
-def test_stick_slip_tailed_converges_fast_in_H(freq, amp):
-    ss = _steady(freq, amp)
-    errs = [_errors(_hb(freq, amp, H), ss) for H in H_LIST]
+def test_stick_slip_tailed_converges_fast_in_H(freq, amp, solved):
+    ss = _steady(solved, freq, amp)
+    errs = [_errors(_hb(solved, freq, amp, H), ss) for H in H_LIST]
     floor = 1e-10  # ~10x the reference's own accuracy: below it errors are noise
     for key in ("u1", "rms_acc", "rms_dq", "stick_fraction", "events"):
         ys = [e[key] for e in errs]
@@ -333,10 +336,10 @@ def test_stick_slip_tailed_converges_fast_in_H(freq, amp):
 
 
 @pytest.mark.parametrize("freq,amp", STICK_POINTS)
-def test_stick_slip_newton_from_a_perturbed_guess(freq, amp):
-    ss = _steady(freq, amp)
+def test_stick_slip_newton_from_a_perturbed_guess(freq, amp, solved):
+    ss = _steady(solved, freq, amp)
     topo, z = guess_from_steady_state(ss)
-    ref = _hb(freq, amp, 13)
+    ref = _hb(solved, freq, amp, 13)
     g = np.array(z, float)
     for j, (kind, _) in zip([0, 3], topo.events):
         g[j] += 0.05  # stick start later
@@ -406,7 +409,7 @@ def test_track_with_a_second_harmonic():
 # (4) the locked state
 # --------------------------------------------------------------------------------
 @pytest.mark.parametrize("freq,A", [(6.0, 0.71), (9.0, 0.999), (4.5, 0.5)])
-def test_locked_state_for_A_at_most_one(freq, A):
+def test_locked_state_for_A_at_most_one(freq, A, solved):
     m = Y25
     amp = m.amplitude_for_ratio(A, freq)
     sol = solve_hb(m, _track(freq, amp), HBOptions(harmonics=7))
@@ -435,7 +438,7 @@ def test_locked_state_for_A_at_most_one(freq, A):
     assert sol.u1_amplitude == 0.0
     assert abs(sol.u_harmonics[0] - sol.stick_u[0]) == 0.0
     # the time domain agrees: locked, same rms
-    ss = _steady(freq, amp)
+    ss = _steady(solved, freq, amp)
     assert ss.locked and math.isclose(ss.rms_acc, sol.rms_acc, rel_tol=1e-9)
 
 
@@ -538,12 +541,12 @@ def test_exact_resonance_is_refused_with_a_clear_error():
 # --------------------------------------------------------------------------------
 # (6) a wrong topology is reported as such
 # --------------------------------------------------------------------------------
-def test_pure_slip_where_the_motion_sticks_is_inconsistent():
+def test_pure_slip_where_the_motion_sticks_is_inconsistent(solved):
     freq, amp = 6.0, 566e-6  # the exact motion sticks twice per period
     m = Y25
     assert amp < no_stick_threshold_amplitude(m.M, m.k, m.mu_s, m.mu_k, m.N, freq)
     assert for_model(m, amp, freq) is None  # Den Hartog: no non-stop motion at all
-    ss = _steady(freq, amp)
+    ss = _steady(solved, freq, amp)
     stick_starts = sorted(p for p, k in zip(ss.summary()["transition_phases_rad"], ss.transition_kinds)
                           if k == "stick")
     tr = _track(freq, amp)
@@ -567,11 +570,11 @@ def test_pure_slip_where_the_motion_sticks_is_inconsistent():
     # 3 pi/2) and are flagged; the exact ones and Den Hartog's 841 um do not converge
     assert n_flagged >= 1
     # the same check passes the true stick-slip solution
-    good = _hb(freq, amp, 13)
+    good = _hb(solved, freq, amp, 13)
     assert check_solution(good.topology, good.z, nondimensional(m, tr), 13, True) == ()
 
 
-def test_pure_slip_balance_that_exists_but_would_stick_is_flagged():
+def test_pure_slip_balance_that_exists_but_would_stick_is_flagged(solved):
     # 6 Hz, 800 um: Den Hartog's non-stop solution exists (u' > 0 between reversals)
     # but holds only 0.90 mu_s N at its reversals (< mu_s N), so the real motion
     # sticks there (the exact steady state has two short stick intervals). The tailed
@@ -582,7 +585,7 @@ def test_pure_slip_balance_that_exists_but_would_stick_is_flagged():
     assert dh is not None and dh.is_nonstop()
     hold = dh.reversal_hold_force / m.static_friction
     assert 0.85 < hold < 1.0
-    ss = _steady(freq, amp)
+    ss = _steady(solved, freq, amp)
     assert ss.stick_intervals_per_period == 2 and ss.stick_fraction > 0.01
     sol = solve_hb(m, _track(freq, amp), HBOptions(harmonics=13), topology=Topology.pure_slip(),
                    guess=_den_hartog_guess(dh, 0.2))
@@ -594,11 +597,11 @@ def test_pure_slip_balance_that_exists_but_would_stick_is_flagged():
         assert f"{hold:.6g} mu_s N" in v, (v, hold)
 
 
-def test_two_stick_where_the_motion_never_sticks_is_rejected():
+def test_two_stick_where_the_motion_never_sticks_is_rejected(solved):
     freq, amp = 6.0, 2e-3  # above the no-stick threshold: the exact motion never sticks
     m = Y25
     assert amp > no_stick_threshold_amplitude(m.M, m.k, m.mu_s, m.mu_k, m.N, freq)
-    ss = _steady(freq, amp)
+    ss = _steady(solved, freq, amp)
     assert ss.stick_fraction == 0.0
     td, tu = guess_from_steady_state(ss)[1]
     U = ss.peak_u / m.lock_zone
@@ -614,14 +617,14 @@ def test_two_stick_where_the_motion_never_sticks_is_rejected():
             assert sol.message.startswith("not converged")
 
 
-def test_events_out_of_order_are_a_reported_violation():
+def test_events_out_of_order_are_a_reported_violation(solved):
     # zero-length stick intervals at the reversals of the 2 mm pure-slip motion (the
     # natural start of a topology switch): Newton moves the events out of order.
     # Documented: a violated assumption is reported ("events out of order"), not raised
     # (until the harmonic_balance fix of 18:3x UTC this raised ValidationError("bounds")).
     freq, amp = 6.0, 2e-3
     m = Y25
-    ss = _steady(freq, amp)
+    ss = _steady(solved, freq, amp)
     td, tu = guess_from_steady_state(ss)[1]
     U = ss.peak_u / m.lock_zone
     sol = solve_hb(m, _track(freq, amp), HBOptions(harmonics=13), topology=Topology.two_stick(),
@@ -717,13 +720,13 @@ def test_bad_topology_is_rejected(events, field):
 # --------------------------------------------------------------------------------
 # (8) evaluate keeps the true jumps; summary
 # --------------------------------------------------------------------------------
-def test_evaluate_has_the_true_jumps_at_a_stick_start():
+def test_evaluate_has_the_true_jumps_at_a_stick_start(solved):
     freq, amp = 6.0, 566e-6
     m = Y25
-    ss = _steady(freq, amp)
+    ss = _steady(solved, freq, amp)
     traj = ss.trajectory
     T = ss.period
-    sol = _hb(freq, amp, 25)
+    sol = _hb(solved, freq, amp, 25)
     eps = 1e-6 * T
     starts = [t for t, k in zip(ss.transition_times, ss.transition_kinds) if k == "stick"]
     assert len(starts) == 2
@@ -742,7 +745,7 @@ def test_evaluate_has_the_true_jumps_at_a_stick_start():
     # at its own events, both variants jump exactly as the stick law says:
     # z'' goes from -(k u_s + s mu_k N)/M (slipping in direction s) to eta''
     for tail in (True, False):
-        s = _hb(freq, amp, 25, tail)
+        s = _hb(solved, freq, amp, 25, tail)
         for i, k in enumerate(s.event_kind):
             if k != "stick":
                 continue
@@ -758,8 +761,8 @@ def test_evaluate_has_the_true_jumps_at_a_stick_start():
             assert abs(e["v"][1]) < 1e-6 * s.omega * m.lock_zone  # u' = 0 at a slip end
 
 
-def test_evaluate_pure_slip_force_is_the_kinetic_square_wave():
-    sol = _hb(6.0, 2e-3, 25)
+def test_evaluate_pure_slip_force_is_the_kinetic_square_wave(solved):
+    sol = _hb(solved, 6.0, 2e-3, 25)
     t = np.linspace(0, 1 / 6.0, 400)
     e = sol.evaluate(t)
     # periodic: the same motion three periods later
@@ -773,7 +776,7 @@ def test_evaluate_pure_slip_force_is_the_kinetic_square_wave():
     assert np.all(e["phase"][moving] == np.sign(e["v"][moving]))
 
 
-STEADY_KEYS = set(_steady(6.0, 1e-3).summary())
+STEADY_KEYS = set(steady_state(Y25, _track(6.0, 1e-3)).summary())
 HB_EXTRA = {"harmonics", "method", "topology", "residual", "iterations", "converged"}
 # keys of the time-domain summary that HBSolution.summary() lacks (bug, see the xfail)
 MISSING_NOW = {"transition_times_s", "transition_phases_rad", "transition_kinds", "locked"}
@@ -783,8 +786,8 @@ MISSING_NOW |= {"periods_run", "period_multiple", "floquet_multipliers", "max_ab
 
 
 @pytest.mark.parametrize("freq,amp", [(6.0, 1e-3), (6.0, 566e-6)])
-def test_summary_has_the_time_domain_keys_that_exist_and_the_hb_keys(freq, amp):
-    sol = _hb(freq, amp, 25)
+def test_summary_has_the_time_domain_keys_that_exist_and_the_hb_keys(freq, amp, solved):
+    sol = _hb(solved, freq, amp, 25)
     S = sol.summary()
     json.dumps(S)  # JSON-ready
     assert HB_EXTRA <= set(S)
@@ -792,7 +795,7 @@ def test_summary_has_the_time_domain_keys_that_exist_and_the_hb_keys(freq, amp):
     assert S["harmonics"] == 25 and S["method"] == "events" and S["topology"] == sol.topology.label
     assert S["converged"] is True and S["iterations"] == sol.iterations and S["residual"] == sol.residual
     # values agree with the exact steady state's summary (tolerances of the tests above)
-    T = _steady(freq, amp).summary()
+    T = _steady(solved, freq, amp).summary()
     for key in ("rms_acc_m_s2", "peak_acc_m_s2", "rms_dq_N", "peak_dq_N", "u1_amplitude_m", "peak_u_m"):
         assert math.isclose(S[key], T[key], rel_tol=1e-6), key
     assert abs(S["u1_phase_rad"] - T["u1_phase_rad"]) < 1e-6
@@ -803,8 +806,8 @@ def test_summary_has_the_time_domain_keys_that_exist_and_the_hb_keys(freq, amp):
     assert S["freq_hz"] == T["freq_hz"] and S["amp_m"] == T["amp_m"] and S["A"] == T["A"]
 
 
-def test_summary_has_all_keys_of_the_time_domain_summary():
-    S = _hb(6.0, 566e-6, 25).summary()
+def test_summary_has_all_keys_of_the_time_domain_summary(solved):
+    S = _hb(solved, 6.0, 566e-6, 25).summary()
     td_only = {"periods_run", "period_multiple", "floquet_multipliers", "max_abs_multiplier", "stable"}
     assert (STEADY_KEYS - td_only) | HB_EXTRA <= set(S), STEADY_KEYS - set(S)
 
@@ -840,8 +843,7 @@ def _slip_ends_of(traj):
     return traj.events.t[keep], traj.events.u[keep]
 
 
-@functools.lru_cache(maxsize=None)
-def _attractor(model, freq, A, k, n_run=200):
+def _attractor_orbit(model, freq, A, k, n_run=200):
     """Exact period-``k`` orbit reached from rest: ``(trajectory from the section over
     1.3 k T, t_section, k T)``."""
     from hbfric.timedomain import simulate
@@ -871,6 +873,11 @@ def _attractor(model, freq, A, k, n_run=200):
     return simulate(model, track, 1.3 * P, u0=x[1], v0=0.0, t0=x[0]), float(x[0]), P
 
 
+def _attractor(solved, model, freq, A, k):
+    """:func:`_attractor_orbit`, once per session."""
+    return solved(_attractor_orbit, model, freq, A, k)
+
+
 def _exact_metrics(traj, t_sec, P, k):
     """u at the excitation frequency (harmonic k of 2 pi / P), rms z'', event phases
     (rad of (2 pi / P) t, mod 2 pi) and kinds, Floquet multipliers."""
@@ -889,10 +896,10 @@ def _exact_metrics(traj, t_sec, P, k):
     return Xu, metrics.rms(e.z_acc, wts, P), ph, kinds, fq
 
 
-def _hb_on_attractor(model, freq, A, k, H, mirror=False):
+def _hb_on_attractor(solved, model, freq, A, k, H, mirror=False):
     from hbfric.harmonic_balance import guess_from_trajectory
 
-    traj, t_sec, P = _attractor(model, freq, A, k)
+    traj, t_sec, P = _attractor(solved, model, freq, A, k)
     topo, z = guess_from_trajectory(traj, t_sec, k)
     if mirror:  # u -> -u half a track period later (a single-harmonic track)
         topo, z = _mirrored(topo, z, k)
@@ -913,8 +920,8 @@ def _mirrored(topo, z, k):
     return Topology(tuple(ev)), np.array(out)
 
 
-def _attractor_errors(sol, model, freq, A, k, mirror=False):
-    traj, t_sec, P = _attractor(model, freq, A, k)
+def _attractor_errors(solved, sol, model, freq, A, k, mirror=False):
+    traj, t_sec, P = _attractor(solved, model, freq, A, k)
     Xu, rms, ph, kinds, fq = _exact_metrics(traj, t_sec, P, k)
     if mirror:
         ph = np.mod(ph + math.pi / k, TWO_PI)  # the mirror image half a track period later
@@ -946,11 +953,11 @@ ASYM = [(Y25, 1.5, 3.0, False, 3e-8), (Y25, 1.5, 3.0, True, 3e-8), (MU3, 1.2, 1.
 
 
 @pytest.mark.parametrize("model,freq,A,mirror,tol_ev", ASYM)
-def test_asymmetric_attractor_matches_the_exact_time_domain(model, freq, A, mirror, tol_ev):
-    sol = _hb_on_attractor(model, freq, A, 1, 25, mirror)
-    e = _attractor_errors(sol, model, freq, A, 1, mirror)
+def test_asymmetric_attractor_matches_the_exact_time_domain(model, freq, A, mirror, tol_ev, solved):
+    sol = _hb_on_attractor(solved, model, freq, A, 1, 25, mirror)
+    e = _attractor_errors(solved, sol, model, freq, A, 1, mirror)
     print(e)
-    traj, t_sec, P = _attractor(model, freq, A, 1)
+    traj, t_sec, P = _attractor(solved, model, freq, A, 1)
     # the attractor is not symmetric: no u(t + T/2) = -u(t)
     from hbfric import stability
     assert not stability.floquet_of_trajectory(traj, t_sec, P).symmetric
@@ -958,11 +965,11 @@ def test_asymmetric_attractor_matches_the_exact_time_domain(model, freq, A, mirr
     assert sol.stable is True and e["stable_td"] is True
 
 
-def test_one_stick_one_reversal_topology_and_its_mirror():
+def test_one_stick_one_reversal_topology_and_its_mirror(solved):
     # the reproducer: one stick + one reversal per period, and the mirror image, both
     # orbits of the exact dynamics (one reached from rest, one by symmetry)
-    a = _hb_on_attractor(Y25, 1.5, 3.0, 1, 25)
-    b = _hb_on_attractor(Y25, 1.5, 3.0, 1, 25, mirror=True)
+    a = _hb_on_attractor(solved, Y25, 1.5, 3.0, 1, 25)
+    b = _hb_on_attractor(solved, Y25, 1.5, 3.0, 1, 25, mirror=True)
     assert a.topology == Topology((("stick", -1), ("reversal", 1)))
     assert b.topology == Topology((("stick", 1), ("reversal", -1)))
     # mirror: u_b(t) = -u_a(t - T/2) -> X_n(b) = (-1)^(n+1) X_n(a)
@@ -981,12 +988,12 @@ def test_one_stick_one_reversal_topology_and_its_mirror():
 # (H counts harmonics of omega / k: H / k per excitation harmonic.) Tolerances: ~3x.
 # The k = 3 orbit has 10 sticks (30 unknowns): its casadi graph takes ~15 s to build,
 # so only H = 24 is tested; the higher H are from the same helpers, run by hand.
-def test_period_two_attractor_and_its_convergence_in_H():
+def test_period_two_attractor_and_its_convergence_in_H(solved):
     errs = {}
     for H in (16, 32):
-        sol = _hb_on_attractor(MU3, 1.2, 4.0, 2, H)
+        sol = _hb_on_attractor(solved, MU3, 1.2, 4.0, 2, H)
         assert sol.period_multiple == 2 and sol.summary()["period_multiple"] == 2
-        errs[H] = _attractor_errors(sol, MU3, 1.2, 4.0, 2)
+        errs[H] = _attractor_errors(solved, sol, MU3, 1.2, 4.0, 2)
     print(errs)
     assert errs[16]["u_k"] < 2.5e-6 and errs[16]["rms_acc"] < 3e-7 and errs[16]["multipliers"] < 1.2e-4
     assert errs[32]["u_k"] < 6e-8 and errs[32]["rms_acc"] < 8e-9 and errs[32]["multipliers"] < 4e-6
@@ -999,9 +1006,9 @@ def test_period_two_attractor_and_its_convergence_in_H():
     assert abs(sol.u_harmonics[1]) > 1e-3 * sol.u1_amplitude
 
 
-def test_period_three_attractor():
-    sol = _hb_on_attractor(MU3, 0.5, 5.0, 3, 24)
-    e = _attractor_errors(sol, MU3, 0.5, 5.0, 3)
+def test_period_three_attractor(solved):
+    sol = _hb_on_attractor(solved, MU3, 0.5, 5.0, 3, 24)
+    e = _attractor_errors(solved, sol, MU3, 0.5, 5.0, 3)
     print(e)
     assert sol.topology.n_stick == 10 and len(sol.event_tau) == 20
     assert e["u_k"] < 3e-5 and e["rms_acc"] < 1.5e-7 and e["multipliers"] < 4e-4, e
@@ -1018,12 +1025,12 @@ def test_period_three_attractor():
 # assertion. Tolerances: 5x.
 @pytest.mark.parametrize("freq,amp,tol", [(6.0, 2e-3, 1e-12), (6.0, 1e-3, 1e-12), (6.0, 566e-6, 4e-9),
                                           (9.0, 300e-6, 4e-9)])
-def test_floquet_multipliers_match_the_exact_orbit(freq, amp, tol):
+def test_floquet_multipliers_match_the_exact_orbit(freq, amp, tol, solved):
     from hbfric import stability
 
-    ss = _steady(freq, amp)
+    ss = _steady(solved, freq, amp)
     ref = stability.floquet_of_trajectory(ss.trajectory, ss.t_section, ss.period)
-    sol = _hb(freq, amp, 25)
+    sol = _hb(solved, freq, amp, 25)
     d = float(np.max(np.abs(np.sort_complex(sol.floquet_multipliers) - np.sort_complex(ref.multipliers))))
     print(freq, amp, d, sol.floquet_multipliers)
     assert d < tol
@@ -1041,9 +1048,9 @@ def test_locked_state_is_neutrally_stable():
     assert sol.max_abs_multiplier == 1.0
 
 
-def test_not_converged_has_no_floquet():
+def test_not_converged_has_no_floquet(solved):
     freq, amp = 6.0, 566e-6
-    topo, z = guess_from_steady_state(_steady(freq, amp))
+    topo, z = guess_from_steady_state(_steady(solved, freq, amp))
     sol = solve_hb(Y25, _track(freq, amp), HBOptions(harmonics=25, max_iter=1), topology=topo,
                    guess=np.asarray(z) + 0.05)
     assert not sol.converged
@@ -1071,13 +1078,13 @@ def test_period_multiple_needs_enough_harmonics_and_a_guess():
     assert _field(ei) == "guess"
 
 
-def test_default_guess_of_a_period_two_attractor_comes_from_the_steady_state():
+def test_default_guess_of_a_period_two_attractor_comes_from_the_steady_state(solved):
     # hbfric.steady.steady_state returns the period-2 attractor: solve_hb with
     # period_multiple=2 and no guess starts from it and finds the same orbit as the
     # guess from this file's own run (to the H = 16 accuracy measured above)
     track = hbfric.Track.harmonic(MU3.amplitude_for_ratio(4.0, 1.2), 1.2)
     sol = solve_hb(MU3, track, HBOptions(harmonics=16, period_multiple=2))
-    ref = _hb_on_attractor(MU3, 1.2, 4.0, 2, 16)
+    ref = _hb_on_attractor(solved, MU3, 1.2, 4.0, 2, 16)
     assert sol.converged and sol.consistent and sol.period_multiple == 2
     assert sol.u1_amplitude == pytest.approx(ref.u1_amplitude, rel=1e-12)
     assert sol.rms_acc == pytest.approx(ref.rms_acc, rel=1e-12)
@@ -1086,21 +1093,21 @@ def test_default_guess_of_a_period_two_attractor_comes_from_the_steady_state():
     assert _field(ei) == "guess" and "period_multiple=2" in str(ei.value)
 
 
-def test_period_one_orbit_solved_as_period_two_is_the_same_orbit():
+def test_period_one_orbit_solved_as_period_two_is_the_same_orbit(solved):
     # a period-T orbit is also 2T-periodic: the period-2 balance at H = 14 finds it with
     # the odd harmonics (of omega / 2) zero and the even ones those of the period-1
     # balance at H = 7 (the same equations: harmonic 2m of omega / 2 is harmonic m of
     # omega, and the tails cover the same orders), to rounding
     from hbfric.harmonic_balance import guess_from_trajectory
 
-    ss = _steady(6.0, 566e-6)
+    ss = _steady(solved, 6.0, 566e-6)
     from hbfric.timedomain import simulate
 
     run = simulate(Y25, ss.track, 2.5 * ss.period, u0=ss.trajectory.seg_u0[0], t0=ss.t_section)
     topo, z = guess_from_trajectory(run, ss.t_section, 2)
     assert topo.n_stick == 4
     s2 = solve_hb(Y25, ss.track, HBOptions(harmonics=14, period_multiple=2), topology=topo, guess=z)
-    s1 = _hb(6.0, 566e-6, 7)
+    s1 = _hb(solved, 6.0, 566e-6, 7)
     assert s2.converged and s2.consistent
     assert np.max(np.abs(s2.u_harmonics[1::2])) < 1e-9 * s2.u1_amplitude
     np.testing.assert_allclose(s2.u_harmonics[0::2], s1.u_harmonics, rtol=0, atol=1e-9 * s1.u1_amplitude)
@@ -1112,7 +1119,7 @@ def test_period_one_orbit_solved_as_period_two_is_the_same_orbit():
 
 # peaks in the end cell of a smooth piece
 # --------------------------------------------------------------------------------
-def test_hb_peak_in_the_end_cell_of_a_piece():
+def test_hb_peak_in_the_end_cell_of_a_piece(solved):
     # 2.9 Hz, 5 mm, pure slip: the peak of dQ lies in the last sampling cell of a slip
     # phase; reference: dense evaluation of the same HB reconstruction (1e5 points per
     # period plus a bounded refinement, tests/dense_reference.py), independent of
@@ -1128,7 +1135,7 @@ def test_hb_peak_in_the_end_cell_of_a_piece():
     for attr, got in (("dQ", sol.peak_dq), ("z_acc", sol.peak_acc), ("u", sol.peak_u)):
         ref = dense_peak_abs(lambda t: sol.evaluate(t)[attr], bps, 0.0, T, n_total=100_000)
         assert got == pytest.approx(ref, rel=1e-9), attr
-    assert sol.peak_dq == pytest.approx(_steady(2.9, 5e-3).peak_dq, rel=1e-9)
+    assert sol.peak_dq == pytest.approx(_steady(solved, 2.9, 5e-3).peak_dq, rel=1e-9)
 
 
 # --------------------------------------------------------------------------------

@@ -14,7 +14,6 @@ of margin for conditioning and quadrature (measured agreement: < 2e-11).
 
 from __future__ import annotations
 
-import functools
 import math
 
 import numpy as np
@@ -29,10 +28,10 @@ Y25 = hbfric.preset("y25-empty")
 REL = 1e-9  # see the module docstring
 
 
-@functools.lru_cache(maxsize=None)
-def _steady(amp, freq, c=0.0):
+def _steady(solved, amp, freq, c=0.0):
+    """The exact steady state (once per session: the ``solved`` fixture)."""
     model = Y25 if c == 0.0 else Y25.with_(c=c)
-    return steady_state(model, hbfric.Track.harmonic(amp, freq))
+    return solved(steady_state, model, hbfric.Track.harmonic(amp, freq))
 
 
 def _threshold(freq):
@@ -153,13 +152,13 @@ DH_CASES = [
 
 
 @pytest.mark.parametrize("freq, factor", DH_CASES)
-def test_den_hartog_pure_slip(freq, factor):
+def test_den_hartog_pure_slip(freq, factor, solved):
     amp = factor * _threshold(freq)
     d = for_model(Y25, amp, freq)
     assert d is not None and d.is_nonstop()
     # above the threshold the reversal hold force exceeds mu_s N: no stick is possible
     assert d.reversal_hold_force > Y25.static_friction
-    ss = _steady(amp, freq)
+    ss = _steady(solved, amp, freq)
     assert ss.converged and not ss.locked
     assert ss.stick_intervals_per_period == 0 and ss.stick_fraction == 0.0
     # peak displacement = Den Hartog's amplitude U
@@ -174,11 +173,11 @@ def test_den_hartog_pure_slip(freq, factor):
 
 
 @pytest.mark.parametrize("freq, factor", [(6.0, 2.0), (9.0, 1.05)])
-def test_energy_balance_pure_slip_equals_4FU(freq, factor):
+def test_energy_balance_pure_slip_equals_4FU(freq, factor, solved):
     # Over a period: int -M eta'' u' dt = int F u' dt (c = 0), and for the non-stop
     # motion both equal 4 mu_k N U (Den Hartog). 1e-9: module docstring.
     amp = factor * _threshold(freq)
-    ss = _steady(amp, freq)
+    ss = _steady(solved, amp, freq)
     d = for_model(Y25, amp, freq)
     w_in, w_f, w_c = _works(ss)
     assert w_c == 0.0
@@ -196,11 +195,11 @@ C10 = 0.1 * 2.0 * math.sqrt(Y25.k * Y25.M)  # 10 % of critical damping
     "amp, freq, c",
     [(566e-6, 6.0, 0.0), (700e-6, 9.0, 0.0), (566e-6, 6.0, C10), (841e-6, 6.0, C10), (2e-3, 6.0, C10)],
 )
-def test_energy_balance(amp, freq, c):
+def test_energy_balance(amp, freq, c, solved):
     # int -M eta'' u' dt = int F u' dt + c int u'^2 dt over one period: the change of
     # the mechanical energy over a closed orbit is zero. While stuck u' = 0 adds
     # nothing. Relative tolerance 1e-9 of the input work (module docstring).
-    ss = _steady(amp, freq, c)
+    ss = _steady(solved, amp, freq, c)
     assert ss.converged
     w_in, w_f, w_c = _works(ss)
     assert w_in > 0 and w_f > 0
@@ -213,11 +212,11 @@ def test_energy_balance(amp, freq, c):
     "amp, freq, c",
     [(566e-6, 6.0, 0.0), (841e-6, 6.0, 0.0), (300e-6, 9.0, 0.0), (566e-6, 6.0, C10), (2e-3, 6.0, C10)],
 )
-def test_half_period_antisymmetry(amp, freq, c):
+def test_half_period_antisymmetry(amp, freq, c, solved):
     # u(t + T/2) = -u(t) (and for u', F): the equation is odd under u -> -u,
     # t -> t + T/2 for a single harmonic. Absolute tolerance 1e-9 of the scale
     # (peak |u|, peak |u'|, mu_s N): converged fixed point to 1e-11.
-    ss = _steady(amp, freq, c)
+    ss = _steady(solved, amp, freq, c)
     assert ss.converged
     T = ss.period
     t = ss.t_section + np.linspace(0.0, 0.5 * T, 1001)[1:-1]
@@ -236,14 +235,14 @@ def test_half_period_antisymmetry(amp, freq, c):
 # the locked state (A <= 1) and the jump at breakaway
 # --------------------------------------------------------------------------------
 @pytest.mark.parametrize("A, freq", [(0.2, 6.0), (0.9, 6.0), (1.0 - 1e-9, 6.0), (0.999, 9.0), (0.5, 3.0)])
-def test_locked_for_A_at_most_one(A, freq):
+def test_locked_for_A_at_most_one(A, freq, solved):
     # A <= 1: |M eta''| <= mu_s N at u = 0, so the suspension never slips: u = 0,
     # z'' = eta'', dQ = (M + m) eta''. Closed forms: peak |z''| = w^2 eta0,
     # rms = w^2 eta0/sqrt(2), peak dQ = (M + m) w^2 eta0. 1e-9: quadrature/peak search
     # are exact to rounding for a pure sinusoid.
     m = Y25
     amp = m.amplitude_for_ratio(A, freq)
-    ss = _steady(amp, freq)
+    ss = _steady(solved, amp, freq)
     assert ss.locked and ss.converged
     assert ss.A == pytest.approx(A, rel=1e-12)
     assert ss.peak_u == 0.0
@@ -255,12 +254,12 @@ def test_locked_for_A_at_most_one(A, freq):
     assert ss.dq_over_q0 == pytest.approx((m.M + m.m) * acc / m.Q0, rel=REL)
 
 
-def test_jump_just_above_breakaway():
+def test_jump_just_above_breakaway(solved):
     # mu_s > mu_k: once the static limit is exceeded the kinetic force is 310 N lower,
     # so the slip is finite even for A = 1 + 1e-9 (the response jumps at A = 1).
     # Measured: peak |u| = 19.99 um; assert > 10 um (an infinitesimal slip would fail).
     amp = Y25.amplitude_for_ratio(1.0 + 1e-9, 6.0)
-    ss = _steady(amp, 6.0)
+    ss = _steady(solved, amp, 6.0)
     assert ss.converged and not ss.locked
     assert ss.stick_intervals_per_period == 2
     assert ss.peak_u > 10e-6
@@ -269,9 +268,9 @@ def test_jump_just_above_breakaway():
 # --------------------------------------------------------------------------------
 # stick-slip at 6 Hz, 566 um (the paper's Fig. 6)
 # --------------------------------------------------------------------------------
-def test_stick_slip_566um_two_stick_intervals_and_stick_law():
+def test_stick_slip_566um_two_stick_intervals_and_stick_law(solved):
     m = Y25
-    ss = _steady(566e-6, 6.0)
+    ss = _steady(solved, 566e-6, 6.0)
     T = ss.period
     assert ss.converged and not ss.locked
     assert ss.A == pytest.approx(566e-6 / 563.4111e-6, rel=1e-6)  # eta0 / eta0(A = 1)
@@ -302,12 +301,12 @@ def test_stick_slip_566um_two_stick_intervals_and_stick_law():
 
 
 @pytest.mark.parametrize("freq", [4.0, 6.0, 9.0, 12.0])
-def test_no_stick_threshold_matches_den_hartog(freq):
+def test_no_stick_threshold_matches_den_hartog(freq, solved):
     # Closed-form threshold eta0* (tests/den_hartog.py): 0.2 % below it the exact
     # motion sticks twice a period, 0.2 % above it never (measured: the switch is
     # sharp to 0.1 %).
     thr = _threshold(freq)
-    below, above = _steady(thr * 0.998, freq), _steady(thr * 1.002, freq)
+    below, above = _steady(solved, thr * 0.998, freq), _steady(solved, thr * 1.002, freq)
     assert below.converged and above.converged
     assert below.stick_intervals_per_period == 2
     assert above.stick_intervals_per_period == 0

@@ -22,7 +22,6 @@ the test asserts the model's answer and says so (the README reports these number
 
 from __future__ import annotations
 
-import functools
 import math
 
 import numpy as np
@@ -43,15 +42,15 @@ def _dither(amp):
     return hbfric.Track.harmonic(dither_amp_m=amp, dither_freq_hz=90.0)
 
 
-@functools.lru_cache(maxsize=None)
-def _run(amp, duration):
+def _run(solved, amp, duration):
+    """Free (amp = 0) or dithered run from 14 z_l, once per session (``solved`` fixture)."""
     track = hbfric.Track.flat() if amp == 0.0 else _dither(amp)
-    return simulate(Y25, track, duration, u0=14 * ZL)
+    return solved(simulate, Y25, track, duration, u0=14 * ZL)
 
 
-@functools.lru_cache(maxsize=None)
-def _steady(amp, freq):
-    return steady_state(Y25, hbfric.Track.harmonic(amp, freq))
+def _steady(solved, amp, freq):
+    """The exact steady state, once per session."""
+    return solved(steady_state, Y25, hbfric.Track.harmonic(amp, freq))
 
 
 def _half_period_envelope(traj, n_half):
@@ -71,8 +70,8 @@ def _half_period_envelope(traj, n_half):
 # --------------------------------------------------------------------------------
 # claim 1: free vibration from 14 z_l
 # --------------------------------------------------------------------------------
-def test_claim1_free_vibration_linear_decay_stops_after_8_half_periods():
-    r = _run(0.0, 3.0)
+def test_claim1_free_vibration_linear_decay_stops_after_8_half_periods(solved):
+    r = _run(solved, 0.0, 3.0)
     ev = r.events
     kinds = list(ev.kind)
     # 7 reversals, then the 8th slip end sticks for good
@@ -96,8 +95,8 @@ def test_claim1_free_vibration_linear_decay_stops_after_8_half_periods():
 # --------------------------------------------------------------------------------
 # claim 2: 90 Hz dither of 10 um: linear, then exponential-like decay; never stops
 # --------------------------------------------------------------------------------
-def test_claim2_dither_10um_never_stops():
-    r = _run(10e-6, 25.0)
+def test_claim2_dither_10um_never_stops(solved):
+    r = _run(solved, 10e-6, 25.0)
     # the dither's inertia force (7435 N) exceeds mu_s N (1862 N): a permanent stick
     # is impossible, and the exact motion indeed never comes to rest
     assert _dither(10e-6).max_inertia_force(Y25.M) > Y25.static_friction
@@ -109,8 +108,8 @@ def test_claim2_dither_10um_never_stops():
     assert r.events.t[-1] > r.t_end - 1.0 / 90.0
 
 
-def test_claim2_dither_10um_decay_linear_then_exponential():
-    r = _run(10e-6, 25.0)
+def test_claim2_dither_10um_decay_linear_then_exponential(solved):
+    r = _run(solved, 10e-6, 25.0)
     env = _half_period_envelope(r, 16)
     dec = -np.diff(env)
     ratio = env[1:] / env[:-1]
@@ -130,19 +129,17 @@ def test_claim2_dither_10um_decay_linear_then_exponential():
 # --------------------------------------------------------------------------------
 # claim 3: 90 Hz dither of 1.75 um: the lock zone stops the motion
 # --------------------------------------------------------------------------------
-def test_claim3_dither_1p75um_stops():
-    r = _run(1.75e-6, 12.0)
+def test_claim3_dither_1p75um_stops(solved):
+    r = _run(solved, 1.75e-6, 12.0)
     track = _dither(1.75e-6)
     assert r.stopped
-    # model result (the paper gives no time): rest for good at t = 9.1883 s; each
-    # event is exact to rounding and the time is the same with 4x finer bracketing,
-    # so a 1 ms band (a tenth of a dither period) pins the dither cycle that stops it
-    assert r.stop_time == pytest.approx(9.18832, abs=1e-3)
+    # model result (the paper gives no time): rest for good at t = 9.1883 s, at
+    # u = 0.6754 mm; both are regression values (tests/regression/test_paper.py)
+    assert 8 * HALF < r.stop_time < r.t_end
     # at rest inside the lock zone, within the dither-reduced lock zone
     # (mu_s N - M a w^2)/k = 0.6754 mm that makes the stick permanent
     reduced = (Y25.static_friction - track.max_inertia_force(Y25.M)) / Y25.k
     assert abs(r.final_u) <= reduced < ZL
-    assert abs(r.final_u) == pytest.approx(0.67538e-3, rel=1e-4)
     # the free decay itself is barely changed: 8 half periods, the last reversal at
     # 1.330 s inside the lock zone (time within 1 ms and |u| within 1 % of claim 1)
     rev = np.array([kd == "reversal" for kd in r.events.kind])
@@ -167,19 +164,20 @@ def test_claim3_lock_zone_needs_small_dither():
 # --------------------------------------------------------------------------------
 # claims 4 and 5: forced 6 Hz, 566 um (stick/slip) and 841 um (no stick)
 # --------------------------------------------------------------------------------
-def test_claim4_566um_two_stick_slip_sequences_per_period():
-    ss = _steady(566e-6, 6.0)
+def test_claim4_566um_two_stick_slip_sequences_per_period(solved):
+    ss = _steady(solved, 566e-6, 6.0)
     assert ss.converged and not ss.locked
     assert ss.stick_intervals_per_period == 2
     kinds = list(ss.transition_kinds)
     assert sorted(kinds) == ["breakaway", "breakaway", "stick", "stick"]
-    # model numbers (for the README): stick fraction 0.588
-    assert ss.stick_fraction == pytest.approx(0.5877, abs=5e-4)
+    # model number (for the README): stick fraction 0.588, a regression value
+    # (tests/regression/test_paper.py)
+    assert 0.0 < ss.stick_fraction < 1.0
 
 
-def test_claim4_566um_sudden_jumps_of_acceleration_and_contact_force():
+def test_claim4_566um_sudden_jumps_of_acceleration_and_contact_force(solved):
     m = Y25
-    ss = _steady(566e-6, 6.0)
+    ss = _steady(solved, 566e-6, 6.0)
     tr = ss.trajectory
     dF_break = (m.mu_s - m.mu_k) * m.N  # 310 N
     for t, kd in zip(tr.events.t, tr.events.kind):
@@ -201,26 +199,26 @@ def test_claim4_566um_sudden_jumps_of_acceleration_and_contact_force():
             assert abs(jump_F) > 0.2 * m.static_friction
 
 
-def test_claim4_566um_peaks_versus_rigid_ride():
+def test_claim4_566um_peaks_versus_rigid_ride(solved):
     # The paper: "high peaks". The exact model: the peaks sit at the breakaway
     # instants (while stuck z'' = eta'') and are 1.5 % BELOW the rigid (locked) ride's
     # w^2 eta0 = 0.804 m/s^2 and (M + m) w^2 eta0 = 2393 N. Measured: 0.7924 m/s^2,
-    # 2357 N, dQ/Q0 = 0.081. Tolerances: half a unit of the last digit quoted.
+    # 2357 N, dQ/Q0 = 0.081: regression values (tests/regression/test_paper.py); the
+    # verification here is the comparison with the rigid ride and the breakaway
+    # instants, and dQ/Q0 = peak dQ / Q0.
     m = Y25
-    ss = _steady(566e-6, 6.0)
+    ss = _steady(solved, 566e-6, 6.0)
     w2e = (2 * math.pi * 6.0) ** 2 * 566e-6
-    assert ss.peak_acc == pytest.approx(0.7924, abs=5e-5)
-    assert ss.peak_dq == pytest.approx(2357.3, abs=0.05)
-    assert ss.dq_over_q0 == pytest.approx(0.0808, abs=5e-5)
     assert ss.peak_acc < w2e and ss.peak_dq < (m.M + m.m) * w2e
+    assert ss.dq_over_q0 == pytest.approx(ss.peak_dq / m.Q0, rel=1e-12)
     tb = [t for t, kd in zip(ss.trajectory.events.t, ss.trajectory.events.kind) if kd == "breakaway"]
     before = ss.trajectory.evaluate(np.array(tb) - 1e-12)
     np.testing.assert_allclose(np.abs(before.z_acc), ss.peak_acc, rtol=1e-9)
 
 
-def test_claim5_841um_stick_sequences_disappear():
+def test_claim5_841um_stick_sequences_disappear(solved):
     for amp in (841e-6, 840e-6):  # the text's and the caption's amplitude
-        ss = _steady(amp, 6.0)
+        ss = _steady(solved, amp, 6.0)
         assert ss.converged and not ss.locked
         assert ss.stick_intervals_per_period == 0 and ss.stick_fraction == 0.0
         assert all(kd == "reversal" for kd in ss.transition_kinds)
@@ -230,10 +228,10 @@ def test_claim5_841um_stick_sequences_disappear():
     assert 566e-6 < thr < 840e-6
 
 
-def test_fig6_caption_560um_is_locked():
+def test_fig6_caption_560um_is_locked(solved):
     # The caption's 560 um is below breakaway (A = 0.9939): the exact model stays
     # locked, so Fig. 6 must be the text's 566 um.
-    ss = _steady(560e-6, 6.0)
+    ss = _steady(solved, 560e-6, 6.0)
     assert ss.A == pytest.approx(0.9939, abs=5e-5)
     assert ss.locked and ss.stick_fraction == 1.0 and ss.peak_u == 0.0
 
@@ -241,42 +239,42 @@ def test_fig6_caption_560um_is_locked():
 # --------------------------------------------------------------------------------
 # claim 6 (pointwise; the continuation is another issue)
 # --------------------------------------------------------------------------------
-def _at(A, f):
-    return _steady(Y25.amplitude_for_ratio(A, f), f)
+def _at(solved, A, f):
+    return _steady(solved, Y25.amplitude_for_ratio(A, f), f)
 
 
 @pytest.mark.parametrize("A", [1.2, 1.5, 2.0, 3.0, 6.0, 12.0])
-def test_claim6_contact_force_higher_at_9hz(A):
+def test_claim6_contact_force_higher_at_9hz(A, solved):
     # holds for rms and peak at every A tested (measured e.g. A = 3: rms 2030 vs
     # 1912 N, peak 2550 vs 2153 N)
-    s6, s9 = _at(A, 6.0), _at(A, 9.0)
+    s6, s9 = _at(solved, A, 6.0), _at(solved, A, 9.0)
     assert s6.converged and s9.converged
     assert s9.rms_dq > s6.rms_dq
     assert s9.peak_dq > s6.peak_dq
 
 
 @pytest.mark.parametrize("A", [2.0, 3.0, 6.0, 12.0])
-def test_claim6_acceleration_higher_at_6hz_away_from_breakaway(A):
+def test_claim6_acceleration_higher_at_6hz_away_from_breakaway(A, solved):
     # holds for the peak from A ~ 1.28 and for the rms from A ~ 1.52 on (measured
     # A = 1.5: rms 0.6566 vs 0.6587, i.e. not yet; A = 3: rms 0.821 vs 0.682,
     # peak 1.400 vs 0.940 m/s^2)
-    s6, s9 = _at(A, 6.0), _at(A, 9.0)
+    s6, s9 = _at(solved, A, 6.0), _at(solved, A, 9.0)
     assert s6.rms_acc > s9.rms_acc
     assert s6.peak_acc > s9.peak_acc
 
 
-def test_claim6_acceleration_near_breakaway_is_higher_at_9hz():
+def test_claim6_acceleration_near_breakaway_is_higher_at_9hz(solved):
     # disagreement with the paper near A = 1: at A = 1.2 (both stick/slip) the 9 Hz
     # acceleration is higher: rms 0.625 vs 0.622, peak 0.776 vs 0.735 m/s^2
-    s6, s9 = _at(1.2, 6.0), _at(1.2, 9.0)
+    s6, s9 = _at(solved, 1.2, 6.0), _at(solved, 1.2, 9.0)
     assert s9.rms_acc > s6.rms_acc
     assert s9.peak_acc > s6.peak_acc
 
 
-def test_claim6_nonlinear_in_A():
+def test_claim6_nonlinear_in_A(solved):
     # a linear system would give rms/A constant; measured at 6 Hz: 0.351 (A = 2) and
     # 0.196 (A = 12) m/s^2 per unit A; at 9 Hz the contact force per unit A falls from
     # 989 N to 259 N. Assert a change of more than 20 %.
     for f, attr in ((6.0, "rms_acc"), (9.0, "rms_dq"), (6.0, "peak_acc"), (9.0, "peak_dq")):
-        lo, hi = getattr(_at(2.0, f), attr) / 2.0, getattr(_at(12.0, f), attr) / 12.0
+        lo, hi = getattr(_at(solved, 2.0, f), attr) / 2.0, getattr(_at(solved, 12.0, f), attr) / 12.0
         assert abs(hi / lo - 1.0) > 0.2
