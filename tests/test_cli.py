@@ -80,6 +80,7 @@ def test_console_script_runs_without_traceback():
     assert r.returncode == 2 and "Traceback" not in r.stderr and "--amp" in r.stderr
 
 
+@pytest.mark.slow
 def test_paper_writes_figures(capsys, tmp_path):
     code, out, err = run(capsys, "paper", "--out", str(tmp_path / "figs"))
     assert code == 0, err
@@ -256,6 +257,7 @@ def test_crosscheck_branch_refuses_flags_it_would_ignore(capsys, branch_file):
     assert "--mu-s" in _one_line(code, err)
 
 
+@pytest.mark.slow
 def test_ctrl_c_stops_map_within_two_seconds(tmp_path):
     import os
     import signal

@@ -688,6 +688,7 @@ def _on_period1_orbit(b, f):
     return t, _u_of(b, i, t + 1e-4)  # u of the stick (the reconstruction is smooth there)
 
 
+@pytest.mark.slow
 def test_period_doubling_located_and_confirmed_by_the_time_domain(pd_run):
     """The located period doubling (its frequency is a regression value,
     tests/regression): the multiplier is -1 there. Independent: the exact time domain's period-1 orbit (Newton shooting, not
@@ -722,6 +723,7 @@ def test_period_doubling_located_and_confirmed_by_the_time_domain(pd_run):
             assert abs(u[1] - u[0]) > 1e-4  # measured 3.3e-4 m: the two periods differ
 
 
+@pytest.mark.slow
 def test_period2_branch_switched_saved_and_matching_the_exact_period2_attractor(pd_run):
     """The period-2 branch starts at the period doubling, forwards (supercritical),
     stable, saved as ``pd_period2.csv`` and listed in the sidecar; at three of its points

@@ -533,6 +533,7 @@ def test_cli_map_tiny_grid(tmp_path, capsys):
     assert json.loads((tmp_path / "map.csv.json").read_text())["methods"] == ["slip-only"]
 
 
+@pytest.mark.slow
 def test_cli_map_unreachable_scheduler_one_error_line(tmp_path, capsys):
     # port 1 on localhost refuses: the client gives up after its 10 s timeout
     code = main(["map", "--n-freq", "1", "--n-A", "1", "--csv", str(tmp_path / "m.csv"),
@@ -680,6 +681,7 @@ def test_symmetric_orbit_is_left_by_the_motion(symmetric_hb_15):
     assert dist[-1] > 1e-2  # gone: the motion does not return to the symmetric orbit
 
 
+@pytest.mark.slow
 def test_subharmonic_attractor_makes_period_one_approximations_invalid():
     # the describing function is period-T by construction: invalid; the event-based HB
     # balances the period-3 orbit the motion settles on (period_multiple 3): valid

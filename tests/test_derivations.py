@@ -46,6 +46,7 @@ def _load_generate():
     return mod
 
 
+@pytest.mark.slow
 def test_regenerated_code_is_identical(tmp_path):
     gen = _load_generate()
     # the derivations' own self-checks run on every regeneration; here only the output

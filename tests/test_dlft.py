@@ -3,9 +3,26 @@
 Reference: the exact time-domain periodic steady state (:func:`hbfric.steady.steady_state`,
 good to ~1e-11), on the seed's Y25 wagon. The DLFT is a *truncated* balance with a
 sampled force, so it is judged by how close it gets and how its error falls as H and
-N grow; the tolerances below are the measured errors (default options: eps =
-max(100, 0.16 H^2), N = 512 for H <= 32, 1024 for H = 50) with a margin of about 1.5-2x,
-and each assertion names the measurement it rests on.
+N grow (default options: eps = max(100, 0.16 H^2), N = 512 for H <= 32, 1024 for H = 50).
+
+How the tolerances are set. The independent reference is the convergence study below:
+the error of each metric against the exact steady state at H = 7, 15, 25, 50 (and, at
+H = 25, in N). The DLFT is deterministic (a rerun reproduces its result to rounding),
+so a tolerance is not a noise band: it is the DLFT's accuracy claim at that point, and
+each states the measured error it rests on and why its margin is what it is. Three kinds:
+
+* convergence-study statements (the error falls with H or N, at a rate or by a factor):
+  the threshold is derived from the theory of a truncated balance of a force with jumps
+  (order ~1 in H) or from the N study, not from one measured value;
+* accuracy at H = 25 (``SLIP_TOL_H25``, ``STICK_TOL_H25``, the multipliers, the
+  single-point checks): the measured error times 1.4 to 2.5, written with one or two
+  digits (each bound's factor is stated with it). 1.4x is the smallest margin that
+  survives a change of the measured error's second digit; it is far above what moves
+  the error at fixed H without changing the method (the sample count: N = 512 -> 2048
+  moves u1 at 9 Hz / 300 um by 3.1e-4 relative, 1 % of its error there). A change that
+  makes the DLFT 1.4-2.5x less accurate at H = 25 fails;
+* structural checks (topology labels, which stick interval, a consistency identity):
+  thresholds from the geometry or from rounding, stated where they are used.
 
 Measured relative errors vs the exact steady state (default options; sf = stick
 fraction, absolute difference):
@@ -81,7 +98,10 @@ def _rel(sol, ref, key):
 # ----------------------------------------------------------------------------------
 # pure sliding
 # ----------------------------------------------------------------------------------
-# measured at H = 25 (module docstring); bound ~1.5x
+# accuracy at H = 25, pure sliding (see the module docstring). Measured (today's code):
+#   1 mm: u1 1.01e-2, rms z'' 2.33e-3, peak z'' 4.01e-3, rms dQ 1.33e-3, peak dQ 9.5e-4
+#   2 mm: u1 1.36e-3, rms z'' 1.72e-3, peak z'' 8.6e-4,  rms dQ 6.2e-4,  peak dQ 6.8e-4
+# bounds 1.46-1.72x of these.
 SLIP_TOL_H25 = {
     1e-3: {"u1_amplitude": 1.5e-2, "rms_acc": 4e-3, "peak_acc": 6e-3, "rms_dq": 2e-3, "peak_dq": 1.5e-3},
     2e-3: {"u1_amplitude": 2e-3, "rms_acc": 2.5e-3, "peak_acc": 1.3e-3, "rms_dq": 1e-3, "peak_dq": 1e-3},
@@ -96,10 +116,14 @@ def test_pure_sliding_matches_exact_at_H25(amp, solved):
     for key, tol in SLIP_TOL_H25[amp].items():
         assert abs(_rel(sol, ref, key)) < tol, (key, _rel(sol, ref, key))
     # the DLFT renders each reversal as a ~1-sample stick while the force sweeps from
-    # +-r to -+1 (measured stick fraction 0.0105 / 0.0047): not a stick interval
+    # +-r to -+1 (measured stick fraction 0.0105 / 0.0047, falling with H to 0.0030 /
+    # 0.0012 at H = 50): not a stick interval. Bound 0.015 (1.4x the worse one) stays
+    # below the 2 % per-run threshold of the topology label asserted next.
     assert sol.stick_fraction < 0.015
     assert sol.topology == "slip"
-    # complex first harmonic (amplitude and phase; measured |dX1|/|X1| = 1.4e-3 at 2 mm)
+    # complex first harmonic (amplitude and phase): measured |dX1|/|X1| = 1.02e-2 (1 mm),
+    # 1.36e-3 (2 mm), the amplitude error plus a phase error below it; bound 1.5x the
+    # amplitude's bound (2.2x the measured values)
     dX = abs(sol.u_harmonics[1] - ref.u_harmonics[1]) / abs(ref.u_harmonics[1])
     assert dX < 1.5 * SLIP_TOL_H25[amp]["u1_amplitude"], dX
 
@@ -111,22 +135,38 @@ def test_pure_sliding_converges_in_H(amp, solved):
     sols = [_dlft(solved, amp, 6.0, H) for H in Hs]
     assert all(s.converged for s in sols), [s.message for s in sols]
     e_u1 = [abs(_rel(s, ref, "u1_amplitude")) for s in sols]
-    # u1 error falls monotonically (measured 3.2e-2 .. 5.6e-3 at 1 mm, 4.7e-3 .. 3.3e-4 at 2 mm)
+    # convergence study: the u1 error falls monotonically (measured 3.2e-2, 1.6e-2,
+    # 1.0e-2, 5.6e-3 at 1 mm; 4.8e-3, 2.0e-3, 1.4e-3, 3.3e-4 at 2 mm)
     assert all(a > b for a, b in zip(e_u1, e_u1[1:])), e_u1
-    # observed order: fit of log error vs log H; measured 0.89 (1 mm) and 1.35 (2 mm)
+    # observed order: fit of log error vs log H; measured 0.89 (1 mm) and 1.32 (2 mm).
+    # Theory: order ~1 (the friction force jumps at the reversals, its coefficients
+    # fall like 1/n); 0.7 accepts the pre-asymptotic 0.89 and rejects 1/sqrt(H) (0.5)
     rate = -np.polyfit(np.log(Hs), np.log(e_u1), 1)[0]
     assert rate > 0.7, rate
-    # acceleration: rms and peak of z'' improve from H = 7 to H = 50 by > 3x (measured 6x, 14x)
+    # acceleration: rms and peak of z'' improve from H = 7 to H = 50 by > 3x (measured
+    # 6.3x and 5.6x at 1 mm, 14x at 2 mm; first order in H predicts 50/7 = 7x; 3x is
+    # less than half of that, the pre-asymptotic slack seen at 1 mm)
     for key in ("rms_acc", "peak_acc"):
         assert abs(_rel(sols[-1], ref, key)) < abs(_rel(sols[0], ref, key)) / 3, key
-    # the spurious reversal 'stick' shrinks with H (measured 0.012 -> 0.003, 0.005 -> 0.001)
+    # the spurious reversal 'stick' shrinks with H (measured 0.0122 -> 0.0030, 0.0050 -> 0.0012)
     assert sols[-1].stick_fraction < sols[0].stick_fraction
 
 
 # ----------------------------------------------------------------------------------
 # stick-slip
 # ----------------------------------------------------------------------------------
-# measured at H = 25 (module docstring); metrics bound ~2x, stick fraction ~1.5x
+# accuracy at H = 25, stick-slip (see the module docstring). Measured (today's code):
+#   566 um: u1 2.58e-1, rms z'' 2.18e-3, peak z'' 2.81e-3, rms dQ 2.33e-3, peak dQ 5.52e-3,
+#           stick fraction 0.032 (bounds 1.55x, 2.3x, 2.1x, 2.1x, 2.0x, 1.56x)
+#   9 Hz:   u1 2.90e-2, rms z'' 8.5e-4,  peak z'' 9.9e-4,  rms dQ 1.21e-3, peak dQ 4.2e-4,
+#           stick fraction 0.0023 (bounds 1.7x, 2.4x, 2.0x, 2.1x, 2.4x, 4.3x)
+# In stick-slip the error is not monotone in H (module docstring: at 9 Hz the stick
+# fraction error is -0.003, +0.014, +0.002, -0.020 at H = 7, 15, 25, 50), so the H = 25
+# value is one sample of an oscillating error; the stick-fraction bound at 9 Hz, 0.01,
+# is the size of that envelope between H = 7 and 25 rather than a multiple of the
+# value at 25, which sits near a sign change. The rms/peak errors differ between H = 15
+# and 25 by 1.3-7.6x (peak dQ at 9 Hz: 3.2e-3 and 4.2e-4), so their bounds (2-2.4x the
+# H = 25 values) are a claim about H = 25 only, not about "H around 25".
 STICK_TOL_H25 = {
     (566e-6, 6.0): ({"u1_amplitude": 0.4, "rms_acc": 5e-3, "peak_acc": 6e-3, "rms_dq": 5e-3, "peak_dq": 1.1e-2}, 0.05),
     (300e-6, 9.0): ({"u1_amplitude": 5e-2, "rms_acc": 2e-3, "peak_acc": 2e-3, "rms_dq": 2.5e-3, "peak_dq": 1e-3}, 0.01),
@@ -145,7 +185,9 @@ def test_stick_slip_matches_exact_at_H25(amp, freq, solved):
         assert abs(_rel(sol, ref, key)) < tol, (key, _rel(sol, ref, key))
     assert abs(sol.stick_fraction - ref.stick_fraction) < sf_tol
     # the stick intervals lie where the exact ones are: each DLFT interval midpoint
-    # within 0.15 rad of an exact one (phase of omega t)
+    # within 0.15 rad of an exact one (phase of omega t). Structural: the two exact
+    # intervals are pi apart, so 0.15 rad says which one; measured 0.026 (566 um),
+    # 0.009 (9 Hz); how well the interval is located is the stick fraction above
     w = ref.omega
     mids_ref = [((w * (a + b) / 2) % (2 * math.pi)) for a, b in ref.stick_intervals]
     for a, b in sol.stick_intervals:
@@ -156,24 +198,30 @@ def test_stick_slip_matches_exact_at_H25(amp, freq, solved):
 
 @pytest.mark.parametrize("amp,freq", list(STICK_TOL_H25))
 def test_stick_slip_improves_with_H_at_fixed_eps(amp, freq, solved):
-    # at fixed eps = 100 the stick-slip error falls from H = 7 to 25 (measured u1:
-    # 13 % -> 2.9 % at 9 Hz, 90 % -> 26 % at 566 um; stick fraction error 0.122 -> 0.032
-    # at 566 um); at H = 50 the default eps rises (see the module docstring)
+    # convergence study at fixed eps = 100: the stick-slip error falls from H = 7 to 25
+    # (measured u1: 12.5 % -> 2.9 % at 9 Hz, 4.3x; 90 % -> 26 % at 566 um, 3.5x; stick
+    # fraction error 0.122 -> 0.032 at 566 um). A first-order method gives 25/7 = 3.6x;
+    # 2.5 accepts the measured 3.5x and rejects no convergence or order 1/2 (1.9x).
+    # At H = 50 the default eps rises (see the module docstring).
     ref = _exact(solved, amp, freq)
     lo, hi = _dlft(solved, amp, freq, 7, epsilon=100.0), _dlft(solved, amp, freq, 25, epsilon=100.0)
     assert lo.converged and hi.converged
     assert abs(_rel(hi, ref, "u1_amplitude")) < abs(_rel(lo, ref, "u1_amplitude")) / 2.5
     assert abs(hi.stick_fraction - ref.stick_fraction) <= abs(lo.stick_fraction - ref.stick_fraction) + 1e-3
-    # every metric within 3 % at H = 50 (default eps; measured worst 2.2e-2, peak dQ at 566 um)
+    # every metric within 3 % at H = 50 (default eps; measured worst 2.23e-2, peak dQ at
+    # 566 um; 9.9e-3 at 9 Hz): 1.34x on the worse point
     top = _dlft(solved, amp, freq, 50)
     assert top.converged, top.message
     for key in KEYS[1:]:
         assert abs(_rel(top, ref, key)) < 3e-2, key
 
 
+@pytest.mark.slow
 def test_converges_in_samples(solved):
-    # H = 25, 9 Hz / 300 um: u1 relative change from N to 2048 measured 3.6e-3 (128),
-    # 1.7e-3 (256), 3e-4 (512), 1e-4 (1024): settles like ~1/N^2 past 256
+    # convergence study in N (H = 25, 9 Hz / 300 um): u1 relative change from N to 2048
+    # measured 3.6e-3 (128), 1.6e-3 (256), 3.1e-4 (512), 2.7e-5 (1024): settles like
+    # ~1/N^2 past 256. 1e-3 at N = 512 is 3.3x the measured 3.1e-4: below the
+    # 1.6e-3 of N = 256, so it says "N = 512 is past the pre-asymptotic range"
     amp, freq = 300e-6, 9.0
     u1 = {N: _dlft(solved, amp, freq, 25, samples=N).u1_amplitude for N in (128, 512, 2048)}
     assert all(_dlft(solved, amp, freq, 25, samples=N).converged for N in u1)
@@ -182,8 +230,9 @@ def test_converges_in_samples(solved):
 
 
 def test_subsample_breakaway_sharpens_peaks(solved):
-    # 566 um, H = 25, N = 256: peak z'' error -2.8e-3 with the sub-sample breakaway,
-    # -4.3e-2 with the plain sampled law (measured)
+    # 566 um, H = 25, N = 256: peak z'' error -2.83e-3 with the sub-sample breakaway,
+    # -4.34e-2 with the plain sampled law (measured). Bound 5e-3 (1.8x); the ratio 3 is far below the measured 15x and says the sub-sample
+    # breakaway removes the ~1/N error of the sampled law
     ref = _exact(solved, 566e-6, 6.0)
     sub = _dlft(solved, 566e-6, 6.0, 25, samples=256)
     plain = _dlft(solved, 566e-6, 6.0, 25, samples=256, subsample=False)
@@ -206,8 +255,10 @@ def test_harmonics_are_consistent_with_the_balance(solved):
     dq = m.m * (-(n * w) ** 2) * eta + m.M * sol.acc_harmonics
     np.testing.assert_allclose(sol.dq_harmonics, dq, atol=1e-9 * np.max(np.abs(dq)))
     ref = _exact(solved, 300e-6, 9.0)
-    # first harmonic of z'' within 2 % of the exact one (measured 0.3 %)
-    assert abs(abs(sol.acc_harmonics[1]) / abs(ref.acc_harmonics[1]) - 1) < 2e-2
+    # (the identities: rounding, measured 8e-18 and 0 relative to the largest harmonic)
+    # first harmonic of z'' against the exact one: measured -2.0e-3; bound 4e-3 (2x,
+    # as the rms/peak of z'' at this point)
+    assert abs(abs(sol.acc_harmonics[1]) / abs(ref.acc_harmonics[1]) - 1) < 4e-3
     assert sol.dq_over_q0 == pytest.approx(sol.peak_dq / m.Q0)
 
 
@@ -268,17 +319,21 @@ def test_guess_forms_and_continuation(solved):
     tr = hbfric.Track.harmonic(300e-6, 9.0)
     for g in (base, base.u_harmonics, base.z):
         sol = solve_dlft(Y25, tr, DLFTOptions(harmonics=25), guess=g)
-        assert sol.converged and sol.iterations <= 10  # residual evaluations (measured 5)
+        # residual evaluations: measured 5 from the solution itself (26 from the exact
+        # steady state below); 10 says a start on the solution needs only a few
+        assert sol.converged and sol.iterations <= 10
         assert sol.u1_amplitude == pytest.approx(base.u1_amplitude, rel=1e-9)
     # a time-domain steady state is a guess too
     sol = solve_dlft(Y25, tr, DLFTOptions(harmonics=25), guess=_exact(solved, 300e-6, 9.0))
     assert sol.converged
+    # the same root (measured 6e-16 apart; 1e-6 allows a different Newton path ending
+    # anywhere within the solver's tol of the root)
     assert sol.u1_amplitude == pytest.approx(base.u1_amplitude, rel=1e-6)
 
 
 def test_displacement_formulation(solved):
     # Nacivet's displacement-level prediction converges in pure sliding (eps = 1e5;
-    # measured u1 error +2.2e-3 at H = 25) ...
+    # measured u1 error +2.19e-3 at H = 25; bound 4e-3, 1.8x) ...
     ref = _exact(solved, 2e-3, 6.0)
     sol = _dlft(solved, 2e-3, 6.0, 25, epsilon=1e5, formulation="displacement")
     assert sol.converged, sol.message
@@ -362,12 +417,14 @@ ROBUST_POINTS = [(6, 566e-6), (6, 570e-6), (6, 600e-6), (6, 620e-6), (6, 660e-6)
                  (9, 350e-6), (6, 1e-3), (6, 2e-3), (6, 841e-6), (9, 500e-6), (4, 2e-3), (3, 3e-3), (12, 200e-6)]
 
 
+@pytest.mark.slow
 def test_default_start_converges_over_a_grid_of_points(solved):
     # measured: 15/15 converge at H = 15 from the default guess (14/15 at H = 25: 9 Hz
     # at 260 um, A = 1.04, fails and says so); each label is checked against the
     # exact steady state: stick-slip where it sticks, slip where it does not (the
     # DLFT's reversal runs, measured <= 1.1 % of the period, stay below the 2 % label
-    # threshold); stick fraction within 0.1 (measured worst 0.082, 6 Hz / 566 um)
+    # threshold); stick fraction within 0.1 (measured worst 0.082, 6 Hz / 566 um: the
+    # point nearest breakaway, A - 1 = 0.0046; next 0.060 and 0.059; 1.2x on the worst)
     for f, a in ROBUST_POINTS:
         sol = solve_dlft(Y25, hbfric.Track.harmonic(a, f), DLFTOptions(harmonics=15))
         assert sol.converged, (f, a, sol.message)
@@ -389,7 +446,8 @@ def test_default_start_converges_over_a_grid_of_points(solved):
 # monodromy of the exact steady state (hbfric.stability.floquet_of_trajectory):
 #   6 Hz 2 mm 4.0e-4, 6 Hz 1 mm 5.9e-3 (pure slip), 9 Hz 300 um 3.3e-3,
 #   6 Hz 566 um 6.6e-2 (stick-slip; A - 1 = 0.0046, the stick fraction off by 0.03).
-# Bounds ~2x.
+# Bounds 2.5x, 2.0x, 2.1x, 2.0x of these: the multipliers follow the orbit's
+# errors (the events' phases), which the stick-slip bounds above allow at 2-2.4x.
 @pytest.mark.parametrize("amp,freq,tol", [(2e-3, 6.0, 1e-3), (1e-3, 6.0, 1.2e-2), (300e-6, 9.0, 7e-3),
                                           (566e-6, 6.0, 0.13)])
 def test_floquet_multipliers_against_the_exact_orbit(amp, freq, tol, solved):
@@ -417,7 +475,9 @@ def test_segments_follow_the_stick_slip_pattern(solved):
     assert math.isclose(segs[-1].t1 - segs[0].t0, T, rel_tol=1e-12)
     assert all(a.t1 == b.t0 for a, b in zip(segs, segs[1:]))
     stuck = sum(s.t1 - s.t0 for s in segs if s.phase == 0) / T
-    assert abs(stuck - sol.stick_fraction) < 0.02  # the reversals' short stuck runs are not sticks
+    # the reversals' short stuck runs are not sticks: measured 1.9e-3 of the period
+    # apart; 0.02 is the label's per-run threshold (2 % of the period)
+    assert abs(stuck - sol.stick_fraction) < 0.02
     slip = [s.phase for s in _dlft(solved, 2e-3, 6.0, 25).floquet and segments_of_dlft(_dlft(solved, 2e-3, 6.0, 25))]
     assert sorted(slip) == [-1, 1]
 

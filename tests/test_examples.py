@@ -24,6 +24,7 @@ def test_custom_oscillator_tailed_hb_is_exact(tmp_path):
     assert err < 1e-9
 
 
+@pytest.mark.slow
 def test_response_curves_writes_branches_and_figures(tmp_path):
     out = _run("response_curves.py", "rc", cwd=tmp_path)
     for f in ("amplitude_6Hz.csv", "amplitude_6Hz.csv.json", "amplitude_6Hz.png", "frequency_1mm.csv",
@@ -32,6 +33,7 @@ def test_response_curves_writes_branches_and_figures(tmp_path):
     assert out.count("stop: end of range") == 2
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("name", ["crosscheck.py"])
 def test_crosscheck_example(tmp_path, name):
     out = _run(name, "cx", cwd=tmp_path)
@@ -40,6 +42,7 @@ def test_crosscheck_example(tmp_path, name):
         assert (tmp_path / "cx" / f).stat().st_size > 0, f
 
 
+@pytest.mark.slow
 def test_stability_example_locates_the_symmetry_breaking_and_the_attractor(tmp_path):
     out = _run("stability.py", "st", cwd=tmp_path)
     (sb_line,) = [ln for ln in out.splitlines() if ln.startswith("symmetry-breaking  A = ")]
@@ -57,6 +60,7 @@ def test_stability_example_locates_the_symmetry_breaking_and_the_attractor(tmp_p
         assert (tmp_path / "st" / f).stat().st_size > 0, f
 
 
+@pytest.mark.slow
 def test_stability_map_example_small_grid(tmp_path):
     out = _run("stability_map.py", "sm", cwd=tmp_path)
     for name in ("y25-empty", "mu-ratio-3"):

@@ -988,6 +988,7 @@ def test_one_stick_one_reversal_topology_and_its_mirror(solved):
 # (H counts harmonics of omega / k: H / k per excitation harmonic.) Tolerances: ~3x.
 # The k = 3 orbit has 10 sticks (30 unknowns): its casadi graph takes ~15 s to build,
 # so only H = 24 is tested; the higher H are from the same helpers, run by hand.
+@pytest.mark.slow
 def test_period_two_attractor_and_its_convergence_in_H(solved):
     errs = {}
     for H in (16, 32):
@@ -1006,6 +1007,7 @@ def test_period_two_attractor_and_its_convergence_in_H(solved):
     assert abs(sol.u_harmonics[1]) > 1e-3 * sol.u1_amplitude
 
 
+@pytest.mark.slow
 def test_period_three_attractor(solved):
     sol = _hb_on_attractor(solved, MU3, 0.5, 5.0, 3, 24)
     e = _attractor_errors(solved, sol, MU3, 0.5, 5.0, 3)

@@ -53,10 +53,12 @@ def _claim(figure: str):
     return q - unit, q
 
 
+@pytest.mark.slow
 def test_readme_table_is_the_benchmark_output(bench, errors):
     assert _readme_table() == bench.accuracy_table(errors)
 
 
+@pytest.mark.slow
 def test_readme_figures_hold_at_the_accuracy_they_quote(bench, errors):
     rows = [ln.strip("|").split("|") for ln in _readme_table().splitlines()[2:]]
     label = None

@@ -13,7 +13,8 @@ STORED = load()
 
 def cases(group):
     """The cases of ``group``, as pytest parameters named by the value."""
-    return [pytest.param(c, id=c.name.split(".", 1)[1]) for c in CASES if c.group == group]
+    return [pytest.param(c, id=c.name.split(".", 1)[1], marks=[pytest.mark.slow] if c.slow else [])
+            for c in CASES if c.group == group]
 
 
 def check(case, solved):

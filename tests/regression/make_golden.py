@@ -62,6 +62,7 @@ class Case:
     why: str
     rel: float | None = None
     abs: float | None = None
+    slow: bool = False  # over ~3 s when no verification test has made its run yet
 
 
 # ---- the calls below are the same (function, arguments) as in the verification tests,
@@ -125,7 +126,8 @@ CASES = (
          _LOC, rel=1e-8),
     Case("continuation.period_doubling_freq_hz", "continuation", _period_doubling_freq,
          "shared_runs.PD_ARGS at H = 50, located to |lambda + 1| < 1e-9; the exact period-1 "
-         "orbit's multiplier crosses -1 within 1e-8 Hz of it (tests/test_continuation.py)", rel=1e-9),
+         "orbit's multiplier crosses -1 within 1e-8 Hz of it (tests/test_continuation.py)", rel=1e-9,
+         slow=True),
     Case("describing.pure_slip_6Hz_2mm_u1_ratio_minus_1", "describing", _describing_ratio,
          "the describing function's first harmonic over the exact one, minus 1, at 6 Hz, 2 mm "
          "(a closed form over a converged steady state: 1e-9 absolute)", abs=1e-9),
