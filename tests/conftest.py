@@ -2,9 +2,10 @@
 
 Expensive results that several tests read (an exact steady state, a branch, a long
 time-domain run) are computed once per session through the ``solved`` fixture, and not
-through module-level caches: pytest then owns their lifetime, a test that needs a result
-says so in its signature, and ``pytest -p no:randomly``/``-k`` selections compute only
-what the selected tests use.
+through module-level caches: pytest owns their lifetime, a test that needs a result
+says so in its signature, and a ``-k``/``-m`` selection computes only what the selected
+tests use. Regression tests (tests/regression) read the same memo, so a run that the
+verification tests made is not repeated for its pinned value.
 
 The results are treated as read-only by every test (they are frozen result objects or
 arrays nobody writes to); a test that wants to change one copies it first.
