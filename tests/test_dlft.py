@@ -188,8 +188,7 @@ def test_stick_slip_matches_exact_at_H25(amp, freq, solved):
     # within 0.15 rad of an exact one (phase of omega t). Structural: the two exact
     # intervals are pi apart, so 0.15 rad says which one; measured 0.026 (566 um),
     # 0.009 (9 Hz); how well the interval is located is the stick fraction above
-    w = ref.omega
-    mids_ref = [((w * (a + b) / 2) % (2 * math.pi)) for a, b in ref.stick_intervals]
+    mids_ref = [((a + b) / 2) % (2 * math.pi) for a, b in ref.stick_intervals]  # phases (rad)
     for a, b in sol.stick_intervals:
         mid = (a + ((b - a) % (2 * math.pi)) / 2) % (2 * math.pi)
         d = min(abs((mid - m + math.pi) % (2 * math.pi) - math.pi) for m in mids_ref)
@@ -454,7 +453,7 @@ def test_floquet_multipliers_against_the_exact_orbit(amp, freq, tol, solved):
     from hbfric import stability
 
     ss = _exact(solved, amp, freq)
-    ref = stability.floquet_of_trajectory(ss.trajectory, ss.t_section, ss.period)
+    ref = stability.floquet_of_trajectory(ss.detail.trajectory, ss.detail.t_section, ss.period)
     sol = _dlft(solved, amp, freq, 25)
     assert sol.converged and sol.floquet is not None
     d = float(np.max(np.abs(np.sort_complex(sol.floquet_multipliers) - np.sort_complex(ref.multipliers))))
