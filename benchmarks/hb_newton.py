@@ -27,7 +27,7 @@ import numpy as np
 import hbfric
 from hbfric.harmonic_balance import HBOptions, guess_from_steady_state, nondimensional, solve_hb
 from hbfric.harmonic_balance import events as hbe
-from hbfric.steady import steady_state
+from hbfric.timedomain import steady_state
 
 POINTS = (("6Hz/566um", 6.0, 566e-6), ("9Hz/300um", 9.0, 300e-6), ("6Hz/1mm", 6.0, 1e-3))
 TARGET_MS = 0.2

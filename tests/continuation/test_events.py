@@ -12,7 +12,7 @@ from hbfric.continuation.events import locate_monitor, switch_event
 from hbfric.continuation.options import DEFAULT_HB
 from hbfric.harmonic_balance import Topology, guess_from_steady_state
 from hbfric.harmonic_balance.events import REVERSAL, STICK_EVENT
-from hbfric.steady import steady_state
+from hbfric.timedomain import steady_state
 
 from den_hartog import no_stick_threshold_amplitude
 

@@ -13,7 +13,7 @@ from hbfric.continuation.options import DEFAULT_HB
 from hbfric.continuation.shooting import ShootingProblem
 from hbfric.harmonic_balance import guess_from_steady_state
 from hbfric.solution import Method, PeriodicSolution
-from hbfric.steady import steady_state
+from hbfric.timedomain import steady_state
 
 Y25 = hbfric.preset("y25-empty")
 BASE = hbfric.Track.harmonic(Y25.amplitude_for_ratio(1.3, 6.0), 6.0)

@@ -1,6 +1,6 @@
 """Tests of :mod:`hbfric.continuation.shooting` (the exact branch by shooting).
 
-References: the exact time-domain steady state (:func:`hbfric.steady.steady_state`,
+References: the exact time-domain steady state (:func:`hbfric.timedomain.steady_state`,
 Newton shooting on its own event map, started from rest), a central difference of the
 period map for the exact ``dR/dz``, Den Hartog's closed form in pure slip, and the
 harmonic-balance branch (a second method)."""
@@ -13,7 +13,7 @@ import pytest
 import hbfric
 from hbfric.continuation import AmplitudeLens, FrequencyLens, continue_amplitude
 from hbfric.continuation.shooting import ShootingProblem, continue_shooting, section_of
-from hbfric.steady import steady_state
+from hbfric.timedomain import steady_state
 
 from den_hartog import for_model
 

@@ -218,6 +218,7 @@ def test_breakaway_point_of_branch_started_at_one_is_valid():
     c = cc.crosscheck_branch(br, MODEL, indices=[0], workers=1)
     assert c.points[0].flag == cc.VALID, c.points[0].reasons
 
+@pytest.mark.slow
 def test_subharmonic_attractor_makes_period_one_approximations_invalid():
     # the describing function is period-T by construction: invalid; the event-based HB
     # balances the period-3 orbit the motion settles on (period_multiple 3): valid

@@ -231,6 +231,7 @@ def test_cli_map_tiny_grid(tmp_path, capsys):
     assert json.loads((tmp_path / "map.csv.json").read_text())["methods"] == ["slip-only"]
 
 
+@pytest.mark.slow
 def test_cli_map_unreachable_scheduler_one_error_line(tmp_path, capsys):
     # port 1 on localhost refuses: the client gives up after its 10 s timeout
     code = main(["map", "--n-freq", "1", "--n-A", "1", "--csv", str(tmp_path / "m.csv"),
