@@ -60,8 +60,8 @@ def harmonics_from_samples(values, nodes, weights, omega: float, n_harmonics: in
     n = np.arange(n_harmonics + 1)
     ph = np.multiply.outer(nodes, n * omega)
     vw = np.asarray(values, dtype=float) * weights
-    # two real products: numpy's float @ complex product takes a slow path (measured once here, numpy 2.4:
-    # 20 ms against 0.06 ms for a 3 x 700 x 50 product)
+    # two real products: numpy's float @ complex matrix product takes a slow path, many
+    # times slower than two real products of the same size
     X = (vw @ np.cos(ph) - 1j * (vw @ np.sin(ph))) * (2.0 / period)
     X[..., 0] *= 0.5
     return X

@@ -55,6 +55,7 @@ import numpy as np
 
 from .errors import ValidationError
 from .model import Oscillator, Track
+from .solution import Status
 
 #: phase labels (the same integers as :mod:`hbfric.timedomain`)
 STICK, SLIP_POS, SLIP_NEG = 0, 1, -1
@@ -439,8 +440,6 @@ def floquet_of_hb(sol) -> Floquet | None:
     states: the tailed balance, exact to its residual, gives the multipliers to the
     same accuracy.
     """
-    from .solution import Status
-
     if sol.status not in (Status.CONVERGED, Status.INCONSISTENT) or not hasattr(sol.detail, "segments"):
         return None
     segs = sol.detail.segments()
