@@ -19,25 +19,36 @@ Each piece is a closed form (the model of :mod:`hbfric.model`, SI units):
 and everywhere ``z'' = u'' + eta''``, ``dQ = m eta'' + M z''``, with
 ``eta''(t) = Re sum_j i F_j e^{i (w_j t + phi_j)}`` (``F_j = a_j w_j^2``).
 
-Integrals (harmonics, rms): per piece, composite ``N = 16``-point Gauss-Legendre on
-cells of width ``h`` with ``kappa h <= THETA`` (``THETA = 15`` rad), ``kappa`` the
-largest rate of the integrands (``max |nu| + H omega_base`` for the harmonics,
-``2 max |nu|`` for the squares). Every integrand is an exponential sum
-``sum_i c_i e^{a_i tau}`` with ``Re a_i <= 0``, so ``|f^(2N)| <= sum |c_i| kappa^{2N}`` and the
-Gauss-Legendre remainder
-``h^{2N+1} (N!)^4 / ((2N + 1) ((2N)!)^3) f^(2N)`` is at most
-``1.4e-17 h sum |c_i|``: the integrals are exact to rounding, relative to the scale
-of the signal (a resonance-exact term counts ``|K| (h + 2N/kappa)``).
+Integrals (harmonics, rms), exact in closed form. On a piece of length ``L`` every
+signal is ``x(tau) = (1/2) sum_t (A_t e^{beta_t tau} + conj(A_t) e^{conj(beta_t) tau})``,
+so with ``Phi(alpha) = int_0^L e^{alpha tau} d tau = L exprel(alpha L)``::
+
+    int_piece x e^{-i n w t} dt = (1/2) e^{-i n w t_0} sum_t [A_t Phi(beta_t - i n w)
+                                   + conj(A_t) Phi(conj(beta_t) - i n w)],
+    int_piece x^2 dt = (1/4) sum_{i,j} b_i b_j Phi(g_i + g_j),
+
+(``b, g`` the list of ``A, conj(A)`` and of their exponents); ``exprel`` is evaluated
+without cancellation at ``alpha L -> 0`` (a forcing harmonic integrated against itself).
+A piece with resonance-exact terms (a track component within ``omega0 / 4`` of
+``omega0``), or ``quadrature=True``, is integrated instead by composite
+``N = 16``-point Gauss-Legendre on cells of width ``h`` with ``kappa h <= THETA``
+(``THETA = 15`` rad; ``kappa`` the largest rate of the integrands,
+``max(max |beta| + H w, 2 max |beta|)``): every integrand is an exponential sum
+``sum c_i e^{a_i tau}`` with ``Re a_i <= 0``, so ``|f^(2N)| <= sum |c_i| kappa^{2N}`` and the
+Gauss-Legendre remainder ``h^{2N+1} (N!)^4 / ((2N + 1) ((2N)!)^3) f^(2N)`` is at most
+``1.4e-17 h sum |c_i|`` (a resonance-exact term counts ``|K| (h + 2N / kappa)``): exact to
+rounding relative to the scale of the signal too.
 
 Peaks: the maximum of ``x`` over a piece is either at one of its ends (the one-sided
-values at the events, evaluated exactly: no nudging) or at an interior zero of ``x'``.
-Each piece is sampled on a grid of spacing ``h`` (``max |nu| h <= 2 pi / 16``); a cell
-can hold a value above the best sample ``b`` only when
-``max(x_a, x_b) + B_2 h^2 / 8 > b`` (``B_2`` the certified bound of ``|x''|`` on the
-piece, :meth:`hbfric.timedomain` piece bounds), and only such cells are searched: the
-zero of ``x'`` is started by the secant of ``x'`` over the cell and polished by
-safeguarded Newton steps (bracket kept by the sign of ``x'``). Every returned peak is a
-value of the closed form, never an extrapolation.
+values at the events, evaluated exactly at the event instant) or at an interior zero
+of ``x'``. Each piece is sampled on a grid of spacing ``h`` (``max |beta| h <= 2 pi / 32``);
+a cell can hold a value above the best sample ``b`` only when
+``max(x_a, x_b) + B_2 h^2 / 8 > b`` (``B_2 = sum |A_t| |beta_t|^2`` bounds ``|x''|`` on the
+piece; the slip piece's own bound for its resonance-exact terms), and only such cells
+are searched: the zero of ``x'`` is started by the secant of ``x'`` over the cell and
+polished by one safeguarded Halley step (kept inside the cell). Every
+returned peak is a value of the closed form at a point of the piece, never an
+extrapolation.
 
 Consistency (instead of sampling): piece lengths non-negative; at a reversal the
 motion must not stick (``|k u + M eta''| > mu_s N``); on a stick piece the hold force
@@ -71,9 +82,7 @@ GL_NODES = 16
 THETA = 15.0
 _GL_X, _GL_W = np.polynomial.legendre.leggauss(GL_NODES)
 #: grid cells of the peak search per fastest free period (rate max |nu|)
-PEAK_CELLS_PER_PERIOD = 16
-#: safeguarded Newton steps after the secant start in a candidate cell
-NEWTON_STEPS = 2
+PEAK_CELLS_PER_PERIOD = 32
 
 #: stick hold-force tolerance (relative to mu_s N) on a stick interval / the locked state
 STICK_TOL = 1e-7
@@ -180,24 +189,21 @@ class _Pieces:
         Bp = 1j * np.asarray(cst.Fj, float) * np.exp(1j * (np.multiply.outer(self.t0, w) + np.asarray(cst.phi)))
         self.BETA = np.concatenate([NU, np.broadcast_to(1j * w, (n, Jw))], axis=1)
         M, m, k = model.M, model.m, model.k
-        Z = np.zeros((n, Jw), complex)
         stick = self.phase == 0
-        Fslip = np.zeros((n, T), complex)
-        Fslip[:, 0] = self.phase * model.kinetic_friction
-        Fu = np.where(stick[:, None], -k * C, Fslip)
-        Fe = np.where(stick[:, None], -M * Bp, 0.0)
-        nu2 = NU * NU
-        #: amplitude tables A[q] (n, T + J) of the signals, in the order of SIGNALS
-        self.A = np.stack([
-            np.concatenate([C, Z], axis=1),                  # u
-            np.concatenate([C * NU, Z], axis=1),             # u'
-            np.concatenate([C * nu2, Bp], axis=1),           # z''
-            np.concatenate([M * C * nu2, (M + m) * Bp], axis=1),  # dQ
-            np.concatenate([k * C, M * Bp], axis=1),         # hold force k u + M eta''
-            np.concatenate([Fu, Fe], axis=1),                # F
-        ])
+        # signal q = a u + b u' + c u'' + e eta'' (rows U, V, ACC, DQ, HOLD); FORCE apart
+        coef = _coefs(M, m, k)
+        Cpow = np.stack([C, C * NU, C * NU * NU])  # (3, n, T): the u, u', u'' amplitudes
+        A = np.empty((6, n, T + Jw), complex)
+        A[:5, :, :T] = np.einsum("qd,dpt->qpt", coef[:, :3], Cpow)
+        A[:5, :, T:] = coef[:, 3, None, None] * Bp[None]
+        # F: s mu_k N on a slip (the nu = 0 slot), -(k u_s + M eta'') on a stick
+        A[FORCE, :, :T] = np.where(stick[:, None], -k * C, 0.0)
+        A[FORCE, :, 0] += np.where(stick, 0.0, self.phase * model.kinetic_friction)
+        A[FORCE, :, T:] = np.where(stick[:, None], -M * Bp, 0.0)
+        #: amplitude tables A[q] (n, T + J) of the signals U, V, ACC, DQ, HOLD, FORCE
+        self.A = A
         #: u-derivative shift of each signal's resonance-exact part: (a, b, c) of a u + b u' + c u''
-        self.SHIFT = np.array([[1, 0, 0], [0, 1, 0], [0, 0, 1], [0, 0, M], [k, 0, 0], [0, 0, 0]], float)
+        self.SHIFT = np.vstack([coef[:, :3], np.zeros((1, 3))])
         self.special = {p: s for p, s in enumerate(sp) if s is not None}
         absb = np.abs(self.BETA)
         #: |x_q''| <= BOUND2[q, p] on the piece
@@ -252,6 +258,14 @@ def _special_derivs(K, lam, dl, tau, nmax):
 
 
 @functools.lru_cache(maxsize=16)
+def _coefs(M: float, m: float, k: float) -> np.ndarray:
+    """``(a, b, c, e)`` of ``x = a u + b u' + c u'' + e eta''`` for U, V, ACC, DQ, HOLD."""
+    out = np.array([[1, 0, 0, 0], [0, 1, 0, 0], [0, 0, 1, 1], [0, 0, M, M + m], [k, 0, 0, M]], float)
+    out.setflags(write=False)
+    return out
+
+
+@functools.lru_cache(maxsize=16)
 def _constants(model: Oscillator, track: Track):
     return SlipConstants(model, track)
 
@@ -302,20 +316,16 @@ def _maxima(pc: _Pieces, q, piece, sig, group):
             t = np.where(ga * gb < 0, lo - ga * (hi - lo) / (gb - ga), 0.5 * (lo + hi))
         t = np.clip(np.nan_to_num(t, nan=0.0), lo, hi)
         qj, pj, sj = q[jj], piece[jj], sig[jj]
-        vals = np.full(jj.size, -np.inf)
-        for it in range(NEWTON_STEPS + 1):
-            last = it == NEWTON_STEPS
-            ev = pc.values(qj, pj, t, 1 if last else 3)
-            vals = np.maximum(vals, sj * ev[0])
-            if last:
-                break
-            g, g2 = sj * ev[1], sj * ev[2]
-            lo = np.where(g > 0, t, lo)
-            hi = np.where(g > 0, hi, t)
-            with np.errstate(divide="ignore", invalid="ignore"):
-                tn = t - g / g2
-            ok = (g2 < 0) & (tn > lo) & (tn < hi)
-            t = np.where(ok, tn, 0.5 * (lo + hi))
+        # one safeguarded Halley step on x' from the secant start (cubic convergence:
+        # from |t - t*| ~ kappa h^2 / 8 to ~ kappa^2 (kappa h^2 / 8)^3), then the value
+        x0, g, g1, g2 = (sj * v for v in pc.values(qj, pj, t, 4))
+        with np.errstate(divide="ignore", invalid="ignore"):
+            tn = t - 2.0 * g * g1 / (2.0 * g1 * g1 - g * g2)
+        lo = np.where(g > 0, t, lo)
+        hi = np.where(g > 0, hi, t)
+        ok = (g1 < 0) & (tn >= lo) & (tn <= hi)
+        t = np.where(ok, tn, 0.5 * (lo + hi))
+        vals = np.maximum(x0, sj * pc.values(qj, pj, t, 1)[0])
         np.maximum.at(best, jj, vals)
     rows = np.arange(J)
     return best, (x[rows, m] * sig, d1[rows, m] * sig)
@@ -446,9 +456,13 @@ def orbit_metrics(model: Oscillator, track: Track, segments, period: float, n_ha
     n = pc.n
     stick = pc.phase == 0
     violations = []
-    if check and np.any(pc.L < -1e-12 * period):
+    if np.any(pc.L < -1e-12 * period):
+        # no orbit: the pieces overlap (nothing else is checked, no metric is defined)
         i = int(np.argmin(pc.L))
-        violations.append(f"events out of order: piece {i} has length {pc.L[i] * wb:.3g} rad < 0")
+        nan, cnan = math.nan, np.full(H + 1, np.nan + 0j)
+        return OrbitMetrics(cnan, cnan.copy(), cnan.copy(), cnan.copy(), nan, nan, nan, nan, nan, nan, nan,
+                            violations=(f"events out of order: piece {i} has length {pc.L[i] * wb:.3g} rad < 0",),
+                            closure_u_m=nan, closure_v_m_s=nan)
 
     integrate = _integrals_gl if (quadrature or pc.special) else _integrals_closed
     X, I2, nodes = integrate(pc, H, wb, period)
@@ -475,7 +489,8 @@ def orbit_metrics(model: Oscillator, track: Track, segments, period: float, n_ha
             if worst > FmuS * (1 + tol):
                 a, b = pc.t0[qq] * wb, (pc.t0[qq] + pc.L[qq]) * wb
                 where = "locked" if n == 1 else f"stick interval [{a:.6g}, {b:.6g}] rad"
-                violations.append(f"{where}: holding force reaches {worst / FmuS:.6g} mu_s N > mu_s N")
+                why = " (the suspension breaks away)" if n == 1 else ""
+                violations.append(f"{where}: holding force reaches {worst / FmuS:.6g} mu_s N > mu_s N{why}")
         base += 2 * sticks.size
         for i, qq in enumerate(slips):
             neg, vmax = mx[base + 2 * i], max(mx[base + 2 * i + 1], 0.0) or 1.0
