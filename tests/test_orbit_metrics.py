@@ -200,10 +200,9 @@ def _verdict_pairs():
 
 def test_consistency_verdicts_match_the_sampled_check():
     pairs = _verdict_pairs()
-    assert [bool(a) for _, a, _ in pairs] == [bool(b) for _, _, b in pairs] == [True, True, False, True, False]
+    assert [bool(a) for _, a, _ in pairs] == [True, True, False, True, False]
     for _, a, b in pairs:
-        # the same assumption fails (the first words of each message name it)
-        assert sorted(v.split(" ")[0] for v in a) == sorted(v.split(" ")[0] for v in b)
+        assert a == b  # the same assumptions fail, named in the same words and order
 
 
 def test_a_wrong_slip_direction_is_reported():

@@ -50,14 +50,16 @@ polished by one safeguarded Halley step (kept inside the cell). Every
 returned peak is a value of the closed form at a point of the piece, never an
 extrapolation.
 
-Consistency (instead of sampling): piece lengths non-negative; at a reversal the
-motion must not stick (``|k u + M eta''| > mu_s N``); on a stick piece the hold force
-``|k u_s + M eta''|`` stays within ``mu_s N`` (its certified maximum, as for the peaks);
-on a slip piece the velocity has the assumed sign (the certified minimum of
-``s u'``, with the tolerance ``1e-7 max |u'|`` plus the velocity the piece has at its
-own end, which an orbit assembled from approximate events, a harmonic balance's, does
-not bring exactly to zero); the closure (``u`` and ``u'`` at each piece's end against
-the next piece's start) is reported.
+Consistency (instead of sampling), with the wording and the order of
+``harmonic_balance.check_solution``: piece lengths non-negative (else nothing else is
+checked and no metric is defined); at a reversal the motion must not stick
+(``|k u + M eta''| > mu_s N (1 - 1e-9)``); on a stick piece the hold force
+``|k u_s + M eta''|`` stays within ``mu_s N (1 + 1e-7)`` (``1 + 1e-9`` for the locked
+state; its certified maximum, as for the peaks); on a slip piece the velocity has the
+assumed sign (the certified minimum of ``s u'``, with the tolerance ``1e-7 max |u'|``
+plus the velocity the piece has at its own end, which an orbit assembled from
+approximate events, a harmonic balance's, does not bring exactly to zero). The closure
+(``u`` and ``u'`` at each piece's end against the next piece's start) is reported.
 """
 
 from __future__ import annotations
@@ -286,8 +288,9 @@ def _maxima(pc: _Pieces, q, piece, sig, group):
 
     Returns
     -------
-    best : ndarray
-        The maximum per job (a value of the closed form at a point of the piece).
+    best, t_best : ndarray
+        The maximum per job (a value of the closed form at a point of the piece) and
+        where it is (local time, s).
     end_vals : (x, x') of every job's signal at its piece's end (one-sided).
     """
     J = q.size
@@ -302,7 +305,9 @@ def _maxima(pc: _Pieces, q, piece, sig, group):
     x, d1 = pc.values(np.repeat(q, G), np.repeat(piece, G), tau.ravel(), 2)
     x = x.reshape(J, G) * sig[:, None]
     d1 = d1.reshape(J, G) * sig[:, None]
-    best = x.max(axis=1)
+    ib = x.argmax(axis=1)
+    best = x[np.arange(J), ib]
+    tbest = tau[np.arange(J), ib]
     gbest = np.full(group.max() + 1, -np.inf)
     np.maximum.at(gbest, group, best)
     B2 = pc.BOUND2[q, piece]
@@ -312,12 +317,14 @@ def _maxima(pc: _Pieces, q, piece, sig, group):
     if jj.size:
         lo, hi = tau[jj, ii], tau[jj, ii + 1]
         ga, gb = d1[jj, ii], d1[jj, ii + 1]
-        with np.errstate(divide="ignore", invalid="ignore"):
-            t = np.where(ga * gb < 0, lo - ga * (hi - lo) / (gb - ga), 0.5 * (lo + hi))
-        t = np.clip(np.nan_to_num(t, nan=0.0), lo, hi)
+        cross = ga * gb < 0
+        # the secant zero of x' where it changes sign over the cell, else the midpoint
+        t = np.where(cross, lo - ga * (hi - lo) / np.where(cross, gb - ga, 1.0), 0.5 * (lo + hi))
+        t = np.minimum(np.maximum(t, lo), hi)
         qj, pj, sj = q[jj], piece[jj], sig[jj]
         # one safeguarded Halley step on x' from the secant start (cubic convergence:
         # from |t - t*| ~ kappa h^2 / 8 to ~ kappa^2 (kappa h^2 / 8)^3), then the value
+        t_start = t
         x0, g, g1, g2 = (sj * v for v in pc.values(qj, pj, t, 4))
         with np.errstate(divide="ignore", invalid="ignore"):
             tn = t - 2.0 * g * g1 / (2.0 * g1 * g1 - g * g2)
@@ -325,10 +332,18 @@ def _maxima(pc: _Pieces, q, piece, sig, group):
         hi = np.where(g > 0, hi, t)
         ok = (g1 < 0) & (tn >= lo) & (tn <= hi)
         t = np.where(ok, tn, 0.5 * (lo + hi))
-        vals = np.maximum(x0, sj * pc.values(qj, pj, t, 1)[0])
-        np.maximum.at(best, jj, vals)
+        x1 = sj * pc.values(qj, pj, t, 1)[0]
+        vals = np.maximum(x0, x1)
+        tv = np.where(x1 >= x0, t, t_start)
+        # the best candidate of each job (several cells of one job may be searched)
+        order = np.lexsort((vals, jj))
+        last = np.r_[jj[order][1:] != jj[order][:-1], True]
+        sel = order[last]
+        up_ = vals[sel] > best[jj[sel]]
+        best[jj[sel][up_]] = vals[sel][up_]
+        tbest[jj[sel][up_]] = tv[sel][up_]
     rows = np.arange(J)
-    return best, (x[rows, m] * sig, d1[rows, m] * sig)
+    return best, tbest, (x[rows, m] * sig, d1[rows, m] * sig)
 
 
 def _exprel_L(alpha, L):
@@ -388,12 +403,59 @@ def _quadrature(pc: _Pieces, kappa: float):
     return p, tau, w
 
 
+def _violations(pc: _Pieces, model: Oscillator, track: Track, wb: float, mx, tmx, v_end) -> list:
+    """The violated stick/slip assumptions (module docstring), in the order of the
+    pieces: each stick interval (or the locked state) and each reversal (the event
+    that starts a slip of the other direction), then each slip's velocity sign. A slip
+    that starts at a reversal which would stick is not checked for its velocity (the
+    failure is named once: that slip starts against its direction by construction).
+    Phases are reported as ``tau = omega_base t`` (rad)."""
+    n = pc.n
+    FmuS = model.static_friction
+    stick = pc.phase == 0
+    ar = np.arange(n)
+    prev = (ar - 1) % n
+    base = 6 * n
+    hold_at = {int(qq): base + 2 * i for i, qq in enumerate(ar[stick])}
+    base += 2 * int(stick.sum())
+    vel_at = {int(qq): base + 2 * i for i, qq in enumerate(ar[~stick])}
+    out, stuck = [], set()
+    if n == 1 and stick[0]:
+        worst = max(mx[hold_at[0]], mx[hold_at[0] + 1]) / FmuS
+        if worst > 1 + LOCKED_TOL:
+            out.append(f"locked: holding force reaches {worst:.6g} mu_s N > mu_s N (the suspension breaks away)")
+        return out
+    for qq in range(n):
+        a, b = pc.t0[qq] * wb, (pc.t0[qq] + pc.L[qq]) * wb
+        if stick[qq]:
+            worst = max(mx[hold_at[qq]], mx[hold_at[qq] + 1]) / FmuS
+            if pc.L[qq] > 0 and worst > 1 + STICK_TOL:
+                out.append(f"stick interval [{a:.6g}, {b:.6g}] rad: holding force reaches {worst:.6g} mu_s N")
+        elif not stick[prev[qq]] and pc.phase[prev[qq]] != pc.phase[qq]:
+            hold = abs(model.k * pc.u0[qq] + model.M * float(track.eta_ddot(pc.t0[qq]))) / FmuS
+            if hold <= 1 - REVERSAL_TOL:
+                stuck.add(qq)
+                out.append(f"reversal at tau = {a:.6g} rad would stick: |k u + M eta''| = {hold:.6g} mu_s N "
+                           f"<= mu_s N")
+    for qq in range(n):
+        if stick[qq] or qq in stuck or pc.L[qq] <= 0:
+            continue
+        j = vel_at[qq]
+        neg, vmax = mx[j], max(mx[j + 1], 0.0) or 1.0
+        if neg > VELOCITY_TOL * vmax + 2.0 * abs(v_end[qq]):
+            a, b = pc.t0[qq] * wb, (pc.t0[qq] + pc.L[qq]) * wb
+            where = (pc.t0[qq] + tmx[j]) * wb
+            out.append(f"slip {'+' if pc.phase[qq] > 0 else '-'} on [{a:.6g}, {b:.6g}] rad: velocity has the wrong "
+                       f"sign at tau = {where:.6g} rad (a stick or reversal is missing)")
+    return out
+
+
 @functools.lru_cache(maxsize=256)
 def _jobs(phases: tuple, check: bool):
     """The search jobs ``(signal, piece, sign, group)`` of an orbit with these piece
     phases: max and min of ``u``, ``z''``, ``dQ`` on every piece (one group per signal);
     with ``check``, max ``|hold|`` on every stick piece and the min / max of ``s u'`` on
-    every slip piece; last, ``u'`` on every piece (its end value gives the closure)."""
+    every slip piece (the ``u`` jobs' end values give the closure)."""
     n = len(phases)
     phase = np.array(phases, dtype=int)
     stick = phase == 0
@@ -411,12 +473,7 @@ def _jobs(phases: tuple, check: bool):
         s_ = phase[slips].astype(float)
         sj += [np.tile([1.0, -1.0], ns), np.column_stack([-s_, s_]).ravel()]
         gj += [3 + np.repeat(np.arange(ns), 2), 3 + ns + np.arange(2 * nl)]
-    q += [np.full(n, V)]
-    pj += [ar]
-    sj += [np.ones(n)]
-    q, pj, sj = (np.concatenate(a) for a in (q, pj, sj))
-    g = np.concatenate(gj)
-    gj = np.concatenate([g, g.max() + 1 + np.arange(n)])
+    q, pj, sj, gj = (np.concatenate(a) for a in (q, pj, sj, gj))
     out = (q.astype(int), pj.astype(int), sj, gj.astype(int))
     for a in out:
         a.setflags(write=False)
@@ -470,45 +527,17 @@ def orbit_metrics(model: Oscillator, track: Track, segments, period: float, n_ha
 
     q, pj, sj, gj = _jobs(tuple(int(v) for v in pc.phase), bool(check))
     ar = np.arange(n)
-    sticks, slips = ar[stick], ar[~stick]
-    mx, (xe, de) = _maxima(pc, q, pj, sj, gj)
+    mx, tmx, (xe, de) = _maxima(pc, q, pj, sj, gj)
     peaks = mx[: 6 * n].reshape(3, 2 * n).max(axis=1)
     u_end = (xe[: 2 * n : 2])  # the max-u jobs come first, one pair per piece
     v_end = de[: 2 * n : 2]
-    nxt = np.roll(ar, -1)
+    nxt = (ar + 1) % n
     du = np.abs(u_end - pc.u0[nxt])
     dv = np.abs(v_end - pc.v_start[nxt])
     closure_u = float(np.max(du)) if n > 1 else 0.0
     closure_v = float(np.max(dv[~stick[nxt] | ~stick], initial=0.0)) if n > 1 else 0.0
     if check:
-        FmuS = model.static_friction
-        tol = LOCKED_TOL if (n == 1 and stick[0]) else STICK_TOL
-        base = 6 * n
-        for i, qq in enumerate(sticks):
-            worst = max(mx[base + 2 * i], mx[base + 2 * i + 1])
-            if worst > FmuS * (1 + tol):
-                a, b = pc.t0[qq] * wb, (pc.t0[qq] + pc.L[qq]) * wb
-                where = "locked" if n == 1 else f"stick interval [{a:.6g}, {b:.6g}] rad"
-                why = " (the suspension breaks away)" if n == 1 else ""
-                violations.append(f"{where}: holding force reaches {worst / FmuS:.6g} mu_s N > mu_s N{why}")
-        base += 2 * sticks.size
-        for i, qq in enumerate(slips):
-            neg, vmax = mx[base + 2 * i], max(mx[base + 2 * i + 1], 0.0) or 1.0
-            allowed = VELOCITY_TOL * vmax + 2.0 * abs(v_end[qq])
-            if neg > allowed:
-                sdir = "+" if pc.phase[qq] > 0 else "-"
-                a, b = pc.t0[qq] * wb, (pc.t0[qq] + pc.L[qq]) * wb
-                violations.append(f"slip {sdir} on [{a:.6g}, {b:.6g}] rad: velocity has the wrong sign "
-                                  f"(down to {-neg:.3g} m/s; a stick or reversal is missing)")
-        # a reversal (slip into slip of the other direction) must not stick
-        rev = ar[(~stick) & (~stick[nxt]) & (pc.phase != pc.phase[nxt])] if n > 1 else ar[:0]
-        if rev.size:
-            r = nxt[rev]
-            hold = np.abs(model.k * pc.u0[r] + model.M * track.eta_ddot(pc.t0[r]))
-            for te, hv in zip(pc.t0[r], hold):
-                if hv <= FmuS * (1 - REVERSAL_TOL):
-                    violations.append(f"reversal at tau = {te * wb % (2 * math.pi):.6g} rad would stick: "
-                                      f"|k u + M eta''| = {hv / FmuS:.6g} mu_s N <= mu_s N")
+        violations += _violations(pc, model, track, wb, mx, tmx, v_end)
     sf = float(np.sum(np.maximum(pc.L, 0.0)[stick]) / period)
     return OrbitMetrics(
         u_harmonics=X[0], F_harmonics=X[1], acc_harmonics=X[2], dq_harmonics=X[3],
