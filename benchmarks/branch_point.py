@@ -9,20 +9,15 @@ column alike):
 * ``point``: a warm branch point, ``continue_amplitude`` (graphs built by a first,
   untimed run) divided by its number of points;
 * ``td``: :func:`hbfric.steady.steady_state` at the branch's amplitudes, per point;
-* ``metrics (sampled)``: what the balance's ``_finish`` spends after Newton on the
-  reconstruction metrics: the sampled consistency check
-  (``harmonic_balance.check_solution``) plus ``_with_metrics`` without its Floquet part
-  (timed alone and subtracted);
-* ``metrics (closed form)``: :func:`hbfric.orbit_metrics.orbit_metrics` on the pieces
-  of the same solution (:func:`hbfric.orbit_metrics.segments_of_hb` included), with
-  its consistency check;
-* ``evaluator``: building the balance's series evaluator (``_Evaluator``), shared by
-  both metrics and by the Floquet multipliers (``u`` at the reversals), so counted in
-  neither metric column but shown;
-* ``point, closed-form metrics``: when the balance still uses the sampled metrics,
-  the warm point with the sampled metrics replaced by the closed-form ones
-  (``point - sampled + closed form``); when it uses :mod:`hbfric.orbit_metrics`
-  already, ``point`` itself.
+* ``finish``: what the balance spends on a point after Newton (``harmonic_balance._finish``:
+  the consistency check, the metrics, the Floquet multipliers), as the continuation
+  calls it for every point it records;
+* ``orbit_metrics``: :func:`hbfric.orbit_metrics.orbit_metrics` alone on the pieces of
+  the same solutions (harmonics, rms, peaks and the check on the events);
+* ``sampled``: where the balance still has them (``harmonic_balance._with_metrics``),
+  the sampled metrics and check (``check_solution``) without the Floquet part, for
+  comparison; then ``point, closed-form metrics`` is the warm point with the sampled
+  metrics replaced by ``orbit_metrics``.
 
 Printed: the ratios ``point / td`` (target <= 0.1) and ``metrics / td``, and the worst
 relative difference between the two metrics at these points.
@@ -54,14 +49,12 @@ FREQ_HZ = 6.0
 AMP_FROM_M, AMP_TO_M = 1e-3, 5e-3
 
 
-def _uses_orbit_metrics() -> bool:
-    """Whether the balance's solutions already take their metrics from orbit_metrics."""
-    import inspect
-
-    try:
-        return "orbit_metrics" in inspect.getsource(hbm)
-    except (OSError, TypeError):
-        return False
+def _unknowns(sol):
+    """(topology, z, nondimensional parameters) of an event-HB solution."""
+    d = getattr(sol, "detail", None)
+    if d is not None and hasattr(d, "nondim"):
+        return sol.topology, d.z, d.nondim
+    return sol.topology, sol.z, sol._nd
 
 
 def _time(f, n=1):
@@ -78,69 +71,69 @@ def run(repeats: int, H: int, inner: int):
     branch = continue_amplitude(model, FREQ_HZ, A0, A1, opts)  # graphs built here (untimed)
     amps = np.asarray(branch.columns["amp_m"], dtype=float)
     n_pts = len(amps)
-    # the HB solutions at the branch's points (for the metrics alone), from the branch's events
+    hbo = hbm.HBOptions(harmonics=H)
     sols = []
     for a, tau in zip(amps, branch.event_tau):
         tr = hbfric.Track.harmonic(float(a), FREQ_HZ)
-        sols.append(hbm.solve_hb(model, tr, hbm.HBOptions(harmonics=H), topology=hbm.Topology.pure_slip(),
+        sols.append(hbm.solve_hb(model, tr, hbo, topology=hbm.Topology.pure_slip(),
                                  guess=np.sort(np.asarray(tau, float))))
+    unk = [_unknowns(s) for s in sols]
+    segs = [segments_of_hb(s) for s in sols]
+    sampled_available = hasattr(hbm, "_with_metrics")
+
+    def finish():
+        for s, (topo, z, nd) in zip(sols, unk):
+            hbm._finish(model, s.track, hbo, topo, z, nd, 0.0, 0, True, "benchmark", 0.0)
+
+    def closed():
+        return [orbit_metrics(model, s.track, g, s.period, H) for s, g in zip(sols, segs)]
 
     def sampled():
-        for s in sols:
-            hbm.check_solution(s.topology, s.z, s._nd, H, True, s.options.check_samples, evaluator=s._ev)
+        for s, (topo, z, nd) in zip(sols, unk):
+            hbm.check_solution(topo, z, nd, H, True, hbo.check_samples, evaluator=s._ev)
             hbm._with_metrics(s)
-
-    def evaluator():
-        for s in sols:
-            hbm._Evaluator(H, s.topology, s.z, s._nd, True)
 
     def floquet_only():
         for s in sols:
             stability.floquet_of_hb(s)
 
-    def closed():
-        return [orbit_metrics(s.model, s.track, segments_of_hb(s), s.period, H) for s in sols]
-
     def td():
         for a in amps:
             steady_state(model, hbfric.Track.harmonic(float(a), FREQ_HZ))
 
-    cols = {k: [] for k in ("point", "td", "sampled", "floquet", "closed", "evaluator")}
+    fs = {"point": lambda: continue_amplitude(model, FREQ_HZ, A0, A1, opts), "td": td, "finish": finish,
+          "closed": closed}
+    if sampled_available:
+        fs.update(sampled=sampled, floquet=floquet_only)
+    cols = {k: [] for k in fs}
     for _ in range(repeats):
-        cols["point"].append(_time(lambda: continue_amplitude(model, FREQ_HZ, A0, A1, opts))[0] / n_pts)
-        cols["td"].append(_time(td)[0] / n_pts)
-        cols["sampled"].append(_time(sampled, inner)[0] / n_pts)
-        cols["floquet"].append(_time(floquet_only, inner)[0] / n_pts)
-        cols["closed"].append(_time(closed, inner)[0] / n_pts)
-        cols["evaluator"].append(_time(evaluator, inner)[0] / n_pts)
+        for k, f in fs.items():
+            cols[k].append(_time(f, 1 if k in ("point", "td") else inner)[0] / n_pts)
     med = {k: statistics.median(v) for k, v in cols.items()}
-    sampled_metrics = max(med["sampled"] - med["floquet"], 0.0)
-    integrated = _uses_orbit_metrics()
-    point_cf = med["point"] if integrated else med["point"] - sampled_metrics + med["closed"]
-    # agreement of the two metrics at these points
-    worst = 0.0
-    for s, m in zip(sols, closed()):
-        for name in ("rms_acc", "rms_dq", "peak_acc", "peak_dq", "peak_u"):
-            worst = max(worst, abs(getattr(m, name) - getattr(s, name)) / abs(getattr(s, name)))
-        for name in ("u_harmonics", "acc_harmonics", "dq_harmonics", "F_harmonics"):
-            a, b = getattr(m, name), getattr(s, name)
-            worst = max(worst, float(np.max(np.abs(a - b)) / np.max(np.abs(b))))
-    return {
+    out = {
         "branch": f"y25-empty, {FREQ_HZ} Hz, eta0 {AMP_FROM_M * 1e3:g}..{AMP_TO_M * 1e3:g} mm, H = {H}",
         "points": n_pts,
         "repeats": repeats,
-        "balance_uses_orbit_metrics": integrated,
         "per_point_ms": {k: v * 1e3 for k, v in med.items()},
-        "sampled_metrics_ms": sampled_metrics * 1e3,
-        "point_with_closed_form_metrics_ms": point_cf * 1e3,
         "ratio_point_over_td": med["point"] / med["td"],
-        "ratio_point_closed_form_over_td": point_cf / med["td"],
-        "ratio_sampled_metrics_over_td": sampled_metrics / med["td"],
-        "ratio_closed_metrics_over_td": med["closed"] / med["td"],
-        "speedup_metrics": sampled_metrics / med["closed"] if med["closed"] > 0 else float("nan"),
-        "worst_relative_difference": worst,
+        "ratio_finish_over_td": med["finish"] / med["td"],
+        "ratio_orbit_metrics_over_td": med["closed"] / med["td"],
         "target_ratio": 0.1,
     }
+    if sampled_available:
+        sampled_ms = max(med["sampled"] - med["floquet"], 0.0)
+        point_cf = med["point"] - sampled_ms + med["closed"]
+        worst = 0.0
+        for s, m in zip(sols, closed()):
+            for name in ("rms_acc", "rms_dq", "peak_acc", "peak_dq", "peak_u"):
+                worst = max(worst, abs(getattr(m, name) - getattr(s, name)) / abs(getattr(s, name)))
+            for name in ("u_harmonics", "acc_harmonics", "dq_harmonics", "F_harmonics"):
+                x, y = getattr(m, name), getattr(s, name)
+                worst = max(worst, float(np.max(np.abs(x - y)) / np.max(np.abs(y))))
+        out.update(sampled_metrics_ms=sampled_ms * 1e3, point_with_closed_form_metrics_ms=point_cf * 1e3,
+                   ratio_point_closed_form_over_td=point_cf / med["td"], speedup_metrics=sampled_ms / med["closed"],
+                   worst_relative_difference=worst)
+    return out
 
 
 def main(argv=None):
@@ -152,20 +145,20 @@ def main(argv=None):
     a = ap.parse_args(argv)
     r = run(a.repeats, a.harmonics, a.inner)
     ms = r["per_point_ms"]
-    print(f"{r['branch']}: {r['points']} points, median of {r['repeats']} rounds")
-    print(f"  warm branch point            {ms['point']:8.3f} ms  ({r['ratio_point_over_td']:.3f} x td)"
-          f"{'  [balance uses orbit_metrics]' if r['balance_uses_orbit_metrics'] else '  [balance uses sampled metrics]'}")
-    print(f"  exact steady state (td)      {ms['td']:8.3f} ms")
-    print(f"  metrics, sampled             {r['sampled_metrics_ms']:8.3f} ms  ({r['ratio_sampled_metrics_over_td']:.3f} x td)"
-          f"  [check + _with_metrics {ms['sampled']:.3f} minus Floquet {ms['floquet']:.3f}]")
-    print(f"  metrics, closed form         {ms['closed']:8.3f} ms  ({r['ratio_closed_metrics_over_td']:.3f} x td)"
-          f"  {r['speedup_metrics']:.1f}x faster")
-    print(f"  series evaluator (shared)    {ms['evaluator']:8.3f} ms  Floquet multipliers {ms['floquet']:.3f} ms")
     tgt = r["target_ratio"]
-    rc = r["ratio_point_closed_form_over_td"]
-    print(f"  branch point with closed-form metrics {r['point_with_closed_form_metrics_ms']:.3f} ms: "
-          f"ratio to td {rc:.3f} against the target {tgt}: {'met' if rc <= tgt else 'not met'}")
-    print(f"  worst relative difference closed form vs sampled metrics: {r['worst_relative_difference']:.2e}")
+    print(f"{r['branch']}: {r['points']} points, median of {r['repeats']} rounds, per point")
+    print(f"  warm branch point            {ms['point']:8.3f} ms  ratio to td {r['ratio_point_over_td']:.3f} "
+          f"against the target {tgt}: {'met' if r['ratio_point_over_td'] <= tgt else 'not met'}")
+    print(f"  exact steady state (td)      {ms['td']:8.3f} ms")
+    print(f"  balance after Newton         {ms['finish']:8.3f} ms  ({r['ratio_finish_over_td']:.3f} x td: "
+          f"check + metrics + Floquet)")
+    print(f"  orbit_metrics alone          {ms['closed']:8.3f} ms  ({r['ratio_orbit_metrics_over_td']:.3f} x td)")
+    if "sampled_metrics_ms" in r:
+        print(f"  sampled metrics + check      {r['sampled_metrics_ms']:8.3f} ms  (the balance's own; "
+              f"orbit_metrics {r['speedup_metrics']:.1f}x faster)")
+        rc = r["ratio_point_closed_form_over_td"]
+        print(f"  point with orbit_metrics     {r['point_with_closed_form_metrics_ms']:8.3f} ms  ratio to td {rc:.3f}")
+        print(f"  worst relative difference orbit_metrics vs sampled: {r['worst_relative_difference']:.2e}")
     if a.json:
         with open(a.json, "w") as fh:
             json.dump(r, fh, indent=2)

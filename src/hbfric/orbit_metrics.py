@@ -76,7 +76,7 @@ from .stability import Segment
 # the closed-form slip piece and its per-model constants (one import line)
 from .timedomain import _Constants as SlipConstants, _SlipPiece as SlipPiece
 
-__all__ = ["OrbitMetrics", "orbit_metrics", "segments_of_hb", "GL_NODES", "THETA"]
+__all__ = ["OrbitMetrics", "orbit_metrics", "segments_of_hb", "nondimensional_system", "GL_NODES", "THETA"]
 
 #: Gauss-Legendre nodes per quadrature cell
 GL_NODES = 16
@@ -481,7 +481,7 @@ def _jobs(phases: tuple, check: bool):
 
 
 def orbit_metrics(model: Oscillator, track: Track, segments, period: float, n_harmonics: int,
-                  *, check: bool = True, quadrature: bool = False) -> OrbitMetrics:
+                  *, check: bool = True, quadrature: bool = False, integrals: bool = True) -> OrbitMetrics:
     """The metrics of the periodic orbit made of ``segments`` (module docstring).
 
     Parameters
@@ -501,6 +501,9 @@ def orbit_metrics(model: Oscillator, track: Track, segments, period: float, n_ha
     quadrature : bool
         Integrate by the certified Gauss-Legendre rule instead of the closed-form
         integrals (always so when a piece has resonance-exact terms).
+    integrals : bool
+        Compute the harmonics and the rms (else they are NaN: for a caller that has
+        them from elsewhere).
 
     Returns
     -------
@@ -521,9 +524,12 @@ def orbit_metrics(model: Oscillator, track: Track, segments, period: float, n_ha
                             violations=(f"events out of order: piece {i} has length {pc.L[i] * wb:.3g} rad < 0",),
                             closure_u_m=nan, closure_v_m_s=nan)
 
-    integrate = _integrals_gl if (quadrature or pc.special) else _integrals_closed
-    X, I2, nodes = integrate(pc, H, wb, period)
-    rms_acc, rms_dq = (math.sqrt(max(float(v) / period, 0.0)) for v in I2)
+    if integrals:
+        integrate = _integrals_gl if (quadrature or pc.special) else _integrals_closed
+        X, I2, nodes = integrate(pc, H, wb, period)
+        rms_acc, rms_dq = (math.sqrt(max(float(v) / period, 0.0)) for v in I2)
+    else:
+        X, rms_acc, rms_dq, nodes = np.full((4, H + 1), np.nan + 0j), math.nan, math.nan, 0
 
     q, pj, sj, gj = _jobs(tuple(int(v) for v in pc.phase), bool(check))
     ar = np.arange(n)
@@ -552,7 +558,10 @@ def segments_of_hb(sol) -> list:
     """The :class:`~hbfric.stability.Segment` list of a harmonic-balance solution: its
     event instants, the stuck displacements, and ``u`` at each reversal from the
     balanced series (every slip starts at rest). Over ``[tau_0, tau_0 + 2 pi]`` of
-    ``tau = omega_base t`` (``tau_0`` the first event unknown)."""
+    ``tau = omega_base t`` (``tau_0`` the first event unknown). A solution whose
+    ``detail`` lists its segments itself gives those."""
+    if hasattr(getattr(sol, "detail", None), "segments"):
+        return list(sol.detail.segments())
     w = sol.omega_base
     P = 2.0 * math.pi / w
     topo = sol.topology
@@ -585,3 +594,27 @@ def segments_of_hb(sol) -> list:
         t1 = tb[i + 1] if i + 1 < len(tb) else tb[0] + P
         out.append(Segment(phases[i], float(tb[i]), float(t1), float(xs[i])))
     return out
+
+
+def nondimensional_system(Omega: float, zeta: float, r: float, p, alpha, beta):
+    """The oscillator and track whose SI equation is the harmonic balance's
+    non-dimensional one, ``Omega^2 x'' + 2 zeta Omega x' + x + f = g(tau)`` with
+    ``g = sum_p p^2 (alpha_p cos p tau + beta_p sin p tau)``, time ``tau`` and force unit
+    ``mu_s N``: ``M = Omega^2``, ``k = 1``, ``c = 2 zeta Omega``, ``N = mu_s = 1``,
+    ``mu_k = r`` (so ``z_l = 1``), and ``eta = sum_p (alpha_p cos p tau + beta_p sin p tau)
+    / Omega^2`` (``-M eta'' = g``). For checks on the balance's own unknowns.
+
+    Returns
+    -------
+    (Oscillator, Track)
+    """
+    from .model import Harmonic
+
+    M = float(Omega) ** 2
+    model = Oscillator(M=M, m=1.0, k=1.0, mu_s=1.0, mu_k=float(r), N=1.0, c=2.0 * float(zeta) * float(Omega))
+    comps = []
+    for pp, a, b in zip(p, alpha, beta):
+        amp = math.hypot(a, b) / M
+        if amp > 0:  # a sin(p tau + phi) = a sin(phi) cos(p tau) + a cos(phi) sin(p tau)
+            comps.append(Harmonic(amp, float(pp) / (2.0 * math.pi), math.atan2(a, b)))
+    return model, Track(tuple(comps))
