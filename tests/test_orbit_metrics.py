@@ -39,7 +39,7 @@ import pytest
 import hbfric
 from hbfric.harmonic_balance import HBOptions, Topology, check_solution, solve_hb
 from hbfric.model import Harmonic
-from hbfric.orbit_metrics import _Pieces, orbit_metrics, segments_of_hb
+from hbfric.orbit_metrics import _Pieces, nondimensional_system, orbit_metrics, segments_of_hb
 from hbfric.stability import Segment, segments_of_trajectory
 from hbfric.steady import steady_state
 
@@ -182,19 +182,21 @@ def test_hb_period_two_metrics_match_the_exact_period_two_orbit(shooting):
 def _verdict_pairs():
     """(solution, closed-form violations, sampled violations) of inconsistent and
     consistent balances."""
-    ref = solve_hb(Y25, hbfric.Track.harmonic(900e-6, 6.0), HBOptions(harmonics=21))
-    two = solve_hb(Y25, hbfric.Track.harmonic(566e-6, 6.0), HBOptions(harmonics=21))
+    ref = _unknowns(solve_hb(Y25, hbfric.Track.harmonic(900e-6, 6.0), HBOptions(harmonics=21)))[0]
+    two_sol = solve_hb(Y25, hbfric.Track.harmonic(566e-6, 6.0), HBOptions(harmonics=21))
+    two_z = _unknowns(two_sol)[0]
     out = []
-    for amp, topo, guess in ((800e-6, Topology.pure_slip(), ref.z),    # a reversal that would stick
-                             (700e-6, Topology(()), [0.0]),           # locked above breakaway
-                             (700e-6, two.topology, two.z),           # consistent stick-slip
-                             (900e-6, two.topology, two.z),           # stick intervals out of order
-                             (1.5e-3, Topology.pure_slip(), ref.z)):  # consistent slip
+    for amp, topo, guess in ((800e-6, Topology.pure_slip(), ref),          # a reversal that would stick
+                             (700e-6, Topology(()), [0.0]),                # locked above breakaway
+                             (700e-6, two_sol.topology, two_z),            # consistent stick-slip
+                             (900e-6, two_sol.topology, two_z),            # stick intervals out of order
+                             (1.5e-3, Topology.pure_slip(), ref)):         # consistent slip
         tr = hbfric.Track.harmonic(amp, 6.0)
         s = solve_hb(Y25, tr, HBOptions(harmonics=21), topology=topo, guess=guess)
-        assert s.converged
+        assert s.residual < 1e-10
         om = orbit_metrics(Y25, tr, segments_of_hb(s), s.period, 21)
-        out.append((s, om.violations, check_solution(s.topology, s.z, s._nd, 21, True)))
+        z, nd = _unknowns(s)
+        out.append((s, om.violations, check_solution(s.topology, z, nd, 21, True)))
     return out
 
 
@@ -224,3 +226,24 @@ def test_out_of_order_pieces_give_no_metrics():
     om = orbit_metrics(Y25, tr, [Segment(1, 0.0, 0.1, 0.0), Segment(-1, 0.1, 0.05, 0.0)], P, 5)
     assert om.violations[0].startswith("events out of order")
     assert math.isnan(om.rms_acc) and np.all(np.isnan(om.u_harmonics))
+
+
+def _unknowns(sol):
+    """(z, nondimensional parameters) of an event-HB solution."""
+    d = getattr(sol, "detail", None)
+    if d is not None and hasattr(d, "nondim"):
+        return d.z, d.nondim
+    return sol.z, sol._nd
+
+
+def test_the_check_in_the_balances_own_units_is_the_si_check():
+    # nondimensional_system: time tau, x in z_l, forces in mu_s N; the same orbit, so
+    # the same verdicts in the same words (tau and the force ratios are unit-free)
+    for s, si, _ in _verdict_pairs():
+        z, nd = _unknowns(s)
+        segs = segments_of_hb(s)
+        w = s.omega_base
+        model, track = nondimensional_system(nd.Omega, nd.zeta, nd.r, nd.p, nd.alpha, nd.beta)
+        assert model.lock_zone == 1.0 and model.omega0 == pytest.approx(1.0 / nd.Omega, rel=1e-15)
+        nseg = [Segment(g.phase, g.t0 * w, g.t1 * w, g.u0 / Y25.lock_zone) for g in segs]
+        assert orbit_metrics(model, track, nseg, 2 * math.pi, 1, integrals=False).violations == si

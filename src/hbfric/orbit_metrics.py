@@ -558,14 +558,13 @@ def segments_of_hb(sol) -> list:
     """The :class:`~hbfric.stability.Segment` list of a harmonic-balance solution: its
     event instants, the stuck displacements, and ``u`` at each reversal from the
     balanced series (every slip starts at rest). Over ``[tau_0, tau_0 + 2 pi]`` of
-    ``tau = omega_base t`` (``tau_0`` the first event unknown). A solution whose
-    ``detail`` lists its segments itself gives those."""
-    if hasattr(getattr(sol, "detail", None), "segments"):
-        return list(sol.detail.segments())
+    ``tau = omega_base t`` (``tau_0`` the first event unknown); the unknowns are read
+    from the solution (``z``) or its ``detail``."""
     w = sol.omega_base
     P = 2.0 * math.pi / w
     topo = sol.topology
-    z = np.asarray(sol.z, dtype=float)
+    d = getattr(sol, "detail", None)
+    z = np.asarray(d.z if hasattr(d, "z") else sol.z, dtype=float)
     zl = sol.model.lock_zone
     if topo.locked:
         us = float(z[0]) * zl if z.size else 0.0
