@@ -72,9 +72,9 @@ def shooting():
     out = {}
     for name, (model, track) in CASES.items():
         ss = steady_state(model, track)
-        assert ss.converged, ss.message
-        P = ss.period_multiple * ss.period
-        out[name] = (ss, segments_of_trajectory(ss.trajectory, ss.t_section, P), P)
+        assert ss.success, ss.message
+        P = ss.detail.period
+        out[name] = (ss, segments_of_trajectory(ss.detail.trajectory, ss.detail.t_section, P), P)
     return out
 
 
@@ -126,7 +126,7 @@ def test_a_peak_at_a_jump_is_the_one_sided_value_at_the_event(shooting, name):
     model, track = CASES[name]
     om = orbit_metrics(model, track, segs, P, 25)
     ends = np.array([s.t1 for s in segs if s.t1 > s.t0])
-    at_events = np.abs(ss.trajectory.evaluate(ends).z_acc)
+    at_events = np.abs(ss.detail.trajectory.evaluate(ends).z_acc)
     assert om.peak_acc == pytest.approx(float(np.max(at_events)), rel=1e-13)
     assert om.peak_acc >= ss.peak_acc  # the sampled search reads just inside the piece
 
@@ -212,11 +212,12 @@ def test_a_wrong_slip_direction_is_reported():
     # starts at rest and moves against its label
     tr = hbfric.Track.harmonic(2e-3, 6.0)
     ss = steady_state(Y25, tr)
-    segs = segments_of_trajectory(ss.trajectory, ss.t_section, ss.period)
-    om = orbit_metrics(Y25, tr, segs, ss.period, 7)
+    P = ss.detail.period
+    segs = segments_of_trajectory(ss.detail.trajectory, ss.detail.t_section, P)
+    om = orbit_metrics(Y25, tr, segs, P, 7)
     assert om.violations == ()
     bad = [Segment(-s.phase, s.t0, s.t1, s.u0) for s in segs]
-    om = orbit_metrics(Y25, tr, bad, ss.period, 7)
+    om = orbit_metrics(Y25, tr, bad, P, 7)
     assert any(v.startswith("slip") and "wrong sign" in v for v in om.violations), om.violations
 
 
