@@ -45,6 +45,11 @@ from hbfric.continuation import ContinuationOptions, continue_amplitude
 from hbfric.orbit_metrics import orbit_metrics, segments_of_hb
 from hbfric.steady import steady_state
 
+try:  # the event balance's own module (a subpackage's, or the module itself)
+    from hbfric.harmonic_balance import events as hbe
+except ImportError:
+    hbe = hbm
+
 FREQ_HZ = 6.0
 AMP_FROM_M, AMP_TO_M = 1e-3, 5e-3
 
@@ -79,19 +84,19 @@ def run(repeats: int, H: int, inner: int):
                                  guess=np.sort(np.asarray(tau, float))))
     unk = [_unknowns(s) for s in sols]
     segs = [segments_of_hb(s) for s in sols]
-    sampled_available = hasattr(hbm, "_with_metrics")
+    sampled_available = hasattr(hbe, "_with_metrics")
 
     def finish():
         for s, (topo, z, nd) in zip(sols, unk):
-            hbm._finish(model, s.track, hbo, topo, z, nd, 0.0, 0, True, "benchmark", 0.0)
+            hbe._finish(model, s.track, hbo, topo, z, nd, 0.0, 0, True, "benchmark", 0.0)
 
     def closed():
         return [orbit_metrics(model, s.track, g, s.period, H) for s, g in zip(sols, segs)]
 
     def sampled():
         for s, (topo, z, nd) in zip(sols, unk):
-            hbm.check_solution(topo, z, nd, H, True, hbo.check_samples, evaluator=s._ev)
-            hbm._with_metrics(s)
+            hbe.check_solution(topo, z, nd, H, True, hbo.check_samples, evaluator=s._ev)
+            hbe._with_metrics(s)
 
     def floquet_only():
         for s in sols:
