@@ -13,14 +13,11 @@ column alike):
   the consistency check, the metrics, the Floquet multipliers), as the continuation
   calls it for every point it records;
 * ``orbit_metrics``: :func:`hbfric.orbit_metrics.orbit_metrics` alone on the pieces of
-  the same solutions (harmonics, rms, peaks and the check on the events);
-* ``sampled``: where the balance still has them (``harmonic_balance._with_metrics``),
-  the sampled metrics and check (``check_solution``) without the Floquet part, for
-  comparison; then ``point, closed-form metrics`` is the warm point with the sampled
-  metrics replaced by ``orbit_metrics``.
+  the same solutions (harmonics, rms, peaks and the check on the events).
 
-Printed: the ratios ``point / td`` (target <= 0.1) and ``metrics / td``, and the worst
-relative difference between the two metrics at these points.
+Printed: the ratios ``point / td`` (target <= 0.1), ``finish / td`` and
+``orbit_metrics / td``. (The agreement of ``orbit_metrics`` with the sampled reduction
+is verified in ``tests/test_orbit_metrics.py``.)
 
 Usage::
 
@@ -40,7 +37,6 @@ import numpy as np
 
 import hbfric
 from hbfric import harmonic_balance as hbm
-from hbfric import stability
 from hbfric.continuation import ContinuationOptions, continue_amplitude
 from hbfric.orbit_metrics import orbit_metrics, segments_of_hb
 from hbfric.steady import steady_state
@@ -84,7 +80,6 @@ def run(repeats: int, H: int, inner: int):
                                  guess=np.sort(np.asarray(tau, float))))
     unk = [_unknowns(s) for s in sols]
     segs = [segments_of_hb(s) for s in sols]
-    sampled_available = hasattr(hbe, "_with_metrics")
 
     def finish():
         for s, (topo, z, nd) in zip(sols, unk):
@@ -93,23 +88,12 @@ def run(repeats: int, H: int, inner: int):
     def closed():
         return [orbit_metrics(model, s.track, g, s.period, H) for s, g in zip(sols, segs)]
 
-    def sampled():
-        for s, (topo, z, nd) in zip(sols, unk):
-            hbe.check_solution(topo, z, nd, H, True, hbo.check_samples, evaluator=s._ev)
-            hbe._with_metrics(s)
-
-    def floquet_only():
-        for s in sols:
-            stability.floquet_of_hb(s)
-
     def td():
         for a in amps:
             steady_state(model, hbfric.Track.harmonic(float(a), FREQ_HZ))
 
     fs = {"point": lambda: continue_amplitude(model, FREQ_HZ, A0, A1, opts), "td": td, "finish": finish,
           "closed": closed}
-    if sampled_available:
-        fs.update(sampled=sampled, floquet=floquet_only)
     cols = {k: [] for k in fs}
     for _ in range(repeats):
         for k, f in fs.items():
@@ -125,19 +109,6 @@ def run(repeats: int, H: int, inner: int):
         "ratio_orbit_metrics_over_td": med["closed"] / med["td"],
         "target_ratio": 0.1,
     }
-    if sampled_available:
-        sampled_ms = max(med["sampled"] - med["floquet"], 0.0)
-        point_cf = med["point"] - sampled_ms + med["closed"]
-        worst = 0.0
-        for s, m in zip(sols, closed()):
-            for name in ("rms_acc", "rms_dq", "peak_acc", "peak_dq", "peak_u"):
-                worst = max(worst, abs(getattr(m, name) - getattr(s, name)) / abs(getattr(s, name)))
-            for name in ("u_harmonics", "acc_harmonics", "dq_harmonics", "F_harmonics"):
-                x, y = getattr(m, name), getattr(s, name)
-                worst = max(worst, float(np.max(np.abs(x - y)) / np.max(np.abs(y))))
-        out.update(sampled_metrics_ms=sampled_ms * 1e3, point_with_closed_form_metrics_ms=point_cf * 1e3,
-                   ratio_point_closed_form_over_td=point_cf / med["td"], speedup_metrics=sampled_ms / med["closed"],
-                   worst_relative_difference=worst)
     return out
 
 
@@ -158,12 +129,6 @@ def main(argv=None):
     print(f"  balance after Newton         {ms['finish']:8.3f} ms  ({r['ratio_finish_over_td']:.3f} x td: "
           f"check + metrics + Floquet)")
     print(f"  orbit_metrics alone          {ms['closed']:8.3f} ms  ({r['ratio_orbit_metrics_over_td']:.3f} x td)")
-    if "sampled_metrics_ms" in r:
-        print(f"  sampled metrics + check      {r['sampled_metrics_ms']:8.3f} ms  (the balance's own; "
-              f"orbit_metrics {r['speedup_metrics']:.1f}x faster)")
-        rc = r["ratio_point_closed_form_over_td"]
-        print(f"  point with orbit_metrics     {r['point_with_closed_form_metrics_ms']:8.3f} ms  ratio to td {rc:.3f}")
-        print(f"  worst relative difference orbit_metrics vs sampled: {r['worst_relative_difference']:.2e}")
     if a.json:
         with open(a.json, "w") as fh:
             json.dump(r, fh, indent=2)

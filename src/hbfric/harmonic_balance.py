@@ -64,11 +64,12 @@ from __future__ import annotations
 import functools
 import math
 import time
-from dataclasses import dataclass, field, replace
+from dataclasses import dataclass, field
 
 import numpy as np
 
 from . import metrics, stability
+from . import orbit_metrics as _orbit
 from ._generated import fourier as _fourier
 from ._generated import tails as _tails
 from ._generated._ns import NUMPY, casadi_namespace
@@ -363,9 +364,8 @@ class HBOptions:
     max_iter : int
         Newton iterations.
     check_consistency : bool
-        Check the solution against the topology's assumptions (recommended).
-    check_samples : int
-        Samples per period for the consistency checks.
+        Check the solution against the topology's assumptions (recommended; on the
+        events, :func:`check_solution`).
     jit : bool
         Compile the Newton functions to machine code (casadi JIT, needs a C compiler):
         a few seconds more per structure, about 3x faster per evaluation -- worth it
@@ -384,12 +384,11 @@ class HBOptions:
     tol: float = 1e-12
     max_iter: int = 30
     check_consistency: bool = True
-    check_samples: int = 360
     jit: bool = False
     period_multiple: int = 1
 
     def __post_init__(self):
-        check_fields(self, harmonics=("harmonics",), ints=("max_iter", "check_samples"), positive=("tol",), bools=("tail", "check_consistency", "jit"))  # noqa: E501
+        check_fields(self, harmonics=("harmonics",), ints=("max_iter",), positive=("tol",), bools=("tail", "check_consistency", "jit"))  # noqa: E501
         if int(self.harmonics) != self.harmonics or self.harmonics < 1:
             raise ValidationError("harmonics", self.harmonics, "must be an integer >= 1")
         object.__setattr__(self, "period_multiple", _period_multiple(self.period_multiple))
@@ -635,23 +634,24 @@ def _reconstruct(d: HBDetail, t):
 # ----------------------------------------------------------------------------------
 # consistency
 # ----------------------------------------------------------------------------------
-def check_solution(topology: Topology, z, nd: _NonDim, H: int, tail: bool, samples: int = 360,
-                   tol: float = 1e-9, evaluator=None):
+def check_solution(topology: Topology, z, nd: _NonDim, H: int, tail: bool, tol: float = 1e-9, evaluator=None):
     """The assumptions of ``topology`` that the solution ``z`` violates (empty if none).
 
-    Checked: events in increasing order within one period (no piece of negative
-    length); at each reversal the motion must not stick (``|x - g| > 1``); on each stick
-    interval the holding force stays within static friction (``|g - x_s| <= 1``); on
-    each slip interval the velocity has the assumed sign (``s x' >= 0``).
+    Checked on the orbit through the events (closed-form pieces from the event instants
+    and the balanced ``x`` there, :func:`hbfric.orbit_metrics.orbit_metrics` in the
+    balance's own units, :func:`hbfric.orbit_metrics.nondimensional_system`): events in
+    increasing order within one period (no piece shorter than ``-tol`` rad); at each
+    reversal the motion must not stick (``|x - g| > 1``); on each stick interval the
+    holding force stays within static friction (``|g - x_s| <= 1``, its certified
+    maximum); on each slip interval the velocity has the assumed sign (``s x' >= 0``,
+    its certified minimum).
     """
     out = []
+    model, track = _orbit.nondimensional_system(nd.Omega, nd.zeta, nd.r, nd.p, nd.alpha, nd.beta)
     if topology.locked:
         xs = float(z[0]) if len(z) else 0.0
-        tau = np.linspace(0, TWO_PI, samples, endpoint=False)
-        worst = float(np.max(np.abs(_g(tau, nd) - xs)))
-        if worst > 1 + tol:
-            out.append(f"locked: holding force reaches {worst:.6g} mu_s N > mu_s N (the suspension breaks away)")
-        return tuple(out)
+        return _orbit.orbit_metrics(model, track, [stability.Segment(stability.STICK, 0.0, TWO_PI, xs)], TWO_PI, 1,
+                                    integrals=False).violations
     bounds, levels, stick, table = _np_pieces(topology, z, nd)
     b = np.array(bounds)
     d = np.diff(b)
@@ -660,42 +660,21 @@ def check_solution(topology: Topology, z, nd: _NonDim, H: int, tail: bool, sampl
         out.append(f"events out of order: piece {i} has length {d[i]:.3g} rad < 0")
         return tuple(out)
     ev = evaluator or _Evaluator(H, topology, z, nd, tail)
-    for kind, s, j in table:
-        if kind == REVERSAL:
-            te = float(z[j])
-            x = ev(np.array([te]), 0)
-            hold = abs(float(x[0]) - float(_g(te, nd)))
-            if hold <= 1 - tol:
-                out.append(f"reversal at tau = {te:.6g} rad would stick: |k u + M eta''| = {hold:.6g} mu_s N <= mu_s N")
+    # the orbit through the events (closed-form pieces, time tau, x in units of z_l)
+    phases, x0 = [], []
+    for kind, s_, j in table:
+        if kind == STICK_EVENT:
+            phases += [stability.STICK, s_]
+            x0 += [float(z[j + 2])] * 2
         else:
-            ta, tb, xs = float(z[j]), float(z[j + 1]), float(z[j + 2])
-            if tb > ta:
-                tt = np.linspace(ta, tb, max(8, int(samples * (tb - ta) / TWO_PI)))
-                worst = float(np.max(np.abs(_g(tt, nd) - xs)))
-                if worst > 1 + 1e-7:
-                    out.append(f"stick interval [{ta:.6g}, {tb:.6g}] rad: holding force reaches {worst:.6g} mu_s N")
-    # slip velocity sign on each slip piece (interior samples)
-    dirs = []
-    for kind, s, j in table:
-        dirs += [0, s] if kind == STICK_EVENT else [s]
-    for i, sdir in enumerate(dirs):
-        if sdir == 0:
-            continue
-        a, c = b[i], b[i + 1]
-        if c - a <= 1e-12:
-            continue
-        m = max(8, int(samples * (c - a) / TWO_PI))
-        tt = np.linspace(a, c, m + 2)[1:-1]
-        v = ev(tt, 1)
-        sv = sdir * v
-        vmax = float(np.max(np.abs(v))) or 1.0
-        if float(np.min(sv)) < -1e-7 * vmax:
-            k = int(np.argmin(sv))
-            out.append(
-                f"slip {'+' if sdir > 0 else '-'} on [{a:.6g}, {c:.6g}] rad: velocity has the wrong sign at "
-                f"tau = {tt[k]:.6g} rad (a stick or reversal is missing)"
-            )
-    return tuple(out)
+            phases.append(s_)
+            x0.append(None)
+    rev = [i for i, x in enumerate(x0) if x is None]
+    if rev:
+        for i, x in zip(rev, ev(b[rev], 0)):
+            x0[i] = float(x)
+    segs = [stability.Segment(phases[i], float(b[i]), float(b[i + 1]), x0[i]) for i in range(len(phases))]
+    return _orbit.orbit_metrics(model, track, segs, TWO_PI, 1, integrals=False).violations
 
 
 # ----------------------------------------------------------------------------------
@@ -1187,11 +1166,19 @@ def _finish(model, track, opts, topology, z, nd, res, it, ok, why, elapsed, eval
     z = np.array(z, dtype=float)
     violations = ()
     ev = None
-    if ok and opts.check_consistency:
-        ev = _Evaluator(H, topology, z, nd, opts.tail) if not topology.locked and _ordered(topology, z, nd) else None
-        violations = check_solution(topology, z, nd, H, opts.tail, opts.check_samples, evaluator=ev)
-    if ok and not opts.check_consistency:
-        violations = ("consistency not checked (check_consistency=False)",)
+    om, segs = None, None
+    if ok:
+        ordered = topology.locked or _ordered(topology, z, nd)
+        ev = _Evaluator(H, topology, z, nd, opts.tail) if not topology.locked and ordered else None
+        if ordered:  # the orbit through the balance's events: peaks, stick fraction, the check on the events
+            segs = HBDetail(model=model, track=track, options=opts, topology=topology, z=z, nondim=nd,
+                            evaluator=ev).segments()
+            om = _orbit.orbit_metrics(model, track, segs, TWO_PI * opts.period_multiple / track.primary.omega, H,
+                                      check=opts.check_consistency)
+        if opts.check_consistency:
+            violations = om.violations if om is not None else check_solution(topology, z, nd, H, opts.tail)
+        else:
+            violations = ("consistency not checked (check_consistency=False)",)
     detail = HBDetail(model=model, track=track, options=opts, topology=topology, z=z, nondim=nd, evaluator=ev)
     if not ok:
         status, message = Status.NOT_CONVERGED, f"not converged: {why}"
@@ -1211,12 +1198,11 @@ def _finish(model, track, opts, topology, z, nd, res, it, ok, why, elapsed, eval
                   peak_dq=math.nan, dq_over_q0=math.nan, stick_fraction=math.nan)
     floquet = None
     if ok and not any(v.startswith("events out of order") for v in violations):
-        if not topology.locked and detail.evaluator is None:
-            detail = replace(detail, evaluator=_Evaluator(H, topology, z, nd, opts.tail))
-        fields.update(orbit_metrics(detail))
+        fields.update(orbit_metrics(detail, om))
         # the exact monodromy of the orbit at the balance's events (closed-form flows and
         # saltations: a few 2 x 2 products, a small share of the metrics' cost)
-        floquet = stability.floquet_from_segments(model, track, detail.segments(), period=TWO_PI / detail.omega_base)
+        floquet = stability.floquet_from_segments(model, track, segs or detail.segments(),
+                                                  period=TWO_PI / detail.omega_base)
     return PeriodicSolution(
         model=model, track=track, method=Method.EVENTS, status=status, message=message,
         period_multiple=opts.period_multiple, topology=topology, events=tuple(events),
@@ -1226,13 +1212,17 @@ def _finish(model, track, opts, topology, z, nd, res, it, ok, why, elapsed, eval
         solve_time_s=float(elapsed), detail=detail, **fields)
 
 
-def orbit_metrics(detail: HBDetail) -> dict:
+def orbit_metrics(detail: HBDetail, pieces=None) -> dict:
     """The metrics of the orbit a balanced solution describes (SI units).
 
-    ``u_harmonics`` are the balance's own coefficients ``n <= H`` (exact); ``F``, ``z''``
-    and ``dQ`` come from the reconstruction with the exact piecewise friction force,
-    integrated piecewise between the events (their harmonics by quadrature, the rms),
-    and the peaks are searched piecewise too.
+    ``u_harmonics`` are the balance's own coefficients ``n <= H`` (exact); ``F`` is exact
+    from the events, ``z'' = -(k u + c u' + F)/M`` and ``dQ = m eta'' + M z''``
+    harmonic by harmonic. The peaks, the stick fraction (and the check,
+    :func:`check_solution`) come from the closed-form pieces through the balance's
+    events (:func:`hbfric.orbit_metrics.orbit_metrics`, or ``pieces``, its result). The
+    rms values too when those pieces close (to ``CLOSURE_EXACT``); otherwise they
+    integrate the reconstruction (series with the tail, exact piecewise force)
+    piecewise between the events.
 
     Returns
     -------
@@ -1241,11 +1231,12 @@ def orbit_metrics(detail: HBDetail) -> dict:
         dq_harmonics, u1_amplitude, peak_u, rms_acc, peak_acc, rms_dq, peak_dq,
         dq_over_q0, stick_fraction``.
     """
-    model, nd, topo = detail.model, detail.nondim, detail.topology
+    model, nd, topo, track = detail.model, detail.nondim, detail.topology, detail.track
     H = detail.options.harmonics
     w = detail.omega_base
     T = TWO_PI / w
     zl = model.lock_zone
+    om = pieces or _orbit.orbit_metrics(model, track, detail.segments(), T, H, check=False)
     if topo.locked:
         Xu = np.zeros(H + 1, complex)
         Xu[0] = float(detail.z[0])
@@ -1253,28 +1244,44 @@ def orbit_metrics(detail: HBDetail) -> dict:
     else:
         ev = detail.response()
         Xu = np.concatenate(([ev.X0], ev.xc - 1j * ev.xs))
-        bounds, _, stick, _ = _np_pieces(topo, detail.z, nd)
-        b = np.array(bounds)
+        b = np.array(_np_pieces(topo, detail.z, nd)[0])
         breaks = np.sort(b[:-1] % TWO_PI) / w
     u_h = Xu * zl
-    # the reconstruction for F, z'', dQ: exact piecewise force, piecewise quadrature
-    w_content = max([model.omega0] + [c.omega for c in detail.track.components])
-    nodes, wts = metrics.quadrature_grid(breaks, 0.0, T, max(w_content, H * w))
-    rec = _reconstruct(detail, nodes)
-    Xall = metrics.harmonics_from_samples(np.vstack([rec["F"], rec["z_acc"], rec["dQ"]]), nodes, wts, w, H, T)
-    rms_acc = metrics.rms(rec["z_acc"], wts, T)
-    rms_dq = metrics.rms(rec["dQ"], wts, T)
+    # F exact from the events (the pieces' own); z'' = -(k u + c u' + F)/M and
+    # dQ = m eta'' + M z'' harmonic by harmonic (the reconstruction's harmonics n <= H)
+    n = np.arange(H + 1)
+    F_h = om.F_harmonics
+    acc_h = -((model.k + 1j * n * w * model.c) * u_h + F_h) / model.M
+    dq_h = model.m * _eta_ddot_harmonics(track, w, H) + model.M * acc_h
+    if om.closure_u_m <= CLOSURE_EXACT * zl and om.closure_v_m_s <= CLOSURE_EXACT * zl * w:
+        # the pieces close: an exact periodic orbit of the model, its rms in closed form
+        rms_acc, rms_dq = om.rms_acc, om.rms_dq
+    else:
+        # the rms of the reconstruction (series with the tail, exact piecewise force),
+        # integrated piecewise: the balance's own orbit
+        w_content = max([model.omega0] + [c.omega for c in track.components])
+        nodes, wts = metrics.quadrature_grid(breaks, 0.0, T, max(w_content, H * w))
+        rec = _reconstruct(detail, nodes)
+        rms_acc, rms_dq = metrics.rms(rec["z_acc"], wts, T), metrics.rms(rec["dQ"], wts, T)
+    return dict(u_harmonics=u_h, F_harmonics=F_h, acc_harmonics=acc_h, dq_harmonics=dq_h,
+                u1_amplitude=float(abs(u_h[detail.options.period_multiple])), rms_acc=rms_acc,
+                peak_acc=om.peak_acc, rms_dq=rms_dq, peak_dq=om.peak_dq,
+                dq_over_q0=om.dq_over_q0, peak_u=om.peak_u, stick_fraction=om.stick_fraction)
 
-    def signals(t):
-        e = _reconstruct(detail, t)
-        return np.vstack([e["z_acc"], e["dQ"], e["u"]])
 
-    (pa, pd, pu), _ = metrics.peaks_abs(signals, breaks, 0.0, T, max(w_content, 4 * w))
-    sf = 1.0 if topo.locked else float(np.sum(np.diff(b)[np.array(stick, dtype=bool)])) / TWO_PI
-    return dict(u_harmonics=u_h, F_harmonics=Xall[0], acc_harmonics=Xall[1], dq_harmonics=Xall[2],
-                u1_amplitude=float(abs(u_h[detail.options.period_multiple])), rms_acc=rms_acc, peak_acc=float(pa),
-                rms_dq=rms_dq, peak_dq=float(pd), dq_over_q0=float(pd) / model.Q0, peak_u=float(pu),
-                stick_fraction=float(sf))
+#: the pieces through the balance's events close to this fraction of z_l (and z_l
+#: omega_base): the orbit they make is exact (pure sliding with the tail)
+CLOSURE_EXACT = 1e-12
+
+
+def _eta_ddot_harmonics(track: Track, w: float, H: int) -> np.ndarray:
+    """``X_0..X_H`` of ``eta''`` at base frequency ``w`` (track components at multiples of it)."""
+    X = np.zeros(H + 1, complex)
+    for c in track.components:
+        j = int(round(c.omega / w))
+        if 0 < j <= H:  # -a w^2 sin(w t + phi) = Re[i a w^2 e^{i phi} e^{i w t}]
+            X[j] += 1j * c.amp_m * c.omega**2 * np.exp(1j * c.phase_rad)
+    return X
 
 
 __all__ = [

@@ -4,9 +4,12 @@ This module owns the reduction of a periodic orbit, given as its list of phases 
 :class:`hbfric.stability.Segment` list: phase, start, end, ``u`` at the start), to the
 numbers every solver reports: the harmonics of ``u``, ``F``, ``z''`` and ``dQ``, the rms
 of ``z''`` and ``dQ``, the peaks of ``|u|``, ``|z''|`` and ``|dQ|``, and the consistency
-of the orbit with its stick/slip assumptions. The exact time domain (its shooting
-orbit) and the event-based harmonic balance (its event instants and the states there)
-give the same kind of list, so both are reduced by the same code.
+of the orbit with its stick/slip assumptions. The exact time domain (the segments of
+its shooting orbit, :func:`hbfric.stability.segments_of_trajectory`) and the
+event-based harmonic balance (its event instants and the states there,
+:func:`segments_of_hb`) give the same kind of list. The balance takes its peaks, stick
+fraction, friction harmonics and consistency check from here (its rms too where the
+pieces through its events close, i.e. the orbit they make is exact).
 
 Each piece is a closed form (the model of :mod:`hbfric.model`, SI units):
 
