@@ -198,11 +198,10 @@ class EventBalance:
                 out.append(abs(x - float(self.forcing(z[j], p))) - 1.0)
         return np.array(out)
 
-    def violations(self, z, p, samples: int | None = None) -> tuple:
+    def violations(self, z, p) -> tuple:
         """The assumptions of the topology that ``z`` violates (empty if none;
-        :func:`~hbfric.harmonic_balance.check_solution`)."""
-        n = self.options.check_samples if samples is None else int(samples)
-        return _ev.check_solution(self.topology, z, self.nondim(p), self.options.harmonics, self.options.tail, n)
+        :func:`~hbfric.harmonic_balance.check_solution`, checked on the events)."""
+        return _ev.check_solution(self.topology, z, self.nondim(p), self.options.harmonics, self.options.tail)
 
     # -- the record -----------------------------------------------------------------
     def solution(self, z, track: Track, *, residual: float = 0.0, iterations: int = 0, evaluations: int = 0,
