@@ -92,7 +92,7 @@ def _period_doubling_freq(get):
 
 
 def _describing_ratio(get):
-    from hbfric import describing
+    from hbfric.harmonic_balance import describing
 
     ex = get(steady_state, Y25, hbfric.Track.harmonic(2e-3, 6.0))
     return float(describing.describing_response(Y25, 6.0, 2e-3).amplitude_m / ex.u1_amplitude - 1.0)
