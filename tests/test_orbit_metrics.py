@@ -2,7 +2,7 @@
 
 References
 ----------
-* The exact time-domain steady state (:func:`hbfric.steady.steady_state`): its metrics
+* The exact time-domain steady state (:func:`hbfric.timedomain.steady_state`): its metrics
   are the sampled implementation (:mod:`hbfric.metrics`: composite 20-point
   Gauss-Legendre on every smooth piece, a zoomed grid search for the peaks whose
   samples sit 1e-12 s inside each piece), an independent reduction of the same orbit.
@@ -33,6 +33,8 @@ from __future__ import annotations
 
 import math
 
+import re
+
 import numpy as np
 import pytest
 
@@ -41,7 +43,7 @@ from hbfric.harmonic_balance import HBOptions, Topology, check_solution, solve_h
 from hbfric.model import Harmonic
 from hbfric.orbit_metrics import _Pieces, nondimensional_system, orbit_metrics, segments_of_hb
 from hbfric.stability import Segment, segments_of_trajectory
-from hbfric.steady import steady_state
+from hbfric.timedomain import steady_state
 
 Y25 = hbfric.preset("y25-empty")
 MU3 = Y25.with_(mu_s=0.3, mu_k=0.1)
@@ -204,7 +206,10 @@ def test_consistency_verdicts_match_the_sampled_check():
     pairs = _verdict_pairs()
     assert [bool(a) for _, a, _ in pairs] == [True, True, False, True, False]
     for _, a, b in pairs:
-        assert a == b  # the same assumptions fail, named in the same words and order
+        # the same assumptions fail, named in the same words and order; a piece is
+        # numbered from where each construction starts the cycle (the solution's segment
+        # list and the balance's piece table may start at different events)
+        assert [re.sub(r"piece \d+", "piece #", v) for v in a] == [re.sub(r"piece \d+", "piece #", v) for v in b]
 
 
 def test_a_wrong_slip_direction_is_reported():

@@ -95,7 +95,7 @@ _DESCRIBING_TOPOLOGY = {"locked": Topology(()), "slip": Topology.pure_slip(), "s
 
 
 def describing_solution(model: Oscillator, track: Track) -> PeriodicSolution:
-    """The single-harmonic describing-function solution (:func:`hbfric.describing.describing_response`).
+    """The single-harmonic describing-function solution (:func:`hbfric.harmonic_balance.describing_response`).
 
     Its ``u`` is one harmonic ``X_1 = a e^{-i phase}`` (``u ~ a cos(omega t - phase)``),
     so ``z'' = -omega^2 (X_1 + E_1)`` (``E_1 = -i eta0 e^{i phi}`` of ``eta = eta0

@@ -10,7 +10,7 @@ sin tau``. ``fk = mu_k N``, ``fs = mu_s N``. Pure slip: ``F ~ c_eq u'`` with
 + alpha cos tau + beta sin tau``), slipping down on ``[theta, pi]`` (``F = -fk``), and
 the half-wave antisymmetric continuation. The expressions are printed by sympy into
 ``hbfric._generated.describing``; this module picks the math namespace (numpy arrays
-or casadi symbols, see :mod:`hbfric.kernels.namespace`). ``hbfric.describing`` turns
+or casadi symbols, see :mod:`hbfric.kernels.namespace`). ``hbfric.harmonic_balance.describing`` turns
 them into the response curve.
 """
 
