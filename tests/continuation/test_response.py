@@ -757,8 +757,10 @@ def test_period2_branch_switched_saved_and_matching_the_exact_period2_attractor(
     assert len(rows) >= 5
     t_s, u_s = _on_period1_orbit(b, pd.parameter)
     for i in rows[::2][:3]:
-        ss = steady_state(model, hbfric.Track.harmonic(0.25, f[i]), SteadyOptions(symmetric=False),
-                          u0=u_s, v0=0.0, t0=t_s)
+        # just above the doubling the period-1 orbit is barely unstable (|lambda| = 1.004 at
+        # 1.5e-4 Hz above it): a start on it needs ~2000 periods to leave it, hence the budget
+        ss = steady_state(model, hbfric.Track.harmonic(0.25, f[i]),
+                          SteadyOptions(symmetric=False, max_run_in_periods=4096), u0=u_s, v0=0.0, t0=t_s)
         assert ss.success and ss.period_multiple == 2, ss.message
         assert p2["rms_acc_m_s2"][i] == pytest.approx(ss.rms_acc, rel=1e-8)
         assert p2["peak_acc_m_s2"][i] == pytest.approx(ss.peak_acc, rel=1e-6)
