@@ -44,7 +44,10 @@ from .errors import ValidationError
 G_STANDARD = 9.80665
 
 
-def _finite(name: str, value) -> float:
+def finite_real(name: str, value) -> float:
+    """``value`` as a finite float (the rule of every real input of the model and the
+    solvers); a ``ValidationError`` naming ``name`` for a bool, a string, a non-number
+    or a non-finite value."""
     if isinstance(value, (bool, str, bytes)):
         raise ValidationError(name, value, "must be a real number")
     try:
@@ -57,14 +60,14 @@ def _finite(name: str, value) -> float:
 
 
 def _positive(name: str, value) -> float:
-    x = _finite(name, value)
+    x = finite_real(name, value)
     if x <= 0.0:
         raise ValidationError(name, value, "must be > 0")
     return x
 
 
 def _nonnegative(name: str, value) -> float:
-    x = _finite(name, value)
+    x = finite_real(name, value)
     if x < 0.0:
         raise ValidationError(name, value, "must be >= 0")
     return x
@@ -295,7 +298,7 @@ class Harmonic:
     def __post_init__(self):
         object.__setattr__(self, "amp_m", _nonnegative("amp_m", self.amp_m))
         object.__setattr__(self, "freq_hz", _positive("freq_hz", self.freq_hz))
-        object.__setattr__(self, "phase_rad", _finite("phase_rad", self.phase_rad))
+        object.__setattr__(self, "phase_rad", finite_real("phase_rad", self.phase_rad))
 
     @property
     def omega(self) -> float:

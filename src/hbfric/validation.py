@@ -39,7 +39,7 @@ def real(name: str, value, *, lo: float | None = None, hi: float | None = None,
     try:
         x = float(value)
     except (OverflowError, TypeError, ValueError):
-        raise ValidationError(name, _short(value), "must be a real number within the float range") from None
+        raise ValidationError(name, short_value(value), "must be a real number within the float range") from None
     if not math.isfinite(x):
         raise ValidationError(name, x, "must be finite")
     if lo is not None:
@@ -72,9 +72,9 @@ def integer(name: str, value, *, lo: int | None = None, hi: int | None = None) -
             raise ValidationError(name, value, "must be an integer")
         n = int(x)
     if lo is not None and n < lo:
-        raise ValidationError(name, _short(n), f"must be an integer >= {lo}")
+        raise ValidationError(name, short_value(n), f"must be an integer >= {lo}")
     if hi is not None and n > hi:
-        raise ValidationError(name, _short(n), f"must be an integer <= {hi}")
+        raise ValidationError(name, short_value(n), f"must be an integer <= {hi}")
     return n
 
 
@@ -90,7 +90,7 @@ def boolean(name: str, value) -> bool:
     raise ValidationError(name, value, "must be true or false")
 
 
-def _short(value):
+def short_value(value):
     """A value fit for a one-line message (a 400-digit integer is abbreviated)."""
     text = repr(value)
     if len(text) > 40:

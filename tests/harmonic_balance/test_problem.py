@@ -67,6 +67,37 @@ def test_event_balance_refuses_a_track_of_other_orders(stick_hb):
     assert ei.value.field == "track"
 
 
+def test_event_balance_slip_lengths_and_monitors(stick_hb):
+    sol, pb = stick_hb
+    z, p = sol.detail.z, pb.parameters(STICK)
+    # two sticks [z0, z1] and [z3, z4]: the slips run z1 -> z3 and z4 -> z0 + 2 pi
+    assert [k.value for k, _ in sol.topology.events] == ["stick", "stick"]
+    np.testing.assert_allclose(pb.slip_lengths(z), [z[3] - z[1], z[0] + 2 * np.pi - z[4]], rtol=0, atol=1e-15)
+    assert np.all(pb.slip_lengths(z) > 0) and np.sum(pb.slip_lengths(z)) + (z[1] - z[0]) + (z[4] - z[3]) == \
+        pytest.approx(2 * np.pi, abs=1e-14)
+    crossed = np.array(z, float)
+    crossed[3] = crossed[1] - 1e-3  # the second stick starts before the first ends
+    assert pb.slip_lengths(crossed)[0] == pytest.approx(-1e-3, abs=1e-15)
+    # the stick monitors are the stick lengths
+    np.testing.assert_array_equal(pb.monitors(z, p), [z[1] - z[0], z[4] - z[3]])
+
+
+def test_event_balance_reversal_monitors_use_the_given_response():
+    sol = solve_hb(Y25, SLIP, HBOptions(harmonics=13))
+    pb = EventBalance(Y25, sol.topology, sol.detail.options, SLIP)
+    z, p = sol.detail.z, pb.parameters(SLIP)
+    assert [k.value for k, _ in sol.topology.events] == ["reversal", "reversal"]
+    x = pb.response(z, p)(z, 0)
+    hold = np.abs(x - pb.forcing(z, p)) - 1.0
+    mon = pb.monitors(z, p)
+    np.testing.assert_allclose(mon, hold, rtol=0, atol=1e-14)
+    assert np.all(mon > 0)  # a slip orbit: the reversals do not stick
+    np.testing.assert_array_equal(pb.monitors(z, p, response=pb.response(z, p)), mon)
+    # a response given by the caller is the one evaluated (here x = 0 everywhere)
+    np.testing.assert_allclose(pb.monitors(z, p, response=lambda tau, d: np.zeros_like(tau)),
+                               np.abs(pb.forcing(z, p)) - 1.0, rtol=0, atol=1e-15)
+
+
 def test_dlft_balance_jacobians_newton_and_record():
     opts = DLFTOptions(harmonics=7)
     sol = solve_dlft(Y25, SLIP, opts)

@@ -132,6 +132,20 @@ def test_tail_with_H_zero_is_the_periodic_ode_solution():
             assert abs(ta.tail(m, d, 0.0, 0, M, c, k, omega) - ta.tail(m, d, TWO_PI - 1e-12, 0, M, c, k, omega)) < 1e-10
 
 
+def test_full_response_is_the_periodic_ode_solution():
+    # the full sum solves M omega^2 u'' + c omega u' + k u = S_m (independent of the
+    # tails: the ODE, to rounding 1e-13) and is the H = 0 tail
+    M, c, k, omega = 1.3, 0.2, 0.8, 1.1
+    for m in range(ta.ORDERS):
+        for x in (0.3, 2.0, 6.0, -1.0, 9.0):
+            u, v, a = (ta.full_response(m, d, x, M, c, k, omega) for d in range(3))
+            assert abs(M * omega**2 * a + c * omega * v + k * u - ta.sawtooth(m, x)) < 1e-13
+            for d in range(3):
+                assert ta.full_response(m, d, x, M, c, k, omega) == ta.tail(m, d, x, 0, M, c, k, omega)
+    with pytest.raises(ValidationError):
+        ta.full_response(ta.ORDERS, 0, 0.1, M, c, k, omega)
+
+
 def test_tails_in_casadi_match_numpy():
     M, c, k, omega = PARAMS[2]
     x = ca.SX.sym("x")

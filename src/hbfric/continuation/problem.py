@@ -18,9 +18,9 @@ topology (the unknowns are its event instants and stuck displacements), and
 :class:`ShootingProblem` in :mod:`hbfric.continuation.shooting`, the exact time domain
 (the unknowns are the state on a section, ``R`` the period map minus identity).
 
-The HB problem reads the balance through the functions of
-:mod:`hbfric.harmonic_balance`; this module is the only place of the continuation
-that does.
+The HB problem is the public :class:`hbfric.harmonic_balance.EventBalance` of one
+topology with the parameter vector of a lens (``P(lambda)``, ``dP/dlambda`` by the chain
+rule on the lens's track rates).
 """
 
 from __future__ import annotations
@@ -32,16 +32,15 @@ from typing import Protocol, runtime_checkable
 
 import numpy as np
 
-from ..harmonic_balance import events as hbm
 from .. import stability
 from ..errors import ValidationError
-from ..harmonic_balance import HBOptions, Topology
-from ..solution import EventKind
+from ..harmonic_balance import (MAX_PERIOD_MULTIPLE, EventBalance, HBOptions, Topology, guess_from_steady_state,
+                                nondimensional)
 from ..model import Oscillator
-from ..solution import PeriodicSolution
+from ..solution import EventKind, PeriodicSolution
 from .lenses import ParameterLens
 
-__all__ = ["ContinuationProblem", "EventHBProblem", "TWO_PI"]
+__all__ = ["ContinuationProblem", "EventHBProblem", "MAX_PERIOD_MULTIPLE", "TWO_PI"]
 
 TWO_PI = 2.0 * math.pi
 
@@ -113,9 +112,15 @@ class EventHBProblem:
         self.k = int(hb.period_multiple)
         self.lam_scale = max(abs(float(lam_scale)), 1e-12)
         self.timers = timers or Timers()
-        self.nd0 = hbm.nondimensional(model, lens.base, self.k)
+        #: the balance ``R(z; P)`` of the topology (the public problem of the harmonic balance)
+        self.balance = EventBalance(model, topology, hb, lens.base)
+        #: the non-dimensional parameters of the lens's base track
+        self.nd0 = nondimensional(model, lens.base, self.k)
+        #: the excitation orders (multiples of omega / k) of the problem
+        self.orders = tuple(self.balance.orders)
         self._P_cache = (None, None, None)
-        self._funs = None
+        #: the part of the balance's graph-build time already added to ``timers.build``
+        self._build_counted_s = 0.0
         #: the series of the last recorded point, reused by its monitors
         self._ev_cache = (None, None)
 
@@ -137,7 +142,7 @@ class EventHBProblem:
 
     # ---------------------------------------------------------- parameters
     def _Pd(self, lam):
-        """``P(lambda)`` (the non-dimensional vector of :func:`hbm.nondimensional`) and
+        """``P(lambda)`` (the parameter vector of :meth:`EventBalance.parameters`) and
         ``dP/dlambda`` from the lens's track and rates (chain rule)."""
         lam = float(lam)
         if self._P_cache[0] == lam:
@@ -151,11 +156,11 @@ class EventHBProblem:
         dlnf = rates.freq_hz[0] / f1 if f1 else 0.0
         Om = w / m.omega0
         scale = m.M * w * w / m.static_friction
-        P = np.zeros_like(self.nd0.vector)
+        P = np.zeros(self.balance.n_parameters)
         dP = np.zeros_like(P)
         P[0], P[1], P[2] = Om * Om, 2.0 * m.damping_ratio * Om, m.mu_k / m.mu_s
         dP[0], dP[1] = 2.0 * P[0] * dlnf, P[1] * dlnf
-        idx = {p: i for i, p in enumerate(self.nd0.p)}
+        idx = {p: i for i, p in enumerate(self.orders)}
         for c, a, ra in zip(base, amp, rates.amp_m):
             p = int(round(c.freq_hz / base[0].freq_hz)) * k
             i = 3 + 2 * idx[p]
@@ -173,34 +178,27 @@ class EventHBProblem:
     def dP(self, lam):
         return self._Pd(lam)[1]
 
-    def _nd(self, lam):
-        P = self.P(lam)
-        nd0 = self.nd0
-        Omega = math.sqrt(P[0])
-        zeta = P[1] / (2 * Omega) if Omega > 0 else 0.0
-        al = tuple(P[3 + 2 * i] for i in range(len(nd0.p)))
-        be = tuple(P[4 + 2 * i] for i in range(len(nd0.p)))
-        return hbm._NonDim(Omega, zeta, P[2], nd0.p, al, be, nd0.period_multiple)
-
     # ------------------------------------------------------------ residual
-    def _compiled(self):
-        if self._funs is None:
-            key = (self.topology, self.hb.harmonics, tuple(self.nd0.p), self.hb.tail, self.hb.jit)
-            self.timers.build += hbm.build_time(*key)  # 0 when the graph is cached
-            self._funs = hbm._compiled(*key)[0]
-        return self._funs
+    def _count_build(self):
+        """Add the balance's graph-build time (0 when the graph was cached) to the timers."""
+        new = self.balance.build_time_s - self._build_counted_s
+        if new:
+            self.timers.build += new
+            self._build_counted_s = self.balance.build_time_s
 
     def jacobians(self, z, lam):
         """``R``, ``dR/dz`` and ``dR/dlambda = dR/dP dP/dlambda`` (casadi, exact)."""
         P, dP = self._Pd(lam)
-        r, Jz, JP = self._compiled()[2](z, P)
+        r, Jz, JP = self.balance.residual_and_jacobian(z, P)
+        self._count_build()
         self.timers.jacobian_evals += 1
-        return np.asarray(r, float).ravel(), np.asarray(Jz, float), np.asarray(JP, float) @ dP
+        return r, Jz, JP @ dP
 
     def residual(self, z, lam):
         """``R`` alone (a cheaper casadi function than :meth:`jacobians`)."""
-        r = self._compiled()[1](z, self.P(lam))
-        return np.asarray(r, float).ravel()
+        r = self.balance.residual(z, self.P(lam))
+        self._count_build()
+        return r
 
     def scale(self):
         """Weights of ``(z, lambda)``: instants in rad, displacements in lock zones, and
@@ -211,8 +209,8 @@ class EventHBProblem:
         return np.array(s + [1.0 / self.lam_scale])
 
     def rounding_scale(self, z, lam) -> float:
-        """Rounding scale of the residual (see ``harmonic_balance.rounding_scale``)."""
-        return hbm.rounding_scale(self.topology, z, self._nd(lam), self.hb.harmonics)
+        """Rounding scale of the residual (:meth:`EventBalance.rounding_scale`)."""
+        return self.balance.rounding_scale(z, self.P(lam))
 
     def tolerance(self, z, lam) -> float:
         """``tol`` times the rounding scale: near a resonance of the linear part the
@@ -224,9 +222,9 @@ class EventHBProblem:
 
     def correct(self, z, lam):
         """Newton at fixed ``lambda``; returns ``(z, converged)``."""
-        zz, res, it, ok, why = hbm._newton(self._compiled(), np.asarray(z, float), self.P(lam), self.hb.tol,
-                                           self.hb.max_iter, floor=lambda zv: self.rounding_scale(zv, lam))
-        return zz, ok
+        res = self.balance.newton(np.asarray(z, float), self.P(lam))
+        self._count_build()
+        return res.z, res.converged
 
     # ------------------------------------------------------------ topology
     def event_index(self, i: int) -> int:
@@ -234,7 +232,9 @@ class EventHBProblem:
         return sum(3 if k == EventKind.STICK else 1 for k, _ in self.topology.events[:i])
 
     def evaluator(self, z, lam):
-        return hbm._Evaluator(self.hb.harmonics, self.topology, np.asarray(z, float), self._nd(lam), self.hb.tail)
+        """The balanced response ``x^(d)(tau)`` as a callable ``(tau, d)``
+        (:meth:`EventBalance.response`)."""
+        return self.balance.response(z, self.P(lam))
 
     def x_at(self, z, lam, tau: float, evaluator=None) -> float:
         """The balanced response ``x(tau)`` (lock zones)."""
@@ -247,51 +247,25 @@ class EventHBProblem:
     def monitors(self, z, lam):
         """One value per event whose sign change is a topology change: the length
         ``tau_b - tau_a`` of each stick interval (zero: the stick vanishes) and the hold
-        margin ``|x - g| - 1`` at each reversal (zero: the reversal starts to stick)."""
-        nd = self._nd(lam)
+        margin ``|x - g| - 1`` at each reversal (zero: the reversal starts to stick);
+        :meth:`EventBalance.monitors`, with the series of the last recorded point when
+        ``(z, lambda)`` is that point."""
         key, cached = self._ev_cache
-        ev = cached if key == self._key(z, lam) else None
-        out = []
-        # the series needs ordered pieces: a stick of negative length (past the point
-        # where it vanishes) is evaluated as a zero-length one for the reversal monitors
-        zc = np.array(z, float)
-        j = 0
-        for kind, _ in self.topology.events:
-            if kind == EventKind.STICK:
-                zc[j + 1] = max(zc[j + 1], zc[j])
-                j += 3
-            else:
-                j += 1
-        j = 0
-        for kind, _ in self.topology.events:
-            if kind == EventKind.STICK:
-                out.append(float(z[j + 1] - z[j]))
-                j += 3
-            else:
-                if ev is None:
-                    ev = hbm._Evaluator(self.hb.harmonics, self.topology, zc, nd, self.hb.tail)
-                x = float(ev(np.array([z[j]]), 0)[0])
-                out.append(abs(x - float(hbm._g(z[j], nd))) - 1.0)
-                j += 1
-        return np.array(out)
+        return self.balance.monitors(z, self.P(lam), response=cached if key == self._key(z, lam) else None)
 
     def ordered(self, z, lam) -> bool:
         """The events are in order over one period (non-negative piece lengths)."""
-        return bool(hbm._ordered(self.topology, np.asarray(z, float), self._nd(lam)))
+        return bool(self.balance.ordered(np.asarray(z, float), self.P(lam)))
 
     def slip_vanishes(self, z) -> bool:
         """A slip phase has negative length (two events merged; stick intervals are
-        watched by the monitors)."""
-        if self.topology.locked:
-            return False
-        bounds, _, stick, _ = hbm._pieces(self.topology, [float(v) for v in z], 0.0)
-        return any(b1 - b0 < -1e-11 for b0, b1, st in zip(bounds, bounds[1:], stick) if not st)
+        watched by the monitors; :meth:`EventBalance.slip_lengths`)."""
+        return bool(np.any(self.balance.slip_lengths(z) < -1e-11))
 
     def violations(self, z, lam) -> tuple:
         """The violated assumptions of the topology at ``(z, lambda)``
-        (``harmonic_balance.check_solution``)."""
-        return tuple(hbm.check_solution(self.topology, np.asarray(z, float), self._nd(lam), self.hb.harmonics,
-                                        self.hb.tail))
+        (:meth:`EventBalance.violations`)."""
+        return tuple(self.balance.violations(np.asarray(z, float), self.P(lam)))
 
     # ----------------------------------------------------------- stability
     def floquet(self, z, lam, symmetric=None, evaluator=None):
@@ -350,9 +324,8 @@ class EventHBProblem:
         track = self.lens.track(lam)
         if track.is_flat:
             raise ValidationError("lambda", lam, "a flat track has no harmonic balance (record the rest state)")
-        nd = hbm.nondimensional(self.model, track, self.k)
-        sol = hbm._finish(self.model, track, self.hb, self.topology, np.array(z, float), nd, residual,
-                          iterations, True, "continuation", 0.0, evaluations=iterations)
+        sol = self.balance.solution(np.asarray(z, float), track, residual=float(residual), iterations=int(iterations),
+                                    evaluations=int(iterations), message="continuation")
         ev = sol.detail.evaluator
         # the series of an ordered orbit (no negative stick), for the monitors at this point
         self._ev_cache = (self._key(z, lam), ev) if ev is not None else (None, None)
@@ -364,8 +337,5 @@ class EventHBProblem:
 
 def seed_from_steady_state(ss):
     """The topology and HB unknowns of an exact steady state (a time-domain seed)."""
-    return hbm.guess_from_steady_state(ss)
+    return guess_from_steady_state(ss)
 
-
-#: the largest period multiple a balance accepts
-MAX_PERIOD_MULTIPLE = hbm.MAX_PERIOD_MULTIPLE

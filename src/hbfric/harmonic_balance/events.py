@@ -228,7 +228,7 @@ class _Series:
         if self.tail:
             for m, jumps in enumerate(self.jumps):
                 for tj, J in zip(self.bounds[:-1], jumps):
-                    val = val - J * _tails._FULL[(m, deriv)](tau - tj, self.Mn, self.cn, 1.0, 1.0, xp)
+                    val = val - J * _tails.full_response(m, deriv, tau - tj, self.Mn, self.cn, 1.0, 1.0, xp)
         return val
 
 
@@ -533,7 +533,7 @@ class _Evaluator:
             rel = np.subtract.outer(tau, self.tj)  # (tau, bounds): tau - tau_j
             for m, J in enumerate(self.jumps):
                 if np.any(J != 0.0):
-                    full = _tails._FULL[(m, deriv)](rel, self.Mn, self.cn, 1.0, 1.0, NUMPY)
+                    full = _tails.full_response(m, deriv, rel, self.Mn, self.cn, 1.0, 1.0, NUMPY)
                     val = val - full @ J
         return val
 

@@ -182,12 +182,15 @@ class EventBalance:
                 zc[j + 1] = max(zc[j + 1], zc[j])
         return _ev._Evaluator(self.options.harmonics, self.topology, zc, self.nondim(p), self.options.tail)
 
-    def monitors(self, z, p) -> np.ndarray:
+    def monitors(self, z, p, response=None) -> np.ndarray:
         """One value per event whose sign change is a change of topology: a stick's
         length ``tau_b - tau_a`` (rad; < 0 once the stick has vanished) and, at a
         reversal, ``|x - g| - 1`` (the holding force over ``mu_s N`` minus one; < 0 once
-        the motion would stick there)."""
-        ev = None
+        the motion would stick there).
+
+        ``response`` (optional) is :meth:`response` of the same ``(z, p)``, already
+        evaluated by the caller; it is built here when not given."""
+        ev = response
         out = []
         for kind, _, j in _ev._pieces(self.topology, [float(v) for v in z], 0.0).table:
             if kind is EventKind.STICK:
@@ -197,6 +200,16 @@ class EventBalance:
                 x = float(ev(np.array([z[j]]), 0)[0])
                 out.append(abs(x - float(self.forcing(z[j], p))) - 1.0)
         return np.array(out)
+
+    def slip_lengths(self, z) -> np.ndarray:
+        """The length (rad) of every slip piece of ``z``, in topology order: from each
+        reversal or breakaway to the next event (the last one to ``tau_0 + 2 pi``).
+        A negative length means that two events have crossed (the slip has vanished).
+        Empty for the locked state."""
+        if self.topology.locked:
+            return np.zeros(0)
+        pc = _ev._pieces(self.topology, [float(v) for v in z], 0.0)
+        return np.array([b1 - b0 for b0, b1, st in zip(pc.bounds, pc.bounds[1:], pc.stick) if not st], dtype=float)
 
     def violations(self, z, p, samples: int | None = None) -> tuple:
         """The assumptions of the topology that ``z`` violates (empty if none;

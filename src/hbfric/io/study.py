@@ -40,7 +40,7 @@ from pathlib import Path
 from ..continuation import Branch, ContinuationOptions, continue_amplitude, continue_frequency
 from ..errors import ValidationError
 from ..model import MAX_A, Oscillator, preset
-from ..validation import _short, harmonics, integer
+from ..validation import harmonics, integer, short_value
 
 _MODEL_KEYS = {"preset": str, "M": float, "m": float, "k": float, "c": float, "mu_s": float, "mu_k": float,
                "N": float}
@@ -101,7 +101,7 @@ def _typed(section: str, key: str, value, kind):
         try:
             x = float(value)
         except OverflowError:
-            raise ValidationError(where, _short(value), "must be a number within the float range") from None
+            raise ValidationError(where, short_value(value), "must be a number within the float range") from None
         if not math.isfinite(x):
             raise ValidationError(where, value, "must be finite")
         return x

@@ -49,6 +49,7 @@ from . import namespace as _ns
 
 __all__ = [
     "tail",
+    "full_response",
     "jump_tail",
     "kink_tail",
     "force_tail",
@@ -217,6 +218,14 @@ def tail(order, deriv, x, H, M, c, k, omega, odd=False, xp=None):
         return 0.5 * (_FULL[m, d](x, M, c, k, omega, xp) - _FULL[m, d](x + _np.pi, M, c, k, omega, xp)) \
             - _finite(m, d, x, H, M, c, k, omega, xp, True)
     return _FULL[m, d](x, M, c, k, omega, xp) - _finite(m, d, x, H, M, c, k, omega, xp, False)
+
+
+def full_response(order, deriv, x, M, c, k, omega, xp=None):
+    """The full sum (every ``n >= 1``) of the response to a unit jump of ``q^(order)`` at
+    ``x = 0``, ``d``-th derivative: ``T_{m,d}(x; H = 0)`` of :func:`tail`, without its
+    (empty) finite sum. ``x`` any real (numpy array or casadi scalar)."""
+    m, d = _check_md(order, deriv)
+    return _FULL[m, d](x, M, c, k, omega, _ns.select(xp, x, M, c, k, omega))
 
 
 def jump_tail(x, H, J, M, c, k, omega, deriv=0, odd=False, xp=None):

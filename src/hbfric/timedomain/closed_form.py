@@ -43,7 +43,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..errors import ValidationError
-from ..model import Oscillator, Track, _finite
+from ..model import Oscillator, Track, finite_real
 from . import driver
 from .driver import STICK, PhaseEnd, Trajectory
 from .roots import EventFunction, first_zero
@@ -449,7 +449,7 @@ def simulate(
     if not isinstance(track, Track):
         raise ValidationError("track", track, "must be an hbfric.Track")
     for name, val in (("duration", duration), ("u0", u0), ("v0", v0), ("t0", t0)):
-        _finite(name, val)
+        finite_real(name, val)
     if not duration > 0:
         raise ValidationError("duration", duration, "must be > 0 s")
     t0 = float(t0)

@@ -37,7 +37,7 @@ from scipy.integrate import solve_ivp
 
 from ..errors import SolverError, ValidationError
 from ..model import Oscillator, Track
-from ..model import _finite as _check_real  # one rule for finite reals
+from ..model import finite_real as _check_real  # one rule for finite reals
 from ..solution import PeriodicSolution, Status
 from . import driver
 from .driver import STICK, PhaseEnd, Trajectory
