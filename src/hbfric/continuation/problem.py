@@ -101,7 +101,7 @@ class EventHBProblem:
     timers : Timers, optional
         Shared with the other problems of a branch.
 
-    The unknowns ``z`` are those of :func:`hbfric.harmonic_balance.solve_events`:
+    The unknowns ``z`` are those of :class:`hbfric.harmonic_balance.EventBalance`:
     per reversal its instant ``tau`` (rad of ``(omega/k) t``), per stick the stick
     start, the breakaway and the stuck displacement (in lock zones).
     """
