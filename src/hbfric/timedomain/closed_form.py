@@ -97,7 +97,7 @@ def _exprel(z):
     return out
 
 
-class _Constants:
+class SlipConstants:
     """Per-model constants used by the pieces (cached once per solve)."""
 
     def __init__(self, model: Oscillator, track: Track):
@@ -145,7 +145,7 @@ class _Constants:
         return self.k * u + self.M * self.track.displacement(float(t), 2)
 
 
-class _SlipPiece:
+class SlipPiece:
     """Closed-form slip from ``(t0, u0, v0)`` in direction ``s`` (see module docstring).
 
     ``u(tau) = Re[sum_i C_i e^{nu_i tau}] + Re[sum_r K_r tau e^{lambda_1 tau}
@@ -162,7 +162,7 @@ class _SlipPiece:
     #: exprel (resonance-exact) form
     NEAR_RESONANCE = 0.25
 
-    def __init__(self, cst: _Constants, t0: float, u0: float, v0: float, s: int):
+    def __init__(self, cst: SlipConstants, t0: float, u0: float, v0: float, s: int):
         self.cst, self.t0, self.u0, self.v0, self.s = cst, t0, u0, v0, s
         r = -s * cst.FmuK / cst.M
         ueq = r / cst.w02
@@ -265,7 +265,7 @@ class _StickPiece:
 
     __slots__ = ("cst", "t0", "us")
 
-    def __init__(self, cst: _Constants, t0: float, us: float):
+    def __init__(self, cst: SlipConstants, t0: float, us: float):
         self.cst, self.t0, self.us = cst, t0, us
 
     def state(self, t, eta_ddot):
@@ -284,7 +284,7 @@ class _StickPiece:
 class _SlipEvent(EventFunction):
     """``q = s u'``."""
 
-    def __init__(self, piece: _SlipPiece):
+    def __init__(self, piece: SlipPiece):
         self.p = piece
 
     def q_dq(self, tau):
@@ -352,7 +352,7 @@ class _StickEvent(EventFunction):
 class ClosedForm:
     """The closed-form phase integrator of :func:`hbfric.timedomain.driver.run`.
 
-    A slip is a :class:`_SlipPiece` ended at the certified first zero of ``s u'``; a stick
+    A slip is a :class:`SlipPiece` ended at the certified first zero of ``s u'``; a stick
     a :class:`_StickPiece` ended at the certified first ``|k u_s + M eta''| = mu_s N``.
     The grid of the zero search has ``options.cells_per_period`` cells per shortest
     period (of ``omega0`` and of every track component).
@@ -362,7 +362,7 @@ class ClosedForm:
 
     def __init__(self, model: Oscillator, track: Track, options: SolverOptions):
         self.model, self.track, self.options = model, track, options
-        self.cst = _Constants(model, track)
+        self.cst = SlipConstants(model, track)
         self.excitation = self.cst
         self.static_limit = self.cst.FmuS_hold
         self.h = 2.0 * math.pi / self.cst.w_max / options.cells_per_period
@@ -386,7 +386,7 @@ class ClosedForm:
         return PhaseEnd(None if tau is None else t + tau, u, 0.0, piece)
 
     def slip(self, t: float, u: float, v: float, s: int, t_end: float) -> PhaseEnd:
-        piece = _SlipPiece(self.cst, t, u, v, int(s))
+        piece = SlipPiece(self.cst, t, u, v, int(s))
         tau = first_zero(_SlipEvent(piece), self.h, t_end - t, v == 0.0, self.options.chunk_cells)
         if tau is None:
             uu, vv = piece.derivs(np.array([t_end - t]), 1)
@@ -394,7 +394,7 @@ class ClosedForm:
         return PhaseEnd(t + tau, float(piece.derivs(np.array([tau]), 0)[0][0]), 0.0, piece)
 
     def rest_piece(self, t: float, u: float, phase: int):
-        return _StickPiece(self.cst, t, u) if phase == STICK else _SlipPiece(self.cst, t, u, 0.0, int(phase))
+        return _StickPiece(self.cst, t, u) if phase == STICK else SlipPiece(self.cst, t, u, 0.0, int(phase))
 
 
 def initial_phase(model: Oscillator, track: Track, t0: float, u0: float, v0: float) -> int:
