@@ -174,29 +174,6 @@ class Floquet:
         }
 
 
-class StabilityFields:
-    """The stability fields of a periodic solution that holds ``floquet`` (a
-    :class:`Floquet`, or ``None`` without a Floquet analysis, e.g. not converged)."""
-
-    floquet: Floquet | None
-
-    @property
-    def stable(self) -> bool | None:
-        """Asymptotically stable (every ``|lambda| < 1``; the locked state counts as
-        stable, neutrally); ``None`` without a Floquet analysis."""
-        return None if self.floquet is None else bool(self.floquet.stable)
-
-    @property
-    def max_abs_multiplier(self) -> float:
-        """``max |lambda|`` (NaN without a Floquet analysis)."""
-        return math.nan if self.floquet is None else float(self.floquet.max_abs)
-
-    @property
-    def floquet_multipliers(self) -> np.ndarray:
-        """The Floquet multipliers over the orbit period (complex; empty without analysis)."""
-        return np.zeros(0, complex) if self.floquet is None else np.asarray(self.floquet.multipliers)
-
-
 def _sorted_eig(J) -> np.ndarray:
     ev = np.linalg.eigvals(np.asarray(J, dtype=float)).astype(complex)
     return ev[np.argsort(-np.abs(ev), kind="stable")]
@@ -453,7 +430,6 @@ __all__ = [
     "Floquet",
     "Segment",
     "STABILITY_MARGIN",
-    "StabilityFields",
     "LinearPart",
     "floquet_from_segments",
     "floquet_of_trajectory",
