@@ -8,8 +8,8 @@ column alike):
 
 * ``point``: a warm branch point, ``continue_amplitude`` (graphs built by a first,
   untimed run) divided by its number of points;
-* ``td``: :func:`hbfric.steady.steady_state` at the branch's amplitudes, per point;
-* ``finish``: what the balance spends on a point after Newton (``harmonic_balance._finish``:
+* ``td``: :func:`hbfric.timedomain.steady_state` at the branch's amplitudes, per point;
+* ``finish``: what the balance spends on a point after Newton (the balance's solution assembly:
   the consistency check, the metrics, the Floquet multipliers), as the continuation
   calls it for every point it records;
 * ``orbit_metrics``: :func:`hbfric.orbit_metrics.orbit_metrics` alone on the pieces of
@@ -39,7 +39,7 @@ import hbfric
 from hbfric import harmonic_balance as hbm
 from hbfric.continuation import ContinuationOptions, continue_amplitude
 from hbfric.orbit_metrics import orbit_metrics, segments_of_hb
-from hbfric.steady import steady_state
+from hbfric.timedomain import steady_state
 
 try:  # the event balance's own module (a subpackage's, or the module itself)
     from hbfric.harmonic_balance import events as hbe
@@ -68,7 +68,7 @@ def _time(f, n=1):
 def run(repeats: int, H: int, inner: int):
     model = hbfric.preset("y25-empty")
     A0, A1 = (model.amplitude_ratio(a, FREQ_HZ) for a in (AMP_FROM_M, AMP_TO_M))
-    opts = ContinuationOptions(harmonics=H)
+    opts = ContinuationOptions(hb=hbm.HBOptions(harmonics=H))
     branch = continue_amplitude(model, FREQ_HZ, A0, A1, opts)  # graphs built here (untimed)
     amps = np.asarray(branch.columns["amp_m"], dtype=float)
     n_pts = len(amps)

@@ -22,8 +22,9 @@ import time
 
 import casadi as ca
 
-from hbfric import casadi_cache, dlft
-from hbfric import harmonic_balance as hbm
+from hbfric import casadi_cache
+from hbfric.harmonic_balance import dlft
+from hbfric.harmonic_balance import events as hbm
 
 
 def _median_time(fn, repeats):

@@ -173,10 +173,11 @@ def run_in_process(args, spec_base):
 
     import hbfric
     from hbfric.continuation import ContinuationOptions, continue_amplitude
+    from hbfric.harmonic_balance import HBOptions
 
     model = hbfric.preset(PRESET)
     A0, A1 = model.amplitude_ratio(AMP_FROM_M, FREQ_HZ), model.amplitude_ratio(AMP_TO_M, FREQ_HZ)
-    opts = ContinuationOptions(harmonics=args.H)
+    opts = ContinuationOptions(hb=HBOptions(harmonics=args.H))
 
     def hb_run():
         t = time.perf_counter()

@@ -13,11 +13,30 @@ arrays nobody writes to); a test that wants to change one copies it first.
 
 from __future__ import annotations
 
+import os
 import shutil
+import tempfile
 
 import pytest
 
 from shared_runs import period_doubling_run
+
+_CACHE_ENV = "HBFRIC_CACHE_DIR"
+
+
+def pytest_configure(config):
+    # the casadi functions the suite compiles are cached in a folder of this run, not in
+    # the user's cache (tests that study the cache set their own folder)
+    if _CACHE_ENV not in os.environ:
+        os.environ[_CACHE_ENV] = tempfile.mkdtemp(prefix="hbfric-test-cache-")
+        config._hbfric_cache = os.environ[_CACHE_ENV]
+
+
+def pytest_unconfigure(config):
+    folder = getattr(config, "_hbfric_cache", None)
+    if folder:
+        shutil.rmtree(folder, ignore_errors=True)
+        os.environ.pop(_CACHE_ENV, None)
 
 
 class Solved:
