@@ -5,6 +5,8 @@ exact time-domain stick/slip switching solver. The main public names are re-expo
 here; everything else lives in its own module (see each module's docstring):
 
 - inputs: :class:`Oscillator`, :class:`Track`, :class:`Harmonic`, :func:`preset`
+- the one result type of every periodic solver: :class:`PeriodicSolution` (with
+  :class:`Status`; conventions in :mod:`hbfric.solution` and :mod:`hbfric.fourier`)
 - exact time domain: :func:`simulate`, :func:`steady_state`
 - harmonic balance: :func:`solve_hb` (events, exact friction, analytic tail),
   :func:`solve_dlft` (alternating frequency-time with the dynamic Lagrangian)
@@ -20,6 +22,8 @@ from .model import Harmonic, Oscillator, Track, preset, preset_names
 __version__ = "0.1.0"
 
 _LAZY = {
+    "PeriodicSolution": ("solution", "PeriodicSolution"),
+    "Status": ("solution", "Status"),
     "simulate": ("timedomain", "simulate"),
     "steady_state": ("timedomain", "steady_state"),
     "solve_hb": ("harmonic_balance", "solve_hb"),
