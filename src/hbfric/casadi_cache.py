@@ -73,7 +73,7 @@ def cache_dir() -> Path | None:
 def source_fingerprint() -> str:
     """SHA-256 over the relative paths and contents of the package's ``.py`` files.
 
-    Computed once per process (about 1 ms): the cache key changes with any edit of the
+    Computed once per process (a few milliseconds): the cache key changes with any edit of the
     code, whatever the version number says.
     """
     root = Path(__file__).resolve().parent

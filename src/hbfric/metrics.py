@@ -25,6 +25,8 @@ from typing import Callable
 
 import numpy as np
 
+from . import fourier
+
 _GL_NODES, _GL_WEIGHTS = np.polynomial.legendre.leggauss(20)
 
 
@@ -107,11 +109,8 @@ def peak_abs(fun: Callable, breakpoints, t0: float, period: float, omega_content
     return float(p[0]), float(tp[0])
 
 
-def amplitude_phase(X):
-    """Amplitude ``|X_n|`` and phase ``arg X_n`` (rad) of harmonics in this module's
-    convention: harmonic ``n`` is ``|X_n| cos(n omega t + arg X_n)``."""
-    X = np.asarray(X)
-    return np.abs(X), np.angle(X)
+#: amplitude ``|X_n|`` and phase ``arg X_n`` of harmonics (:func:`hbfric.fourier.amplitude_phase`)
+amplitude_phase = fourier.amplitude_phase
 
 
 def peaks_abs(fun: Callable, breakpoints, t0: float, period: float, omega_content: float, rounds: int = 2):

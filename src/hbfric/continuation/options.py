@@ -9,6 +9,7 @@ from dataclasses import dataclass, field, fields, replace
 from ..errors import ValidationError
 from ..harmonic_balance import HBOptions
 from ..validation import check_fields
+from .algorithm import StepControl
 
 __all__ = ["ContinuationOptions", "DEFAULT_HB"]
 
@@ -108,6 +109,10 @@ class ContinuationOptions:
         out = {k: getattr(self.hb, k) for k in _HB_FLAT}
         out.update({f.name: getattr(self, f.name) for f in fields(self) if f.name != "hb"})
         return out
+
+    def step_control(self) -> StepControl:
+        """The arclength step rule of the generic algorithm from these options."""
+        return StepControl(self.step_init, self.step_min, self.step_max)
 
     def hb_options(self, period_multiple: int = 1, harmonics: int | None = None) -> HBOptions:
         """The balance of a point on a branch of period-``k T`` orbits."""

@@ -246,7 +246,7 @@ def continue_shooting(model: Oscillator, lens: ParameterLens, lam_from: float, l
         return None
 
     on_point(np.concatenate([z0, [lam_from]]), None)
-    ao = algorithm.ArclengthOptions(step=algorithm.StepControl(opts.step_init, opts.step_min, opts.step_max),
+    ao = algorithm.ArclengthOptions(step=opts.step_control(),
                                     max_corrector=opts.max_corrector, max_points=opts.max_points,
                                     max_parameter_step=opts.max_parameter_step)
     tc = time.perf_counter()

@@ -252,7 +252,7 @@ def segment(eng: Engine, topo, z, lam, lam_to, direction, t_init=None, lam_back=
     """
     opts, timers, name = eng.opts, eng.timers, eng.lens.name
     prob = eng.problem(topo)
-    sc = algorithm.StepControl(opts.step_init, opts.step_min, opts.step_max)
+    sc = opts.step_control()
     n = len(z)
     y = np.concatenate([z, [lam]])
     eng.symmetric = symmetric

@@ -130,7 +130,7 @@ from ..errors import ValidationError
 from ..validation import DLFT_MAX_HARMONICS, check_fields
 from .nondim import nondimensional
 from ..model import Oscillator, Track
-from ..solution import TWO_PI, Event, EventKind, Method, Phase, PeriodicSolution, Status, Topology
+from ..solution import TWO_PI, Event, EventKind, Method, PeriodicSolution, Status, Topology
 FORMULATIONS = ("velocity", "displacement")
 
 __all__ = ["DLFTDetail", "DLFTOptions", "DLFTSamples", "solve_dlft", "default_samples", "default_epsilon", "build_time"]
@@ -492,21 +492,14 @@ def _forcing(nd, H):
     return G
 
 
-def _to_complex(v):
-    """Real layout -> complex ``X_0..X_H`` (``X_n = a_n - i b_n``)."""
-    return np.concatenate(([v[0] + 0j], v[1::2] - 1j * v[2::2]))
+_to_complex = fourier.from_real
 
 
 def _from_complex(X, H):
-    X = np.asarray(X, dtype=complex).ravel()
-    z = np.zeros(2 * H + 1)
-    if X.size:
-        z[0] = X[0].real
-    k = min(H, X.size - 1)
-    if k > 0:
-        z[1:2 * k + 1:2] = X[1:k + 1].real
-        z[2:2 * k + 2:2] = -X[1:k + 1].imag
-    return z
+    """The real layout of ``X_0..X_H`` (:func:`hbfric.fourier.to_real`), ``X`` cut or
+    padded with zeros to ``H + 1`` harmonics."""
+    X = np.asarray(X, dtype=complex).ravel()[: H + 1]
+    return fourier.to_real(np.concatenate((X, np.zeros(H + 1 - X.size, complex))))
 
 
 def _max_abs_g(nd, samples=4096):

@@ -39,8 +39,13 @@ from .nondim import NonDim, g, nondimensional
 __all__ = ["DLFTBalance", "EventBalance"]
 
 
-def _orders(model: Oscillator, track: Track, k: int) -> tuple:
-    return tuple(nondimensional(model, track, k).p)
+def _orders(model: Oscillator, track: Track, k: int, harmonics: int) -> tuple:
+    """The excitation orders of ``track`` at the base frequency ``omega / k``, refused
+    when the balance's ``harmonics`` do not reach the highest of them."""
+    orders = tuple(nondimensional(model, track, k).p)
+    if max(orders) > harmonics:
+        raise ValidationError("harmonics", harmonics, f"must be >= the highest excitation order {max(orders)}")
+    return orders
 
 
 class EventBalance:
@@ -78,10 +83,7 @@ class EventBalance:
         self.topology = topology
         self.options = options
         self.period_multiple = options.period_multiple
-        self.orders = _orders(model, base, self.period_multiple)
-        if max(self.orders) > options.harmonics:
-            raise ValidationError("harmonics", options.harmonics,
-                                  f"must be >= the highest excitation order {max(self.orders)}")
+        self.orders = _orders(model, base, self.period_multiple, options.harmonics)
         #: seconds spent building casadi graphs for this problem (0 when cached)
         self.build_time_s = 0.0
         self._funs = None
@@ -253,10 +255,7 @@ class DLFTBalance:
             raise ValidationError("options", options, "must be a DLFTOptions")
         self.model = model
         self.options = options
-        self.orders = _orders(model, base, 1)
-        if max(self.orders) > options.harmonics:
-            raise ValidationError("harmonics", options.harmonics,
-                                  f"must be >= the highest excitation order {max(self.orders)}")
+        self.orders = _orders(model, base, 1, options.harmonics)
         self.build_time_s = 0.0
         self._funs = None
 
