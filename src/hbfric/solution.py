@@ -37,19 +37,26 @@ import numpy as np
 from .errors import ValidationError
 from .model import Oscillator, Track
 
+if TYPE_CHECKING:
+    from .structure import Structure
+
 if TYPE_CHECKING:  # the protocol sits below hbfric.stability, which uses its enums
     from .stability import Floquet
 
 TWO_PI = 2.0 * math.pi
 
 __all__ = [
+    "ContactResponse",
+    "DofResponse",
     "Event",
     "EventKind",
     "Method",
     "PeriodicSolution",
     "Phase",
     "Status",
+    "StructureResponse",
     "Topology",
+    "WheelResponse",
     "TWO_PI",
 ]
 
@@ -235,6 +242,133 @@ class Topology:
 
 
 @dataclass(frozen=True)
+class DofResponse:
+    """The periodic response of one DOF of a structure.
+
+    Attributes
+    ----------
+    name : str
+    x_harmonics, acc_harmonics : ndarray of complex
+        ``X_0..X_H`` of the coordinate ``x_i`` (m, or rad for a rotation) and of its
+        absolute acceleration ``x_i'' + r_i eta''`` (m/s^2).
+    x1_amplitude : float
+        ``|X_k|`` at the excitation frequency.
+    peak_x, rms_acc, peak_acc : float
+    """
+
+    name: str
+    x_harmonics: np.ndarray
+    acc_harmonics: np.ndarray
+    x1_amplitude: float
+    peak_x: float
+    rms_acc: float
+    peak_acc: float
+
+    def summary(self) -> dict:
+        return {"x1_amplitude": self.x1_amplitude, "peak_x": self.peak_x, "rms_acc_m_s2": self.rms_acc,
+                "peak_acc_m_s2": self.peak_acc}
+
+
+@dataclass(frozen=True)
+class ContactResponse:
+    """The periodic response of one friction contact: its own stick/slip sequence.
+
+    Attributes
+    ----------
+    name : str
+    topology : Topology
+    events : tuple of Event
+        Sorted by phase (same convention as :attr:`PeriodicSolution.events`).
+    stick_intervals : ndarray (n, 2)
+        ``[start, end]`` phases (rad).
+    stick_fraction : float
+    g_harmonics, f_harmonics : ndarray of complex
+        The slip coordinate ``g_j`` (m) and the friction force ``f_j`` (N).
+    peak_g : float
+        ``max |g_j|`` (m).
+    """
+
+    name: str
+    topology: Topology
+    events: tuple
+    stick_intervals: np.ndarray
+    stick_fraction: float
+    g_harmonics: np.ndarray
+    f_harmonics: np.ndarray
+    peak_g: float
+
+    def __post_init__(self):
+        object.__setattr__(self, "events", tuple(sorted(self.events, key=lambda e: e.phase)))
+        object.__setattr__(self, "stick_intervals", np.asarray(self.stick_intervals, float).reshape(-1, 2))
+
+    def summary(self) -> dict:
+        return {"topology": self.topology.label, "stick_fraction": self.stick_fraction, "peak_g_m": self.peak_g,
+                "event_phases_rad": [e.phase for e in self.events],
+                "event_kinds": [str(e.kind) for e in self.events]}
+
+
+@dataclass(frozen=True)
+class WheelResponse:
+    """The dynamic wheel-rail contact force of one wheel: ``dq_harmonics`` (N), ``rms_dq``,
+    ``peak_dq`` (N), ``dq_over_q0 = peak_dq / Q0``."""
+
+    name: str
+    dq_harmonics: np.ndarray
+    rms_dq: float
+    peak_dq: float
+    dq_over_q0: float
+
+    def summary(self) -> dict:
+        return {"rms_dq_N": self.rms_dq, "peak_dq_N": self.peak_dq, "dq_over_q0": self.dq_over_q0,
+                "wheel_unloading": bool(self.dq_over_q0 >= 1.0) if math.isfinite(self.dq_over_q0) else None}
+
+
+@dataclass(frozen=True)
+class StructureResponse:
+    """Per-DOF, per-contact and per-wheel results of a multi-DOF periodic solution,
+    named by the structure's names. :attr:`PeriodicSolution.response` holds it; the
+    solution's own scalar fields then describe the *primary* members (the first contact,
+    the structure's ``primary_dof``, the first wheel).
+    """
+
+    dofs: tuple
+    contacts: tuple
+    wheels: tuple = ()
+
+    def dof(self, name: str) -> DofResponse:
+        return _by_name(self.dofs, name, "dof")
+
+    def contact(self, name: str) -> ContactResponse:
+        return _by_name(self.contacts, name, "contact")
+
+    def wheel(self, name: str) -> WheelResponse:
+        return _by_name(self.wheels, name, "wheel")
+
+    def summary(self) -> dict:
+        """``{"dofs": {name: {...}}, "contacts": {...}, "wheels": {...}}``."""
+        return {"dofs": {d.name: d.summary() for d in self.dofs},
+                "contacts": {c.name: c.summary() for c in self.contacts},
+                "wheels": {w.name: w.summary() for w in self.wheels}}
+
+    def row(self) -> dict:
+        """Flat CSV columns ``<quantity>[<name>]`` (numbers and short strings only)."""
+        out = {}
+        for group in ("dofs", "contacts", "wheels"):
+            for name, vals in self.summary()[group].items():
+                for key, v in vals.items():
+                    if not isinstance(v, list):
+                        out[f"{key}[{name}]"] = v
+        return out
+
+
+def _by_name(items, name, what):
+    for it in items:
+        if it.name == name:
+            return it
+    raise ValidationError(what, name, f"unknown {what}; known: {', '.join(i.name for i in items)}")
+
+
+@dataclass(frozen=True)
 class PeriodicSolution:
     """A periodic steady state of the oscillator, from any solver.
 
@@ -291,9 +425,11 @@ class PeriodicSolution:
         Wall time of the solve (s).
     detail : object
         Method-specific data with an ``evaluate(t)`` method (see each solver).
+    response : StructureResponse or None
+        Per-DOF, per-contact and per-wheel results (multi-DOF structures only).
     """
 
-    model: Oscillator
+    model: "Oscillator | Structure"
     track: Track
     method: Method
     status: Status
@@ -323,6 +459,7 @@ class PeriodicSolution:
     floquet: Floquet | None = None
     solve_time_s: float = 0.0
     detail: object = field(default=None, repr=False, compare=False)
+    response: StructureResponse | None = None
 
     def __post_init__(self):
         object.__setattr__(self, "method", Method(self.method))
@@ -469,16 +606,18 @@ class PeriodicSolution:
             "consistent": self.consistent,
             "violations": list(self.violations),
             "solve_time_s": self.solve_time_s,
-        }
+        } | ({} if self.response is None else {"structure": self.response.summary()})
 
     def row(self) -> dict:
         """The scalar results as one flat CSV row (numbers and short strings only)."""
         s = self.summary()
         lam = self.floquet_multipliers
-        row = {k: v for k, v in s.items() if not isinstance(v, list)}
+        row = {k: v for k, v in s.items() if not isinstance(v, (list, dict))}
         row["events"] = " ".join(f"{k}@{p:.12g}" for k, p in zip(s["event_kinds"], s["event_phases_rad"]))
         row["violations"] = "; ".join(self.violations)
         for i in range(2):
             row[f"multiplier_{i + 1}_re"] = float(lam[i].real) if i < len(lam) else math.nan
             row[f"multiplier_{i + 1}_im"] = float(lam[i].imag) if i < len(lam) else math.nan
+        if self.response is not None:
+            row.update(self.response.row())
         return row
