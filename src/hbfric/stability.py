@@ -99,10 +99,12 @@ class Floquet:
 
     Attributes
     ----------
-    multipliers : ndarray of complex, shape (2,)
+    multipliers : ndarray of complex, shape (d,)
         Eigenvalues of :attr:`monodromy`, by decreasing modulus.
-    monodromy : ndarray, shape (2, 2)
-        Jacobian of the map over the orbit's period, state ``(u, u')`` (m, m/s).
+    monodromy : ndarray, shape (d, d)
+        Jacobian of the map over the orbit's period: ``d = 2``, state ``(u, u')`` (m, m/s)
+        of the 1-DOF model; ``d = 2n``, state ``(x, x')`` of an ``n``-DOF structure
+        (:mod:`hbfric.timedomain.mdof.monodromy`).
     period : float
         The orbit's period (s): the track period times the period multiple.
     max_abs : float
@@ -143,13 +145,18 @@ class Floquet:
         With ``J`` the half-period Jacobian of a symmetric orbit (else the monodromy):
         ``FOLD: det(I - J)``, ``SYMMETRY_BREAKING`` (symmetric) or ``PERIOD_DOUBLING``
         (asymmetric): ``det(I + J)``, and ``NEIMARK_SACKER: det J - 1`` while the
-        multipliers are a complex pair (``None`` otherwise).
+        multipliers are a complex pair (``None`` otherwise). For ``J`` larger than
+        2 x 2 the same three, the last as ``prod_{i<j} (lambda_i lambda_j - 1)`` while
+        any complex pair exists (:func:`_test_functions_nd`).
         """
         J = self.half_jacobian if self.half_jacobian is not None else self.monodromy
+        flip = Bifurcation.SYMMETRY_BREAKING if self.symmetric else Bifurcation.PERIOD_DOUBLING
+        if np.shape(J) != (2, 2):
+            return _test_functions_nd(np.asarray(J, dtype=float), flip)
         tr, det = float(np.trace(J)), float(np.linalg.det(J))
         out = {
             Bifurcation.FOLD: 1.0 - tr + det,
-            (Bifurcation.SYMMETRY_BREAKING if self.symmetric else Bifurcation.PERIOD_DOUBLING): 1.0 + tr + det,
+            flip: 1.0 + tr + det,
             Bifurcation.NEIMARK_SACKER: (det - 1.0) if tr * tr < 4.0 * det else None,
         }
         return out
@@ -172,6 +179,28 @@ class Floquet:
             "max_abs_multiplier": float(self.max_abs),
             "stable": bool(self.stable),
         }
+
+
+def _test_functions_nd(J: np.ndarray, flip: Bifurcation) -> dict:
+    """The test functions of :meth:`Floquet.test_functions` for a Jacobian of any size
+    ``d x d`` (the state ``(x, x')`` of an ``n``-DOF structure, ``d = 2n``)::
+
+        FOLD: det(I - J),   flip: det(I + J),
+        NEIMARK_SACKER: prod_{i < j} (lambda_i lambda_j - 1)   (while a complex pair exists)
+
+    The last is the determinant of the bialternate product ``J (.) J - I``, which vanishes
+    where a complex pair crosses the unit circle (``lambda lambda* = 1``); for ``d = 2``
+    it is ``det J - 1``, the 2 x 2 formula.
+    """
+    eye = np.eye(J.shape[0])
+    ev = np.linalg.eigvals(J)
+    pair = bool(np.any(np.abs(ev.imag) > 1e-12 * np.maximum(1.0, np.abs(ev))))
+    ns = None
+    if pair:
+        i, j = np.triu_indices(len(ev), 1)
+        ns = float(np.real(np.prod(ev[i] * ev[j] - 1.0)))
+    return {Bifurcation.FOLD: float(np.linalg.det(eye - J)), flip: float(np.linalg.det(eye + J)),
+            Bifurcation.NEIMARK_SACKER: ns}
 
 
 def _sorted_eig(J) -> np.ndarray:
