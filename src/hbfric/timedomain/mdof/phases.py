@@ -1,0 +1,709 @@
+"""The phases of a multi-DOF structure with friction contacts, each in closed form.
+
+A *mode* is a tuple of :class:`hbfric.solution.Phase`, one per contact of the
+:class:`~hbfric.structure.system.Structure`. In a mode the motion is linear and
+time-invariant (SI units; ``x`` in R^n, ``W = [w_1 ... w_m]``)::
+
+    M x'' + C x' + K x = p(t) - W_L f_L - W_S f_S
+    slip contacts L:   f_j = sigma_j mu_k_j N_j           (sigma_j = +-1, the mode's sign)
+    stuck contacts S:  w_j^T x = s_j(t) + g_j*             (g_j = w_j^T x - s_j(t) held at g_j*)
+
+with ``p(t) = Re sum_k P_k e^{i w_k t}`` and ``s(t) = Re sum_k S_k e^{i w_k t}`` from
+:class:`~hbfric.structure.system.Forcing` and ``M, C, K`` the assembled matrices.
+
+**Elimination of the stuck coordinates.** ``T`` (n x r, ``r = n - |S|``) an
+orthonormal basis of the null space of ``W_S^T`` and ``R = W_S (W_S^T W_S)^-1`` a right
+inverse (``W_S^T R = I``), so every motion that keeps the stuck contacts stuck is
+``x = T y + R (s_S(t) + g*)``. Projecting with ``T^T`` (which annihilates ``W_S f_S``)::
+
+    M_r y'' + C_r y' + K_r y = F(t),     M_r = T^T M T,  C_r = T^T C T,  K_r = T^T K T
+    F(t) = F_0 + Re sum_k F_k e^{i w_k t}
+    F_0  = -T^T (W_L f_L + K R g*)
+    F_k  = T^T (P_k - (K - w_k^2 M + i w_k C) R S_k,S)
+
+**Closed form.** The first-order system ``z = (y, y'/w_s)`` (``w_s`` a frequency scale
+that balances the state) is ``z' = A z + b(t)``, ``A = V diag(lambda) V^-1`` (complex
+modes: non-proportional damping is exact). Each modal coordinate
+``q = (V^-1 z)_i`` obeys ``q' = lambda q + sum_mu beta_mu e^{mu tau}`` (``tau = t - t0``,
+``mu`` in ``{i w_k} U {0}``), solved exactly::
+
+    q(tau) = e^{lambda tau} q(0) + sum_mu beta_mu tau e^{lambda tau} phi1((mu - lambda) tau),
+    phi1(z) = (e^z - 1) / z   (evaluated stably near 0, value 1 at 0),
+
+so an exact resonance ``mu = lambda`` (undamped) gives the secular term
+``beta tau e^{lambda tau}`` with no division by zero. Away from resonance
+(``|mu - lambda| >= NEAR_RESONANCE |lambda|``) the term is split into
+``beta/(mu - lambda) (e^{mu tau} - e^{lambda tau})``. Every quantity of the flow is
+then a :class:`Series`, a sum of exponentials plus those secular terms, and its
+derivatives and bounds are exact.
+
+**Constraint forces.** With ``W_S^T R = I`` the equation of motion gives
+
+    f_S = R^T (p - W_L f_L - M x'' - C x' - K x),
+
+a :class:`Series` too. A defective (nearly non-diagonalizable) reduced system, e.g. a
+critically damped mode, is refused (:class:`~hbfric.errors.SolverError`
+``"defective"``); so are linearly dependent stuck contacts (``"dependent_contacts"``),
+whose constraint forces are not unique.
+
+**Events** (for :func:`hbfric.timedomain.roots.first_zero`, ``q > 0`` inside the phase):
+
+- slip contact ``j`` (sign ``sigma_j``): ``q = sigma_j g_j'`` (a zero: the contact stops,
+  a stick candidate);
+- stuck contact ``j``: ``q = L_j^2 - f_j^2`` with ``L_j = mu_s_j N_j (1 + 8 eps)`` (a zero:
+  ``|f_j|`` reaches the static limit, breakaway). The ``8 eps`` is the rounding of the
+  force's own sum, as in the 1-DOF solver (an excitation exactly at the limit holds).
+
+Their bounds of ``|q''|`` and ``|q'''|`` on ``[0, tau_max]`` come from the series: for
+``c e^{s tau}``, ``|d^k/dtau^k| <= |c| |s|^k max(1, e^{Re s tau_max})``; for a secular
+term ``B h(tau)``, ``h = (e^{mu tau} - e^{lambda tau})/(mu - lambda)``,
+``|h^(k)| <= |B| (|mu|^k tau_max + k max(|mu|, |lambda|)^(k-1)) E`` with
+``E = max(1, e^{Re mu tau_max}, e^{Re lambda tau_max})`` (``h`` is the integral of
+``e^{lambda (tau - u) + mu u}`` over ``u`` in ``[0, tau]``), or the split bound
+``|B| (|mu|^k + |lambda|^k) E / |mu - lambda|``, whichever is smaller.
+
+Build a :class:`PhaseSystem` once per (structure, forcing, mode) (:func:`phase_system`
+caches them); :meth:`PhaseSystem.start` is cheap.
+"""
+
+from __future__ import annotations
+
+import cmath
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from ...errors import SolverError, ValidationError
+from ...solution import Phase
+from ...structure.system import Forcing, Structure
+from ..roots import EventFunction, first_zero
+
+__all__ = [
+    "ContactEvent",
+    "NEAR_RESONANCE",
+    "PhaseFlow",
+    "PhaseSystem",
+    "Series",
+    "MAX_MODAL_CONDITION",
+    "phase_system",
+    "stick_limit",
+]
+
+_EPS = float(np.finfo(float).eps)
+
+#: forcing exponents closer than this fraction of ``|lambda|`` to a modal eigenvalue
+#: ``lambda`` are kept in the secular (resonance-exact) form
+NEAR_RESONANCE = 0.25
+#: largest condition number of the (balanced) eigenvector matrix of a mode; beyond it
+#: the reduced system is treated as defective
+MAX_MODAL_CONDITION = 1e8
+
+
+def stick_limit(structure: Structure) -> np.ndarray:
+    """The static limits as the stick decisions apply them, ``mu_s_j N_j (1 + 8 eps)`` (N):
+    a force exceeding ``mu_s N`` by less than the rounding of its own sum does not break a
+    stick (as in :mod:`hbfric.timedomain.closed_form`)."""
+    return structure.static_friction * (1.0 + 8.0 * _EPS)
+
+
+def _phi1(z):
+    """``(e^z - 1)/z`` for complex arrays, accurate near 0 (value 1 at 0)."""
+    z = np.asarray(z, dtype=complex)
+    a, b = z.real, z.imag
+    s = np.sin(0.5 * b)
+    em1 = (np.expm1(a) * np.cos(b) - 2.0 * s * s) + 1j * (np.exp(a) * np.sin(b))
+    small = np.abs(z) < 1e-8
+    with np.errstate(invalid="ignore", divide="ignore"):
+        return np.where(small, 1.0 + 0.5 * z, em1 / np.where(small, 1.0, z))
+
+
+def _phi1_scalar(z: complex) -> complex:
+    if abs(z) < 1e-8:
+        return 1.0 + 0.5 * z
+    a, b = z.real, z.imag
+    s = math.sin(0.5 * b)
+    return complex(math.expm1(a) * math.cos(b) - 2.0 * s * s, math.exp(a) * math.sin(b)) / z
+
+
+# ----------------------------------------------------------------------------------
+# series of exponentials with secular terms
+# ----------------------------------------------------------------------------------
+class Series:
+    """A real vector function of the local time ``tau >= 0`` (``d`` components)::
+
+        y^(n)(tau) = Re[ sum_l s_l^n e^{s_l tau} A_l
+                         + sum_m (mu_m^n h_m(tau) + e^{lam_m tau} G_n(mu_m, lam_m)) B_m ]
+        h_m(tau)   = tau e^{lam_m tau} phi1(dl_m tau),   dl_m = mu_m - lam_m,
+        G_n(mu, lam) = sum_{j<n} mu^j lam^(n-1-j)
+
+    (``h' = mu h + e^{lam tau}``, so ``G_n`` collects the derivatives of ``h``).
+
+    Attributes
+    ----------
+    s : ndarray complex (L,);  A : ndarray complex (L, d)
+    lam, dl : ndarray complex (J,);  B : ndarray complex (J, d)
+    """
+
+    __slots__ = ("s", "A", "lam", "dl", "B", "_sc")
+
+    def __init__(self, s, A, lam, dl, B):
+        self.s, self.A, self.lam, self.dl, self.B = s, A, lam, dl, B
+        self._sc = None
+
+    @property
+    def dim(self) -> int:
+        return self.A.shape[1]
+
+    def map(self, L: np.ndarray) -> "Series":
+        """``L y`` for a matrix ``L`` (d_out x d)."""
+        return Series(self.s, self.A @ L.T, self.lam, self.dl, self.B @ L.T)
+
+    def component(self, j: int) -> "Series":
+        return Series(self.s, self.A[:, j : j + 1], self.lam, self.dl, self.B[:, j : j + 1])
+
+    def __call__(self, tau, n: int = 0) -> np.ndarray:
+        """``y^(n)`` at the local times ``tau`` (array of shape (N,) or scalar): shape
+        ``tau.shape + (d,)``."""
+        tau = np.asarray(tau, dtype=float)
+        ex = np.exp(np.multiply.outer(tau, self.s))
+        val = ex @ (self.A * (self.s**n)[:, None]) if n else ex @ self.A
+        if self.B.shape[0]:
+            mu = self.lam + self.dl
+            el = np.exp(np.multiply.outer(tau, self.lam))
+            h = tau[..., None] * el * _phi1(np.multiply.outer(tau, self.dl))
+            val = val + h @ (self.B * (mu**n)[:, None])
+            if n:
+                geo = sum(mu**j * self.lam ** (n - 1 - j) for j in range(n))
+                val = val + el @ (self.B * geo[:, None])
+        return val.real
+
+    def scalar(self, tau: float, n: int = 0, j: int = 0) -> float:
+        """Component ``j`` of ``y^(n)(tau)`` for one float (fast path for root polishing)."""
+        if self._sc is None:
+            self._sc = (list(zip(self.s.tolist(), self.A.tolist())),
+                        list(zip(self.lam.tolist(), self.dl.tolist(), self.B.tolist())))
+        exps, secs = self._sc
+        val = 0j
+        for s, a in exps:
+            val += a[j] * s**n * cmath.exp(s * tau)
+        for lam, dl, b in secs:
+            mu = lam + dl
+            el = cmath.exp(lam * tau)
+            val += b[j] * (mu**n * tau * el * _phi1_scalar(dl * tau))
+            if n:
+                val += b[j] * el * sum(mu**i * lam ** (n - 1 - i) for i in range(n))
+        return val.real
+
+    def bound(self, n: int, tau_max: float) -> np.ndarray:
+        """Upper bound of ``|y^(n)(tau)|`` over ``0 <= tau <= tau_max``, per component."""
+        grow = np.maximum(1.0, np.exp(self.s.real * tau_max))
+        b = (np.abs(self.s) ** n * grow) @ np.abs(self.A)
+        if self.B.shape[0]:
+            mu = self.lam + self.dl
+            amu, alam = np.abs(mu), np.abs(self.lam)
+            E = np.maximum(1.0, np.exp(np.maximum(mu.real, self.lam.real) * tau_max))
+            secular = amu**n * tau_max + n * np.maximum(amu, alam) ** max(n - 1, 0)
+            adl = np.abs(self.dl)
+            with np.errstate(divide="ignore", invalid="ignore"):
+                split = np.where(adl > 0, (amu**n + alam**n) / np.where(adl > 0, adl, 1.0), np.inf)
+            b = b + (np.minimum(secular, split) * E) @ np.abs(self.B)
+        return b
+
+
+# ----------------------------------------------------------------------------------
+# event functions
+# ----------------------------------------------------------------------------------
+class _SlipStop(EventFunction):
+    """``q = sigma g_j'`` of a slipping contact (``g`` the contact's 1-component series)."""
+
+    def __init__(self, g: Series, sigma: int):
+        self.g, self.sg = g, float(sigma)
+
+    def q_dq(self, tau):
+        tau = np.asarray(tau, dtype=float)
+        return self.sg * self.g(tau, 1)[..., 0], self.sg * self.g(tau, 2)[..., 0]
+
+    def q_scalar(self, tau):
+        return self.sg * self.g.scalar(float(tau), 1)
+
+    def taylor0(self):
+        return self.sg * self.g.scalar(0.0, 2), self.sg * self.g.scalar(0.0, 3), None
+
+    def bound2(self, tau_max):
+        return float(self.g.bound(3, tau_max)[0])
+
+    def bound3(self, tau_max):
+        return float(self.g.bound(4, tau_max)[0])
+
+
+class _Breakaway(EventFunction):
+    """``q = L^2 - f_j^2`` of a stuck contact (``f`` its 1-component force series)."""
+
+    def __init__(self, f: Series, limit: float):
+        self.f, self.L2 = f, limit * limit
+
+    def q_dq(self, tau):
+        tau = np.asarray(tau, dtype=float)
+        f, df = self.f(tau, 0)[..., 0], self.f(tau, 1)[..., 0]
+        return self.L2 - f * f, -2.0 * f * df
+
+    def q_scalar(self, tau):
+        f = self.f.scalar(float(tau), 0)
+        return self.L2 - f * f
+
+    def taylor0(self):
+        f0, f1, f2, f3 = (self.f.scalar(0.0, k) for k in range(4))
+        return -2.0 * f0 * f1, -2.0 * (f1 * f1 + f0 * f2), None
+
+    def _b(self, tau_max):
+        return [float(self.f.bound(k, tau_max)[0]) for k in range(4)]
+
+    def bound2(self, tau_max):
+        b0, b1, b2, _ = self._b(tau_max)
+        return 2.0 * (b1 * b1 + b0 * b2)
+
+    def bound3(self, tau_max):
+        b0, b1, b2, b3 = self._b(tau_max)
+        return 2.0 * (3.0 * b1 * b2 + b0 * b3)
+
+
+@dataclass(frozen=True)
+class ContactEvent:
+    """The first event of a phase.
+
+    Attributes
+    ----------
+    t : float
+        Absolute time of the event (s).
+    contact : int
+        Index of the contact whose event function vanishes first.
+    stuck : bool
+        ``True`` for a breakaway candidate (the contact was stuck and ``|f_j|`` reached
+        its static limit), ``False`` for a stop (a slipping contact's ``g_j'`` reached 0).
+    """
+
+    t: float
+    contact: int
+    stuck: bool
+
+
+# ----------------------------------------------------------------------------------
+# the LTI system of one mode
+# ----------------------------------------------------------------------------------
+def _mode_of(structure: Structure, mode) -> tuple:
+    try:
+        mode = tuple(Phase(int(p)) for p in mode)
+    except (TypeError, ValueError):
+        raise ValidationError("mode", mode, "must be a sequence of Phase (-1, 0, +1), one per contact") from None
+    if len(mode) != structure.n_contacts:
+        raise ValidationError("mode", mode, f"must have {structure.n_contacts} entries (one per contact)")
+    return mode
+
+
+class PhaseSystem:
+    """The linear time-invariant system of one mode (module docstring).
+
+    Parameters
+    ----------
+    structure : Structure
+    forcing : Forcing
+        ``structure.forcing(track)``.
+    mode : sequence of Phase
+        One per contact: ``STICK``, or the slip direction ``SLIP_POSITIVE`` /
+        ``SLIP_NEGATIVE`` (``sigma_j = sign(g_j')``).
+
+    Attributes
+    ----------
+    stuck, slipping : tuple of int
+        Contact indices of each kind.
+    T : ndarray (n, r);  R : ndarray (n, |S|)
+        Null-space basis (orthonormal) and right inverse of ``W_S^T``.
+    f_slip : ndarray (m,)
+        ``sigma_j mu_k_j N_j`` for slipping contacts, 0 for stuck ones (N).
+    eigenvalues : ndarray complex (2r,)
+        ``lambda`` of the reduced first-order system (1/s).
+    w_max : float
+        Largest of ``|lambda|`` and the forcing frequencies (rad/s): sets the grid of the
+        event search.
+
+    Raises
+    ------
+    SolverError
+        ``"dependent_contacts"`` (the stuck contacts' directions are linearly dependent)
+        or ``"defective"`` (the reduced system has no well-conditioned eigenbasis).
+    """
+
+    def __init__(self, structure: Structure, forcing: Forcing, mode):
+        self.structure, self.forcing = structure, forcing
+        self.mode = mode = _mode_of(structure, mode)
+        M = np.asarray(structure.M)
+        C = np.asarray(structure.damping)
+        K = np.asarray(structure.stiffness)
+        W = np.asarray(structure.W)
+        n, m = structure.n_dofs, structure.n_contacts
+        self.n = n
+        self.stuck = tuple(j for j, p in enumerate(mode) if p == Phase.STICK)
+        self.slipping = tuple(j for j, p in enumerate(mode) if p != Phase.STICK)
+        S = list(self.stuck)
+        self.f_slip = np.array([float(int(p)) * c.kinetic_friction for p, c in zip(mode, structure.contacts)])
+        WS = W[:, S]
+        if S:
+            sv = np.linalg.svd(WS, compute_uv=False)
+            if len(S) > n or sv[-1] <= 1e-10 * sv[0]:
+                raise SolverError(
+                    "dependent_contacts",
+                    f"the stuck contacts {[structure.contacts[j].name for j in S]} have linearly dependent "
+                    f"directions w (singular values {sv.tolist()}): their constraint forces are not unique",
+                    reached={"mode": mode},
+                )
+            Q, _ = np.linalg.qr(WS, mode="complete")
+            T = Q[:, len(S):]
+            R = WS @ np.linalg.inv(WS.T @ WS)
+        else:
+            T = np.eye(n)
+            R = np.zeros((n, 0))
+        self.T, self.R = T, R
+        self.WS = WS
+        r = T.shape[1]
+        self.r = r
+        om = np.asarray(forcing.omegas, dtype=float)
+        self.omegas = om
+        nk = om.size
+        SS = np.asarray(forcing.S)[:, S] if nk else np.zeros((0, len(S)), complex)
+        P = np.asarray(forcing.P) if nk else np.zeros((0, n), complex)
+        self._M, self._C, self._K, self._W = M, C, K, W
+        # the exponents mu of the forcing: i w_k, then the constant
+        mu = np.concatenate([1j * om, [0.0j]])
+        self._mu = mu
+        # x-space coefficients of the constraint motion R s_S(t) per component (no phase)
+        self._RS = SS @ R.T  # (K, n)
+        # constraint force coefficients: f_S = R^T (p - W_L f_L - M x'' - C x' - K x)
+        self._RT = R.T
+        self._RTP = P @ R  # (K, |S|)
+        self._RT_WfL = R.T @ (W @ self.f_slip)
+        self._SP = np.asarray(forcing.S) if nk else np.zeros((0, m), complex)
+        self.w_max = float(max([1e-300] + list(om)))
+        if r:
+            Mr, Cr, Kr = T.T @ M @ T, T.T @ C @ T, T.T @ K @ T
+            Mri = np.linalg.inv(Mr)
+            ws = math.sqrt(max(float(np.max(np.linalg.eigvals(Mri @ Kr).real)), 1e-300))
+            self.ws = ws
+            A = np.block([[np.zeros((r, r)), ws * np.eye(r)], [-(Mri @ Kr) / ws, -(Mri @ Cr)]])
+            lam, V = np.linalg.eig(A)
+            cond = np.linalg.cond(V)
+            if not np.isfinite(cond) or cond > MAX_MODAL_CONDITION:
+                raise SolverError(
+                    "defective",
+                    f"mode {tuple(int(p) for p in mode)}: the reduced system (r = {r}) is nearly defective "
+                    f"(eigenvector condition number {cond:.3g} > {MAX_MODAL_CONDITION:.0e}; e.g. a critically "
+                    f"damped mode); eigenvalues {np.round(lam, 6).tolist()}",
+                    reached={"mode": mode, "eigenvalues": lam},
+                )
+            Vi = np.linalg.inv(V)
+            self.eigenvalues = lam
+            self._V, self._Vi = V, Vi
+            self._TV = T @ V[:r]  # x = T y + ..., y = V[:r] q
+            self._TVv = ws * (T @ V[r:])  # v = T y' + ..., y' = ws V[r:] q
+            # forcing in modal coordinates: b = [0; Mr^-1 F / ws]
+            Gin = Vi[:, r:] @ Mri / ws  # (2r, r): modal load of a reduced force
+            self._Gin = Gin
+            Fk = (P - ((K[None] - (om**2)[:, None, None] * M[None] + 1j * om[:, None, None] * C[None])
+                       @ R[None] @ SS[..., None])[..., 0]) @ T if nk else np.zeros((0, r), complex)
+            self._beta_k = Fk @ Gin.T  # (K, 2r) without the phase e^{i w t0}
+            self._beta0_fixed = Gin @ (-(T.T @ (W @ self.f_slip)))  # (2r,)
+            self._beta0_g = Gin @ (-(T.T @ K @ R))  # (2r, |S|)
+            d = mu[None, :] - lam[:, None]  # (2r, K+1)
+            near = np.abs(d) < NEAR_RESONANCE * np.abs(lam)[:, None]
+            self._near = near
+            self._sec = np.argwhere(near)  # (i, k) pairs kept secular
+            with np.errstate(divide="ignore"):
+                self._dinv = np.where(near, 0.0, 1.0 / np.where(near, 1.0, d))
+            # z0 from (x0, v0): y0 = T^T (x0 - R(s + g*)), y0' = T^T (v0 - R s')
+            self._Pz_x = Vi[:, :r] @ T.T  # (2r, n)
+            self._Pz_v = Vi[:, r:] @ T.T / ws
+            self.w_max = float(max(self.w_max, np.max(np.abs(lam))))
+        else:
+            self.ws = 1.0
+            self.eigenvalues = np.zeros(0, complex)
+        self._eigen_exponents = self.eigenvalues
+        self._s = np.concatenate([self.eigenvalues, mu])
+
+    # ------------------------------------------------------------------ states
+    def start(self, t0: float, x0, v0) -> "PhaseFlow":
+        """The flow of this mode from ``(x0, v0)`` (m, m/s) at ``t0`` (s).
+
+        The stuck values are ``g_j* = w_j^T x0 - s_j(t0)``; ``v0`` is taken as the
+        velocity of the constrained motion (its component along the stuck directions is
+        replaced by the track's ``R s_S'(t0)``, which is ``v0``'s own when the stuck
+        contacts are at zero relative velocity).
+        """
+        return PhaseFlow(self, float(t0), np.asarray(x0, dtype=float), np.asarray(v0, dtype=float))
+
+    def load(self, t) -> np.ndarray:
+        """``p(t)`` (N), shape ``t.shape + (n,)``."""
+        return Forcing.signal(self.omegas, self.forcing.P, t)
+
+    def acceleration_of(self, t: float, x, v) -> np.ndarray:
+        """``x''`` of this mode at a state ``(x, v)`` consistent with the stuck contacts
+        (m/s^2): ``M a = p - C v - K x - W_L f_L - W_S f_S`` with ``W_S^T a = s_S''(t)``."""
+        f = self.constraint_force_of(t, x, v)
+        rhs = self.load(t) - self._C @ v - self._K @ x - self._W @ self.f_slip - self.WS @ f
+        return np.linalg.solve(self._M, rhs)
+
+    def constraint_force_of(self, t: float, x, v) -> np.ndarray:
+        """Constraint forces of the stuck contacts at ``(x, v)`` (N, shape (|S|,)),
+        ``f_S = G (W_S^T M^-1 (p - C v - K x - W_L f_L) - s_S''(t))``,
+        ``G = (W_S^T M^-1 W_S)^-1``."""
+        if not self.stuck:
+            return np.zeros(0)
+        Mi_W = np.linalg.solve(self._M, self.WS)
+        G = np.linalg.inv(self.WS.T @ Mi_W)
+        rhs = self.load(t) - self._C @ np.asarray(v) - self._K @ np.asarray(x) - self._W @ self.f_slip
+        sdd = Forcing.signal(self.omegas, np.asarray(self.forcing.S)[:, list(self.stuck)], t, 2) \
+            if self.omegas.size else np.zeros(len(self.stuck))
+        return G @ (Mi_W.T @ rhs - sdd)
+
+    def constraint_force_jacobian(self) -> tuple:
+        """``(d f_S / d x, d f_S / d v)`` of :meth:`constraint_force_of` (each |S| x n):
+        ``-G W_S^T M^-1 K`` and ``-G W_S^T M^-1 C``."""
+        if not self.stuck:
+            return np.zeros((0, self.n)), np.zeros((0, self.n))
+        Mi_W = np.linalg.solve(self._M, self.WS)
+        G = np.linalg.inv(self.WS.T @ Mi_W)
+        return -G @ Mi_W.T @ self._K, -G @ Mi_W.T @ self._C
+
+
+class PhaseFlow:
+    """The closed-form motion of one mode from ``(t0, x0, v0)`` (see the module docstring).
+
+    Times are absolute (s); ``t`` a float gives arrays of shape ``(n,)`` (or ``(m,)``),
+    an array of shape ``(N,)`` gives ``(N, n)``.
+
+    Attributes
+    ----------
+    system : PhaseSystem
+    t0 : float;  x0, v0 : ndarray (n,)
+    g_star : ndarray (|S|,)
+        Held values ``w_j^T x0 - s_j(t0)`` of the stuck contacts (m).
+    x : Series
+        The displacement ``x(t0 + tau)``.
+    """
+
+    def __init__(self, system: PhaseSystem, t0: float, x0: np.ndarray, v0: np.ndarray):
+        self.system, self.t0, self.x0, self.v0 = system, t0, x0, v0
+        ps = system
+        S = list(ps.stuck)
+        ph = np.exp(1j * ps.omegas * t0)  # e^{i w_k t0}
+        s_t0 = (ps._SP[:, S].T @ ph).real if ps.omegas.size else np.zeros(len(S))
+        self.g_star = ps.WS.T @ x0 - s_t0
+        L = ps._s.size
+        nk = ps.omegas.size
+        A = np.zeros((L, ps.n), complex)
+        ne = 2 * ps.r
+        # constraint motion R (s_S(t) + g*)
+        if S:
+            A[ne:ne + nk] += ps._RS * ph[:, None]
+            A[ne + nk] += ps.R @ self.g_star
+        if ps.r:
+            # modal initial state: z0 = V^-1 (y0, y0'/ws)
+            sdot = (ps._SP[:, S].T @ (1j * ps.omegas * ph)).real if (S and nk) else np.zeros(len(S))
+            xs = x0 - ps.R @ (s_t0 + self.g_star)
+            vs = v0 - ps.R @ sdot
+            q0 = ps._Pz_x @ xs + ps._Pz_v @ vs
+            beta = np.empty((ne, nk + 1), complex)
+            beta[:, :nk] = (ps._beta_k * ph[:, None]).T
+            beta[:, nk] = ps._beta0_fixed + ps._beta0_g @ self.g_star
+            bd = beta * ps._dinv
+            cl = q0 - bd.sum(axis=1)
+            A[:ne] = cl[:, None] * ps._TV.T
+            A[ne:] += bd.T @ ps._TV.T
+            sec = ps._sec
+            if sec.size:
+                ii, kk = sec[:, 0], sec[:, 1]
+                lam = ps.eigenvalues[ii]
+                dl = ps._mu[kk] - lam
+                B = beta[ii, kk][:, None] * ps._TV.T[ii]
+            else:
+                lam = dl = np.zeros(0, complex)
+                B = np.zeros((0, ps.n), complex)
+            self._q0, self._beta = q0, beta
+        else:
+            lam = dl = np.zeros(0, complex)
+            B = np.zeros((0, ps.n), complex)
+        self.x = Series(ps._s, A, lam, dl, B)
+        self._g = None
+        self._f = None
+
+    # -------------------------------------------------------------- series
+    @property
+    def g(self) -> Series:
+        """Slip coordinates ``g = W^T x - s(t)`` of every contact (m)."""
+        if self._g is None:
+            ps = self.system
+            gs = self.x.map(ps._W.T)
+            nk = ps.omegas.size
+            if nk:
+                A = gs.A.copy()
+                ne = 2 * ps.r
+                A[ne:ne + nk] -= ps._SP * np.exp(1j * ps.omegas * self.t0)[:, None]
+                gs = Series(gs.s, A, gs.lam, gs.dl, gs.B)
+            self._g = gs
+        return self._g
+
+    @property
+    def f_stuck(self) -> Series:
+        """Constraint forces of the stuck contacts, ``R^T (p - W_L f_L - M x'' - C x' - K x)``
+        (N, one component per stuck contact in the order of ``system.stuck``)."""
+        if self._f is None:
+            ps = self.system
+            x = self.x
+            s = x.s
+            M, C, K, RT = ps._M, ps._C, ps._K, ps._RT
+            # -(R^T (M s^2 + C s + K)) A_l for each exponent
+            Af = -np.einsum("ij,ljk,lk->li", RT, M[None] * (s**2)[:, None, None] + C[None] * s[:, None, None]
+                            + K[None], x.A, optimize=False) if RT.size else np.zeros((s.size, 0), complex)
+            nk = ps.omegas.size
+            ne = 2 * ps.r
+            if RT.size:
+                if nk:
+                    Af[ne:ne + nk] += ps._RTP * np.exp(1j * ps.omegas * self.t0)[:, None]
+                Af[ne + nk] -= ps._RT_WfL
+            Bf = np.zeros((x.B.shape[0], RT.shape[0]), complex)
+            if x.B.shape[0] and RT.size:
+                mu = x.lam + x.dl
+                for q in range(x.B.shape[0]):
+                    Bf[q] = -RT @ ((M * mu[q] ** 2 + C * mu[q] + K) @ x.B[q])
+                    i = int(ps._sec[q, 0])  # the secular term's e^{lam tau} part joins eigen exponent i
+                    Af[i] -= RT @ ((M * (mu[q] + x.lam[q]) + C) @ x.B[q])
+            self._f = Series(s, Af, x.lam, x.dl, Bf)
+        return self._f
+
+    # -------------------------------------------------------------- values
+    def _eval(self, series: Series, t, n: int):
+        t_arr = np.asarray(t, dtype=float)
+        return series(t_arr - self.t0, n)
+
+    def state(self, t):
+        """``(x, v)`` at ``t`` (m, m/s)."""
+        return self._eval(self.x, t, 0), self._eval(self.x, t, 1)
+
+    def acceleration(self, t):
+        """``x''`` at ``t`` (m/s^2)."""
+        return self._eval(self.x, t, 2)
+
+    def contact_displacement(self, t):
+        """``g_j`` of every contact at ``t`` (m)."""
+        return self._eval(self.g, t, 0)
+
+    def contact_velocity(self, t, derivative: int = 0):
+        """``g_j'`` of every contact at ``t`` (m/s) (``derivative``: further derivatives)."""
+        return self._eval(self.g, t, 1 + derivative)
+
+    def contact_force(self, t, derivative: int = 0):
+        """``f_j`` of every contact at ``t`` (N): ``sigma_j mu_k_j N_j`` in slip, the
+        constraint force in stick (``derivative``: its time derivatives; 0 in slip)."""
+        ps = self.system
+        t_arr = np.asarray(t, dtype=float)
+        out = np.zeros(t_arr.shape + (ps.structure.n_contacts,))
+        if derivative == 0:
+            out[..., list(ps.slipping)] = ps.f_slip[list(ps.slipping)]
+        if ps.stuck:
+            out[..., list(ps.stuck)] = self._eval(self.f_stuck, t, derivative)
+        return out
+
+    def transition(self, t) -> np.ndarray:
+        """``Phi = d(x, v)(t) / d(x0, v0)`` (2n x 2n) in this mode, with the stuck values
+        ``g* = W_S^T x0 - s_S(t0)`` following ``x0``::
+
+            z(tau) = E z0 + Psi b0(g*) + (terms independent of the initial state)
+            E = V e^{Lambda tau} V^-1,  Psi = V diag(tau phi1(lambda tau)) V^-1
+            dz0/dx0 = [T^T (I - R W_S^T); 0],  dz0/dv0 = [0; T^T / w_s]
+            db0/dx0 = [0; M_r^-1 (-T^T K R) W_S^T / w_s]
+            x = T y + R (s_S + g*),  v = T y' + R s_S'
+        """
+        ps = self.system
+        n, r = ps.n, ps.r
+        tau = float(t) - self.t0
+        Phi = np.zeros((2 * n, 2 * n))
+        RW = ps.R @ ps.WS.T if ps.stuck else np.zeros((n, n))
+        Phi[:n, :n] = RW
+        if r:
+            lam = ps.eigenvalues
+            V, Vi = ps._V, ps._Vi
+            e = np.exp(lam * tau)
+            psi = tau * _phi1(lam * tau)
+            # modal derivatives: dq/dx0 = e * (Pz_x (I - R W_S^T)) + psi * (beta0_g W_S^T)
+            dq_dx = e[:, None] * (ps._Pz_x @ (np.eye(n) - RW))
+            if ps.stuck:
+                dq_dx = dq_dx + psi[:, None] * (ps._beta0_g @ ps.WS.T)
+            dq_dv = e[:, None] * ps._Pz_v
+            TV, TVv = ps._TV, ps._TVv
+            Phi[:n, :n] += (TV @ dq_dx).real
+            Phi[:n, n:] = (TV @ dq_dv).real
+            Phi[n:, :n] = (TVv @ dq_dx).real
+            Phi[n:, n:] = (TVv @ dq_dv).real
+        return Phi
+
+    # -------------------------------------------------------------- events
+    def event_functions(self) -> list:
+        """``[(contact index, stuck?, EventFunction)]`` of this mode (module docstring):
+        ``sigma_j g_j'`` for each slipping contact, ``L_j^2 - f_j^2`` for each stuck one;
+        local time ``tau = t - t0``."""
+        ps = self.system
+        out = []
+        for j in ps.slipping:
+            out.append((j, False, _SlipStop(self.g.component(j), int(ps.mode[j]))))
+        if ps.stuck:
+            lim = stick_limit(ps.structure)
+            fs = self.f_stuck
+            for q, j in enumerate(ps.stuck):
+                out.append((j, True, _Breakaway(fs.component(q), float(lim[j]))))
+        return out
+
+    def next_event(self, t_end: float, cells_per_period: int = 12, chunk_cells: int = 16,
+                   started_at_boundary: tuple = ()) -> ContactEvent | None:
+        """The first event in ``(t0, t_end]``, or ``None`` (certified,
+        :func:`hbfric.timedomain.roots.first_zero` on a grid of ``cells_per_period``
+        cells per shortest period ``2 pi / w_max``).
+
+        ``started_at_boundary``: contacts whose event function is zero at ``t0`` (a slip
+        entered at ``g' = 0``, a stick entered at its static limit); their search starts
+        from the Taylor expansion at ``t0``. Ties (two contacts at the same instant) go to
+        the lower contact index.
+        """
+        tau_max = float(t_end) - self.t0
+        if not tau_max > 0:
+            return None
+        h = 2.0 * math.pi / self.system.w_max / cells_per_period
+        best = None
+        for j, stuck, ev in self.event_functions():
+            tau = first_zero(ev, h, tau_max if best is None else best[0], j in started_at_boundary, chunk_cells)
+            if tau is not None and (best is None or tau < best[0]):
+                best = (tau, j, stuck)
+        if best is None:
+            return None
+        return ContactEvent(self.t0 + best[0], best[1], best[2])
+
+
+# ----------------------------------------------------------------------------------
+# cache
+# ----------------------------------------------------------------------------------
+_CACHE: dict = {}
+_CACHE_LIMIT = 4096
+
+
+def phase_system(structure: Structure, forcing: Forcing, mode) -> PhaseSystem:
+    """The :class:`PhaseSystem` of ``(structure, forcing, mode)``, built once and cached
+    (keyed by the objects' identities and the mode; the structure and the forcing are
+    immutable)."""
+    mode = _mode_of(structure, mode)
+    key = (id(structure), id(forcing), mode)
+    hit = _CACHE.get(key)
+    if hit is not None and hit.structure is structure and hit.forcing is forcing:
+        return hit
+    if len(_CACHE) >= _CACHE_LIMIT:
+        _CACHE.clear()
+    ps = PhaseSystem(structure, forcing, mode)
+    _CACHE[key] = ps
+    return ps
