@@ -86,6 +86,7 @@ __all__ = [
     "PhaseSystem",
     "Series",
     "MAX_MODAL_CONDITION",
+    "forcing_of",
     "phase_system",
     "stick_limit",
 ]
@@ -197,12 +198,15 @@ class Series:
 
     def bound(self, n: int, tau_max: float) -> np.ndarray:
         """Upper bound of ``|y^(n)(tau)|`` over ``0 <= tau <= tau_max``, per component."""
-        grow = np.maximum(1.0, np.exp(self.s.real * tau_max))
+        # max(1, e^{Re s tau_max}), with tau_max = inf allowed (a bound over all times)
+        grow = np.exp(np.maximum(self.s.real, 0.0) * tau_max) if math.isfinite(tau_max) else \
+            np.where(self.s.real > 0.0, np.inf, 1.0)
         b = (np.abs(self.s) ** n * grow) @ np.abs(self.A)
         if self.B.shape[0]:
             mu = self.lam + self.dl
             amu, alam = np.abs(mu), np.abs(self.lam)
-            E = np.maximum(1.0, np.exp(np.maximum(mu.real, self.lam.real) * tau_max))
+            re = np.maximum(np.maximum(mu.real, self.lam.real), 0.0)
+            E = np.exp(re * tau_max) if math.isfinite(tau_max) else np.where(re > 0.0, np.inf, 1.0)
             secular = amu**n * tau_max + n * np.maximum(amu, alam) ** max(n - 1, 0)
             adl = np.abs(self.dl)
             with np.errstate(divide="ignore", invalid="ignore"):
@@ -427,6 +431,11 @@ class PhaseSystem:
             self.ws = 1.0
             self.eigenvalues = np.zeros(0, complex)
         self._eigen_exponents = self.eigenvalues
+        self._Mi = np.linalg.inv(M)
+        self._MiW = self._Mi @ WS
+        self._G = np.linalg.inv(WS.T @ self._MiW) if S else np.zeros((0, 0))
+        self._SS = SS
+        self._W_fL = W @ self.f_slip
         self._s = np.concatenate([self.eigenvalues, mu])
 
     # ------------------------------------------------------------------ states
@@ -440,38 +449,40 @@ class PhaseSystem:
         """
         return PhaseFlow(self, float(t0), np.asarray(x0, dtype=float), np.asarray(v0, dtype=float))
 
-    def load(self, t) -> np.ndarray:
-        """``p(t)`` (N), shape ``t.shape + (n,)``."""
-        return Forcing.signal(self.omegas, self.forcing.P, t)
+    def load(self, t: float) -> np.ndarray:
+        """``p(t)`` (N) at one time, shape ``(n,)``."""
+        if not self.omegas.size:
+            return np.zeros(self.n)
+        return (np.exp(1j * self.omegas * float(t)) @ self.forcing.P).real
 
     def acceleration_of(self, t: float, x, v) -> np.ndarray:
         """``x''`` of this mode at a state ``(x, v)`` consistent with the stuck contacts
         (m/s^2): ``M a = p - C v - K x - W_L f_L - W_S f_S`` with ``W_S^T a = s_S''(t)``."""
         f = self.constraint_force_of(t, x, v)
         rhs = self.load(t) - self._C @ v - self._K @ x - self._W @ self.f_slip - self.WS @ f
-        return np.linalg.solve(self._M, rhs)
+        return self._Mi @ rhs
 
     def constraint_force_of(self, t: float, x, v) -> np.ndarray:
         """Constraint forces of the stuck contacts at ``(x, v)`` (N, shape (|S|,)),
         ``f_S = G (W_S^T M^-1 (p - C v - K x - W_L f_L) - s_S''(t))``,
-        ``G = (W_S^T M^-1 W_S)^-1``."""
+        ``G = (W_S^T M^-1 W_S)^-1`` (the Lagrange-multiplier form; equal to the series
+        :attr:`PhaseFlow.f_stuck` on the mode's motion)."""
         if not self.stuck:
             return np.zeros(0)
-        Mi_W = np.linalg.solve(self._M, self.WS)
-        G = np.linalg.inv(self.WS.T @ Mi_W)
-        rhs = self.load(t) - self._C @ np.asarray(v) - self._K @ np.asarray(x) - self._W @ self.f_slip
-        sdd = Forcing.signal(self.omegas, np.asarray(self.forcing.S)[:, list(self.stuck)], t, 2) \
-            if self.omegas.size else np.zeros(len(self.stuck))
-        return G @ (Mi_W.T @ rhs - sdd)
+        rhs = self.load(t) - self._C @ np.asarray(v) - self._K @ np.asarray(x) - self._W_fL
+        if self.omegas.size:
+            e = np.exp(1j * self.omegas * float(t)) * (-(self.omegas**2))
+            sdd = (e @ self._SS).real
+        else:
+            sdd = np.zeros(len(self.stuck))
+        return self._G @ (self._MiW.T @ rhs - sdd)
 
     def constraint_force_jacobian(self) -> tuple:
         """``(d f_S / d x, d f_S / d v)`` of :meth:`constraint_force_of` (each |S| x n):
         ``-G W_S^T M^-1 K`` and ``-G W_S^T M^-1 C``."""
         if not self.stuck:
             return np.zeros((0, self.n)), np.zeros((0, self.n))
-        Mi_W = np.linalg.solve(self._M, self.WS)
-        G = np.linalg.inv(self.WS.T @ Mi_W)
-        return -G @ Mi_W.T @ self._K, -G @ Mi_W.T @ self._C
+        return -self._G @ self._MiW.T @ self._K, -self._G @ self._MiW.T @ self._C
 
 
 class PhaseFlow:
@@ -667,10 +678,13 @@ class PhaseFlow:
         :func:`hbfric.timedomain.roots.first_zero` on a grid of ``cells_per_period``
         cells per shortest period ``2 pi / w_max``).
 
-        ``started_at_boundary``: contacts whose event function is zero at ``t0`` (a slip
-        entered at ``g' = 0``, a stick entered at its static limit); their search starts
-        from the Taylor expansion at ``t0``. Ties (two contacts at the same instant) go to
-        the lower contact index.
+        ``started_at_boundary``: slipping contacts entered at ``g_j' = 0`` (their
+        ``q = sigma_j g_j'`` is zero at ``t0`` up to rounding); their search starts from
+        the Taylor expansion at ``t0``. A stuck contact starts from its Taylor expansion
+        when ``q(0) = L_j^2 - f_j(t0)^2 <= 0`` (entered exactly at its limit). Any other
+        event function that is ``<= 0`` at ``t0`` ends the phase at once (a zero-length
+        phase: two contacts switching at one instant). Ties (two contacts at the same
+        instant) go to the lower contact index.
         """
         tau_max = float(t_end) - self.t0
         if not tau_max > 0:
@@ -678,7 +692,8 @@ class PhaseFlow:
         h = 2.0 * math.pi / self.system.w_max / cells_per_period
         best = None
         for j, stuck, ev in self.event_functions():
-            tau = first_zero(ev, h, tau_max if best is None else best[0], j in started_at_boundary, chunk_cells)
+            at0 = ev.q_scalar(0.0) <= 0.0 if stuck else j in started_at_boundary
+            tau = first_zero(ev, h, tau_max if best is None else best[0], at0, chunk_cells)
             if tau is not None and (best is None or tau < best[0]):
                 best = (tau, j, stuck)
         if best is None:
@@ -691,6 +706,23 @@ class PhaseFlow:
 # ----------------------------------------------------------------------------------
 _CACHE: dict = {}
 _CACHE_LIMIT = 4096
+
+
+_FORCINGS: dict = {}
+
+
+def forcing_of(structure: Structure, track) -> Forcing:
+    """``structure.forcing(track)``, built once per (structure, track) and cached (both
+    immutable), so that :func:`phase_system` finds its systems again on every run."""
+    key = (id(structure), track)
+    hit = _FORCINGS.get(key)
+    if hit is not None and hit[0] is structure:
+        return hit[1]
+    if len(_FORCINGS) >= _CACHE_LIMIT:
+        _FORCINGS.clear()
+    fo = structure.forcing(track)
+    _FORCINGS[key] = (structure, fo)
+    return fo
 
 
 def phase_system(structure: Structure, forcing: Forcing, mode) -> PhaseSystem:
