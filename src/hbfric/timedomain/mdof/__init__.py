@@ -5,12 +5,14 @@
   forces, transition matrix and event functions.
 - :mod:`.switching`: the switching loop (:func:`simulate_structure`), the mode
   resolution at events (complementarity), the :class:`StructureTrajectory`.
+- :mod:`.energy`: the energy balance of a motion (:func:`energy_balance`).
 """
 
 from .phases import ContactEvent, PhaseFlow, PhaseSystem, Series, phase_system, stick_limit
 
+from .energy import EnergyBalance, energy_balance
 from .switching import (ContactSwitch, Segment, StructureTrajectory, SwitchingOptions, initial_mode,
                         resolve_mode, simulate_structure)
 
-__all__ = ["ContactEvent", "ContactSwitch", "PhaseFlow", "PhaseSystem", "Segment", "Series", "StructureTrajectory",
+__all__ = ["ContactEvent", "EnergyBalance", "energy_balance", "ContactSwitch", "PhaseFlow", "PhaseSystem", "Segment", "Series", "StructureTrajectory",
            "SwitchingOptions", "initial_mode", "phase_system", "resolve_mode", "simulate_structure", "stick_limit"]

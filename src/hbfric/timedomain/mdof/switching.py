@@ -10,7 +10,9 @@ across an event; the new mode is resolved by the rule below.
 
 **Mode resolution** at time ``t`` in the state ``(x, v)``. The *candidates* ``Z`` are
 the contacts at zero relative velocity: the stuck ones and the one whose slip stopped
-(at the initial state: every contact with ``|g_j'|`` at rounding level). A stuck
+and every other contact whose ``|g_j'|`` is at the rounding level of its closed form
+(``64 eps`` times the sum of the magnitudes of its terms; at the initial state: of
+``|w_j| |v| + |s_j'|``). A stuck
 contact whose force has just reached its limit while growing (a breakaway event, not a
 touch of the limit) may not stick again (as in the 1-DOF solver, it breaks away). Every other
 contact keeps slipping in ``sign(g_j')``. The velocity is first projected (a
@@ -65,6 +67,9 @@ __all__ = ["ContactSwitch", "Segment", "StructureTrajectory", "SwitchingOptions"
            "resolve_mode", "simulate_structure"]
 
 _EPS = float(np.finfo(float).eps)
+#: a relative velocity below this multiple of the rounding scale of its closed form (the
+#: sum of the magnitudes of its terms, times eps) is zero
+_ROUNDING_RATE = 64.0 * _EPS
 
 
 @dataclass(frozen=True)
@@ -487,7 +492,12 @@ def simulate_structure(structure: Structure, track: Track, t_end: float, *, t0: 
         segments.append(Segment(mode, t, te, x, v, flow))
         x, v = flow.state(te)
         stuck = [j for j in range(len(mode)) if mode[j] == Phase.STICK]
-        zero = sorted(set(stuck) | {ev.contact})
+        # candidates: the stuck contacts, the one that stopped, and every other slipping
+        # contact at zero relative velocity up to the rounding of its closed form (two
+        # contacts stopping at one instant are resolved together)
+        gd = flow.contact_velocity(te)
+        tol = _ROUNDING_RATE * flow.g.bound(1, te - flow.t0)
+        zero = sorted(set(stuck) | {ev.contact} | {j for j in range(len(mode)) if abs(gd[j]) <= tol[j]})
         release = ()
         if ev.stuck:
             # |f_j| reached its limit: the contact breaks away, unless the limit was only
