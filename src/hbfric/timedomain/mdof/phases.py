@@ -50,8 +50,9 @@ whose constraint forces are not unique.
 
 - slip contact ``j`` (sign ``sigma_j``): ``q = sigma_j g_j'`` (a zero: the contact stops,
   a stick candidate);
-- stuck contact ``j``: ``q = L_j^2 - f_j^2`` with ``L_j = mu_s_j N_j (1 + 8 eps)`` (a zero:
-  ``|f_j|`` reaches the static limit, breakaway). The ``8 eps`` is the rounding of the
+- stuck contact ``j``: ``q = L_j - f_j`` and ``q = L_j + f_j`` with
+  ``L_j = mu_s_j N_j (1 + 8 eps)`` (a zero: ``|f_j|`` reaches the static limit,
+  breakaway; two smooth functions, so the bounds of ``f``'s derivatives are theirs). The ``8 eps`` is the rounding of the
   force's own sum, as in the 1-DOF solver (an excitation exactly at the limit holds).
 
 Their bounds of ``|q''|`` and ``|q'''|`` on ``[0, tau_max]`` come from the series: for
@@ -108,23 +109,31 @@ def stick_limit(structure: Structure) -> np.ndarray:
     return structure.static_friction * (1.0 + 8.0 * _EPS)
 
 
+_PHI1_TAYLOR = np.array([1.0 / math.factorial(k + 1) for k in range(16)][::-1])  # highest power first
+
+
 def _phi1(z):
-    """``(e^z - 1)/z`` for complex arrays, accurate near 0 (value 1 at 0)."""
+    """``(e^z - 1)/z`` for complex arrays, accurate everywhere (value 1 at 0): the Taylor
+    series ``sum_k z^k / (k+1)!`` (16 terms, truncation below ``1e-17`` for
+    ``|z| <= 1/2``) near 0, the quotient elsewhere (no cancellation for ``|z| > 1/2``)."""
     z = np.asarray(z, dtype=complex)
-    a, b = z.real, z.imag
-    s = np.sin(0.5 * b)
-    em1 = (np.expm1(a) * np.cos(b) - 2.0 * s * s) + 1j * (np.exp(a) * np.sin(b))
-    small = np.abs(z) < 1e-8
-    with np.errstate(invalid="ignore", divide="ignore"):
-        return np.where(small, 1.0 + 0.5 * z, em1 / np.where(small, 1.0, z))
+    small = np.abs(z) <= 0.5
+    if np.all(small):
+        return np.polyval(_PHI1_TAYLOR, z)
+    with np.errstate(invalid="ignore", divide="ignore", over="ignore"):
+        out = (np.exp(z) - 1.0) / np.where(small, 1.0, z)
+    if np.any(small):
+        out = np.where(small, np.polyval(_PHI1_TAYLOR, z), out)
+    return out
 
 
 def _phi1_scalar(z: complex) -> complex:
-    if abs(z) < 1e-8:
-        return 1.0 + 0.5 * z
-    a, b = z.real, z.imag
-    s = math.sin(0.5 * b)
-    return complex(math.expm1(a) * math.cos(b) - 2.0 * s * s, math.exp(a) * math.sin(b)) / z
+    if abs(z) <= 0.5:
+        acc = 0j
+        for c in _PHI1_TAYLOR:
+            acc = acc * z + c
+        return acc
+    return (cmath.exp(z) - 1.0) / z
 
 
 # ----------------------------------------------------------------------------------
@@ -146,11 +155,13 @@ class Series:
     lam, dl : ndarray complex (J,);  B : ndarray complex (J, d)
     """
 
-    __slots__ = ("s", "A", "lam", "dl", "B", "_sc")
+    __slots__ = ("s", "A", "lam", "dl", "B", "_sc", "_bexp", "_decay")
 
     def __init__(self, s, A, lam, dl, B):
         self.s, self.A, self.lam, self.dl, self.B = s, A, lam, dl, B
         self._sc = None
+        self._bexp = {}
+        self._decay = bool(np.all(s.real <= 0.0))
 
     @property
     def dim(self) -> int:
@@ -198,10 +209,16 @@ class Series:
 
     def bound(self, n: int, tau_max: float) -> np.ndarray:
         """Upper bound of ``|y^(n)(tau)|`` over ``0 <= tau <= tau_max``, per component."""
-        # max(1, e^{Re s tau_max}), with tau_max = inf allowed (a bound over all times)
-        grow = np.exp(np.maximum(self.s.real, 0.0) * tau_max) if math.isfinite(tau_max) else \
-            np.where(self.s.real > 0.0, np.inf, 1.0)
-        b = (np.abs(self.s) ** n * grow) @ np.abs(self.A)
+        # max(1, e^{Re s tau_max}), with tau_max = inf allowed (a bound over all times);
+        # without growing exponentials (the usual case) it does not depend on tau_max
+        if self._decay:
+            b = self._bexp.get(n)
+            if b is None:
+                b = self._bexp[n] = (np.abs(self.s) ** n) @ np.abs(self.A)
+        else:
+            grow = np.exp(np.maximum(self.s.real, 0.0) * tau_max) if math.isfinite(tau_max) else \
+                np.where(self.s.real > 0.0, np.inf, 1.0)
+            b = (np.abs(self.s) ** n * grow) @ np.abs(self.A)
         if self.B.shape[0]:
             mu = self.lam + self.dl
             amu, alam = np.abs(mu), np.abs(self.lam)
@@ -242,34 +259,27 @@ class _SlipStop(EventFunction):
 
 
 class _Breakaway(EventFunction):
-    """``q = L^2 - f_j^2`` of a stuck contact (``f`` its 1-component force series)."""
+    """``q = L - sigma f_j`` of a stuck contact for one sign ``sigma = +-1`` (``f`` its
+    1-component force series): a zero is ``sigma f_j`` reaching the static limit."""
 
-    def __init__(self, f: Series, limit: float):
-        self.f, self.L2 = f, limit * limit
+    def __init__(self, f: Series, limit: float, sigma: int):
+        self.f, self.L, self.sg = f, limit, float(sigma)
 
     def q_dq(self, tau):
         tau = np.asarray(tau, dtype=float)
-        f, df = self.f(tau, 0)[..., 0], self.f(tau, 1)[..., 0]
-        return self.L2 - f * f, -2.0 * f * df
+        return self.L - self.sg * self.f(tau, 0)[..., 0], -self.sg * self.f(tau, 1)[..., 0]
 
     def q_scalar(self, tau):
-        f = self.f.scalar(float(tau), 0)
-        return self.L2 - f * f
+        return self.L - self.sg * self.f.scalar(float(tau), 0)
 
     def taylor0(self):
-        f0, f1, f2, f3 = (self.f.scalar(0.0, k) for k in range(4))
-        return -2.0 * f0 * f1, -2.0 * (f1 * f1 + f0 * f2), None
-
-    def _b(self, tau_max):
-        return [float(self.f.bound(k, tau_max)[0]) for k in range(4)]
+        return -self.sg * self.f.scalar(0.0, 1), -self.sg * self.f.scalar(0.0, 2), None
 
     def bound2(self, tau_max):
-        b0, b1, b2, _ = self._b(tau_max)
-        return 2.0 * (b1 * b1 + b0 * b2)
+        return float(self.f.bound(2, tau_max)[0])
 
     def bound3(self, tau_max):
-        b0, b1, b2, b3 = self._b(tau_max)
-        return 2.0 * (3.0 * b1 * b2 + b0 * b3)
+        return float(self.f.bound(3, tau_max)[0])
 
 
 @dataclass(frozen=True)
@@ -436,7 +446,40 @@ class PhaseSystem:
         self._G = np.linalg.inv(WS.T @ self._MiW) if S else np.zeros((0, 0))
         self._SS = SS
         self._W_fL = W @ self.f_slip
-        self._s = np.concatenate([self.eigenvalues, mu])
+        # conjugate pairs of eigenvalues fold into one exponent: Re(a e^{lam t} +
+        # b e^{conj(lam) t}) = Re((a + conj(b)) e^{lam t}) (fewer terms, tighter bounds)
+        lam = self.eigenvalues
+        keep, partner = [], []
+        used = set()
+        for i in range(lam.size):
+            if i in used:
+                continue
+            if lam[i].imag > 0.0:
+                cands = [j for j in range(lam.size) if j not in used and j != i and lam[j].imag < 0.0]
+                j = min(cands, key=lambda j: abs(lam[j] - lam[i].conjugate())) if cands else -1
+                if j >= 0 and abs(lam[j] - lam[i].conjugate()) <= 1e-12 * abs(lam[i]):
+                    used.add(j)
+                else:
+                    j = -1
+            elif lam[i].imag < 0.0:
+                cands = [j for j in range(lam.size) if j not in used and j != i and lam[j].imag > 0.0
+                         and abs(lam[j] - lam[i].conjugate()) <= 1e-12 * abs(lam[i])]
+                if cands:
+                    continue  # folded into its partner
+                j = -1
+            else:
+                j = -1
+            used.add(i)
+            keep.append(i)
+            partner.append(j)
+        self._keep = np.array(keep, dtype=int)
+        self._partner = np.array(partner, dtype=int)
+        self._has_partner = self._partner >= 0
+        self._ne = len(keep)
+        row_of = {i: q for q, i in enumerate(keep)}
+        self._sec_row = np.array([row_of[int(i)] for i in self._sec[:, 0]], dtype=int) if r and self._sec.size \
+            else np.zeros(0, dtype=int)
+        self._s = np.concatenate([lam[self._keep], mu])
 
     # ------------------------------------------------------------------ states
     def start(self, t0: float, x0, v0) -> "PhaseFlow":
@@ -508,10 +551,9 @@ class PhaseFlow:
         ph = np.exp(1j * ps.omegas * t0)  # e^{i w_k t0}
         s_t0 = (ps._SP[:, S].T @ ph).real if ps.omegas.size else np.zeros(len(S))
         self.g_star = ps.WS.T @ x0 - s_t0
-        L = ps._s.size
         nk = ps.omegas.size
-        A = np.zeros((L, ps.n), complex)
         ne = 2 * ps.r
+        A = np.zeros((ne + nk + 1, ps.n), complex)
         # constraint motion R (s_S(t) + g*)
         if S:
             A[ne:ne + nk] += ps._RS * ph[:, None]
@@ -542,6 +584,11 @@ class PhaseFlow:
         else:
             lam = dl = np.zeros(0, complex)
             B = np.zeros((0, ps.n), complex)
+        if ne:
+            Ae = A[ps._keep]
+            if np.any(ps._has_partner):
+                Ae[ps._has_partner] += A[ps._partner[ps._has_partner]].conj()
+            A = np.concatenate([Ae, A[ne:]])
         self.x = Series(ps._s, A, lam, dl, B)
         self._g = None
         self._f = None
@@ -556,7 +603,7 @@ class PhaseFlow:
             nk = ps.omegas.size
             if nk:
                 A = gs.A.copy()
-                ne = 2 * ps.r
+                ne = ps._ne
                 A[ne:ne + nk] -= ps._SP * np.exp(1j * ps.omegas * self.t0)[:, None]
                 gs = Series(gs.s, A, gs.lam, gs.dl, gs.B)
             self._g = gs
@@ -575,7 +622,7 @@ class PhaseFlow:
             Af = -np.einsum("ij,ljk,lk->li", RT, M[None] * (s**2)[:, None, None] + C[None] * s[:, None, None]
                             + K[None], x.A, optimize=False) if RT.size else np.zeros((s.size, 0), complex)
             nk = ps.omegas.size
-            ne = 2 * ps.r
+            ne = ps._ne
             if RT.size:
                 if nk:
                     Af[ne:ne + nk] += ps._RTP * np.exp(1j * ps.omegas * self.t0)[:, None]
@@ -585,7 +632,7 @@ class PhaseFlow:
                 mu = x.lam + x.dl
                 for q in range(x.B.shape[0]):
                     Bf[q] = -RT @ ((M * mu[q] ** 2 + C * mu[q] + K) @ x.B[q])
-                    i = int(ps._sec[q, 0])  # the secular term's e^{lam tau} part joins eigen exponent i
+                    i = int(ps._sec_row[q])  # the secular term's e^{lam tau} part joins its exponent's row
                     Af[i] -= RT @ ((M * (mu[q] + x.lam[q]) + C) @ x.B[q])
             self._f = Series(s, Af, x.lam, x.dl, Bf)
         return self._f
@@ -659,8 +706,8 @@ class PhaseFlow:
     # -------------------------------------------------------------- events
     def event_functions(self) -> list:
         """``[(contact index, stuck?, EventFunction)]`` of this mode (module docstring):
-        ``sigma_j g_j'`` for each slipping contact, ``L_j^2 - f_j^2`` for each stuck one;
-        local time ``tau = t - t0``."""
+        ``sigma_j g_j'`` for each slipping contact, ``L_j - f_j`` and ``L_j + f_j`` for each
+        stuck one; local time ``tau = t - t0``."""
         ps = self.system
         out = []
         for j in ps.slipping:
@@ -669,7 +716,11 @@ class PhaseFlow:
             lim = stick_limit(ps.structure)
             fs = self.f_stuck
             for q, j in enumerate(ps.stuck):
-                out.append((j, True, _Breakaway(fs.component(q), float(lim[j]))))
+                fj = fs.component(q)
+                # the side the force is on first (its limit is the one it can reach soonest)
+                first = 1 if fj.scalar(0.0, 0) >= 0.0 else -1
+                for sg in (first, -first):
+                    out.append((j, True, _Breakaway(fj, float(lim[j]), sg)))
         return out
 
     def next_event(self, t_end: float, cells_per_period: int = 12, chunk_cells: int = 16,
@@ -681,7 +732,7 @@ class PhaseFlow:
         ``started_at_boundary``: slipping contacts entered at ``g_j' = 0`` (their
         ``q = sigma_j g_j'`` is zero at ``t0`` up to rounding); their search starts from
         the Taylor expansion at ``t0``. A stuck contact starts from its Taylor expansion
-        when ``q(0) = L_j^2 - f_j(t0)^2 <= 0`` (entered exactly at its limit). Any other
+        when its ``q(0) = L_j -+ f_j(t0) <= 0`` (entered exactly at its limit). Any other
         event function that is ``<= 0`` at ``t0`` ends the phase at once (a zero-length
         phase: two contacts switching at one instant). Ties (two contacts at the same
         instant) go to the lower contact index.
