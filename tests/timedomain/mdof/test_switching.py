@@ -223,13 +223,14 @@ def _check_invariants(traj):
     mode's direction at interior points; the state is continuous across segments."""
     st = traj.structure
     lim = st.static_friction
+    # the velocity scale of the whole motion (a segment may be of rounding length)
+    vscale = float(np.max(np.abs(traj.evaluate(np.linspace(traj.t0, traj.t_end, 401))["gdot"])))
     for k, seg in enumerate(traj.segments):
         if seg.t1 > seg.t0:
             t = np.linspace(seg.t0, seg.t1, 41)[1:-1]
             fl = seg.flow
             gd = fl.contact_velocity(t)
             f = fl.contact_force(t)
-            vscale = max(1e-12, float(np.max(np.abs(fl.state(t)[1]))))
             for j, ph in enumerate(seg.mode):
                 if ph == Phase.STICK:
                     assert np.all(np.abs(f[:, j]) <= lim[j] * (1 + 1e-12))

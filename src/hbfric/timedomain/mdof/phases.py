@@ -315,6 +315,18 @@ def _mode_of(structure: Structure, mode) -> tuple:
     return mode
 
 
+class _Affine:
+    """``u -> (D u + c)`` reshaped to ``c``'s shape (complex coefficients of a flow)."""
+
+    __slots__ = ("D", "c")
+
+    def __init__(self, D: np.ndarray, c: np.ndarray):
+        self.D, self.c = D, c
+
+    def eval(self, u: np.ndarray) -> np.ndarray:
+        return (self.D @ u).reshape(self.c.shape) + self.c
+
+
 class PhaseSystem:
     """The linear time-invariant system of one mode (module docstring).
 
@@ -480,6 +492,99 @@ class PhaseSystem:
         self._sec_row = np.array([row_of[int(i)] for i in self._sec[:, 0]], dtype=int) if r and self._sec.size \
             else np.zeros(0, dtype=int)
         self._s = np.concatenate([lam[self._keep], mu])
+        if r and self._sec.size:
+            self._sec_lam = lam[self._sec[:, 0]]
+            self._sec_dl = mu[self._sec[:, 1]] - self._sec_lam
+        else:
+            self._sec_lam = self._sec_dl = np.zeros(0, complex)
+            self._sec = np.zeros((0, 2), dtype=int)
+        self._maps = None
+
+    # ------------------------------------------------------------ coefficients
+    def _coefficients(self, x0: np.ndarray, v0: np.ndarray, ph: np.ndarray) -> tuple:
+        """The series coefficients of the flow from ``(x0, v0)`` with the forcing phases
+        ``ph = e^{i w_k t0}`` (module docstring): ``(A_x, B_x, g*, A_g, A_f, B_f)``.
+        Affine in ``(x0, v0, Re ph, Im ph)``; :meth:`_affine_maps` tabulates it."""
+        S = list(self.stuck)
+        nk = self.omegas.size
+        ne = 2 * self.r
+        n = self.n
+        s_t0 = (self._SP[:, S].T @ ph).real if nk else np.zeros(len(S))
+        g_star = self.WS.T @ x0 - s_t0
+        A = np.zeros((ne + nk + 1, n), complex)
+        # constraint motion R (s_S(t) + g*)
+        if S:
+            A[ne:ne + nk] += self._RS * ph[:, None]
+            A[ne + nk] += self.R @ g_star
+        B = np.zeros((0, n), complex)
+        if self.r:
+            # modal initial state: z0 = V^-1 (y0, y0'/ws)
+            sdot = (self._SP[:, S].T @ (1j * self.omegas * ph)).real if (S and nk) else np.zeros(len(S))
+            xs = x0 - self.R @ (s_t0 + g_star)
+            vs = v0 - self.R @ sdot
+            q0 = self._Pz_x @ xs + self._Pz_v @ vs
+            beta = np.empty((ne, nk + 1), complex)
+            beta[:, :nk] = (self._beta_k * ph[:, None]).T
+            beta[:, nk] = self._beta0_fixed + self._beta0_g @ g_star
+            bd = beta * self._dinv
+            cl = q0 - bd.sum(axis=1)
+            A[:ne] = cl[:, None] * self._TV.T
+            A[ne:] += bd.T @ self._TV.T
+            if self._sec.size:
+                ii, kk = self._sec[:, 0], self._sec[:, 1]
+                B = beta[ii, kk][:, None] * self._TV.T[ii]
+        if ne:
+            Ae = A[self._keep]
+            if np.any(self._has_partner):
+                Ae[self._has_partner] += A[self._partner[self._has_partner]].conj()
+            A = np.concatenate([Ae, A[ne:]])
+        # contacts: g = W^T x - s(t)
+        Ag = A @ self._W
+        ne = self._ne
+        if nk:
+            Ag[ne:ne + nk] -= self._SP * ph[:, None]
+        # constraint forces: -(R^T (M s^2 + C s + K)) A_l per exponent, + R^T (p - W_L f_L)
+        s = self._s
+        RT, M, C, K = self._RT, self._M, self._C, self._K
+        if RT.size:
+            Af = -np.einsum("ij,ljk,lk->li", RT, M[None] * (s**2)[:, None, None] + C[None] * s[:, None, None]
+                            + K[None], A)
+            if nk:
+                Af[ne:ne + nk] += self._RTP * ph[:, None]
+            Af[ne + nk] -= self._RT_WfL
+        else:
+            Af = np.zeros((s.size, 0), complex)
+        Bf = np.zeros((B.shape[0], RT.shape[0]), complex)
+        if B.shape[0] and RT.size:
+            lam, mu = self._sec_lam, self._sec_lam + self._sec_dl
+            for q in range(B.shape[0]):
+                Bf[q] = -RT @ ((M * mu[q] ** 2 + C * mu[q] + K) @ B[q])
+                # the secular term's e^{lam tau} part joins its exponent's row
+                Af[int(self._sec_row[q])] -= RT @ ((M * (mu[q] + lam[q]) + C) @ B[q])
+        return A, B, g_star.astype(complex), Ag, Af, Bf
+
+    def _affine_maps(self) -> tuple:
+        """:meth:`_coefficients` as affine maps of ``u = (x0, v0, Re ph, Im ph)``, built once
+        from its values at ``u = 0`` and at the unit vectors (it is affine), so that a
+        :meth:`start` is a few matrix-vector products."""
+        if self._maps is None:
+            n, nk = self.n, self.omegas.size
+            nu = 2 * n + 2 * nk
+
+            def call(u):
+                ph = u[2 * n:2 * n + nk] + 1j * u[2 * n + nk:]
+                return self._coefficients(u[:n], u[n:2 * n], ph)
+
+            base = call(np.zeros(nu))
+            cols = [[] for _ in base]
+            for i in range(nu):
+                e = np.zeros(nu)
+                e[i] = 1.0
+                for c, (val, b0) in zip(cols, zip(call(e), base)):
+                    c.append((val - b0).ravel())
+            self._maps = tuple(_Affine(np.array(c).T if c else np.zeros((b0.size, 0), complex), b0)
+                               for c, b0 in zip(cols, base))
+        return self._maps
 
     # ------------------------------------------------------------------ states
     def start(self, t0: float, x0, v0) -> "PhaseFlow":
@@ -547,49 +652,12 @@ class PhaseFlow:
     def __init__(self, system: PhaseSystem, t0: float, x0: np.ndarray, v0: np.ndarray):
         self.system, self.t0, self.x0, self.v0 = system, t0, x0, v0
         ps = system
-        S = list(ps.stuck)
+        self._maps = maps = ps._affine_maps()
         ph = np.exp(1j * ps.omegas * t0)  # e^{i w_k t0}
-        s_t0 = (ps._SP[:, S].T @ ph).real if ps.omegas.size else np.zeros(len(S))
-        self.g_star = ps.WS.T @ x0 - s_t0
-        nk = ps.omegas.size
-        ne = 2 * ps.r
-        A = np.zeros((ne + nk + 1, ps.n), complex)
-        # constraint motion R (s_S(t) + g*)
-        if S:
-            A[ne:ne + nk] += ps._RS * ph[:, None]
-            A[ne + nk] += ps.R @ self.g_star
-        if ps.r:
-            # modal initial state: z0 = V^-1 (y0, y0'/ws)
-            sdot = (ps._SP[:, S].T @ (1j * ps.omegas * ph)).real if (S and nk) else np.zeros(len(S))
-            xs = x0 - ps.R @ (s_t0 + self.g_star)
-            vs = v0 - ps.R @ sdot
-            q0 = ps._Pz_x @ xs + ps._Pz_v @ vs
-            beta = np.empty((ne, nk + 1), complex)
-            beta[:, :nk] = (ps._beta_k * ph[:, None]).T
-            beta[:, nk] = ps._beta0_fixed + ps._beta0_g @ self.g_star
-            bd = beta * ps._dinv
-            cl = q0 - bd.sum(axis=1)
-            A[:ne] = cl[:, None] * ps._TV.T
-            A[ne:] += bd.T @ ps._TV.T
-            sec = ps._sec
-            if sec.size:
-                ii, kk = sec[:, 0], sec[:, 1]
-                lam = ps.eigenvalues[ii]
-                dl = ps._mu[kk] - lam
-                B = beta[ii, kk][:, None] * ps._TV.T[ii]
-            else:
-                lam = dl = np.zeros(0, complex)
-                B = np.zeros((0, ps.n), complex)
-            self._q0, self._beta = q0, beta
-        else:
-            lam = dl = np.zeros(0, complex)
-            B = np.zeros((0, ps.n), complex)
-        if ne:
-            Ae = A[ps._keep]
-            if np.any(ps._has_partner):
-                Ae[ps._has_partner] += A[ps._partner[ps._has_partner]].conj()
-            A = np.concatenate([Ae, A[ne:]])
-        self.x = Series(ps._s, A, lam, dl, B)
+        self._u = u = np.concatenate([x0, v0, ph.real, ph.imag])
+        xA, xB, gs = (m.eval(u) for m in maps[:3])
+        self.g_star = gs.real
+        self.x = Series(ps._s, xA, ps._sec_lam, ps._sec_dl, xB)
         self._g = None
         self._f = None
 
@@ -599,14 +667,8 @@ class PhaseFlow:
         """Slip coordinates ``g = W^T x - s(t)`` of every contact (m)."""
         if self._g is None:
             ps = self.system
-            gs = self.x.map(ps._W.T)
-            nk = ps.omegas.size
-            if nk:
-                A = gs.A.copy()
-                ne = ps._ne
-                A[ne:ne + nk] -= ps._SP * np.exp(1j * ps.omegas * self.t0)[:, None]
-                gs = Series(gs.s, A, gs.lam, gs.dl, gs.B)
-            self._g = gs
+            self._g = Series(ps._s, self._maps[3].eval(self._u), ps._sec_lam, ps._sec_dl,
+                             self.x.B @ ps._W)
         return self._g
 
     @property
@@ -615,26 +677,8 @@ class PhaseFlow:
         (N, one component per stuck contact in the order of ``system.stuck``)."""
         if self._f is None:
             ps = self.system
-            x = self.x
-            s = x.s
-            M, C, K, RT = ps._M, ps._C, ps._K, ps._RT
-            # -(R^T (M s^2 + C s + K)) A_l for each exponent
-            Af = -np.einsum("ij,ljk,lk->li", RT, M[None] * (s**2)[:, None, None] + C[None] * s[:, None, None]
-                            + K[None], x.A, optimize=False) if RT.size else np.zeros((s.size, 0), complex)
-            nk = ps.omegas.size
-            ne = ps._ne
-            if RT.size:
-                if nk:
-                    Af[ne:ne + nk] += ps._RTP * np.exp(1j * ps.omegas * self.t0)[:, None]
-                Af[ne + nk] -= ps._RT_WfL
-            Bf = np.zeros((x.B.shape[0], RT.shape[0]), complex)
-            if x.B.shape[0] and RT.size:
-                mu = x.lam + x.dl
-                for q in range(x.B.shape[0]):
-                    Bf[q] = -RT @ ((M * mu[q] ** 2 + C * mu[q] + K) @ x.B[q])
-                    i = int(ps._sec_row[q])  # the secular term's e^{lam tau} part joins its exponent's row
-                    Af[i] -= RT @ ((M * (mu[q] + x.lam[q]) + C) @ x.B[q])
-            self._f = Series(s, Af, x.lam, x.dl, Bf)
+            self._f = Series(ps._s, self._maps[4].eval(self._u), ps._sec_lam, ps._sec_dl,
+                             self._maps[5].eval(self._u))
         return self._f
 
     # -------------------------------------------------------------- values

@@ -253,26 +253,48 @@ def _project_velocity(structure: Structure, forcing: Forcing, t: float, v: np.nd
     return v - hit[1] @ resid
 
 
-def _holds(flow: PhaseFlow, limits: np.ndarray) -> bool:
-    ps = flow.system
-    if not ps.stuck:
-        return True
-    f0 = flow.f_stuck(np.array(0.0), 0)
+def _consistent(ps, t: float, x, v, released, limits: np.ndarray, h: float) -> bool:
+    """Whether the mode of ``ps`` is a consistent choice at ``(t, x, v)`` (module
+    docstring), from the state-level forms (the Lagrange multipliers and accelerations of
+    :class:`~hbfric.timedomain.mdof.phases.PhaseSystem`); only a case on a boundary
+    (a force exactly at its limit, a relative acceleration at rounding level) is decided
+    on the mode's closed form (its derivatives at ``t``)."""
+    flow = None
+    fS = ps.constraint_force_of(t, x, v)
     for q, j in enumerate(ps.stuck):
-        a = abs(f0[q])
+        a = abs(fS[q])
         if a < limits[j]:
             continue
         if a > limits[j]:
             return False
-        if f0[q] * flow.f_stuck.scalar(0.0, 1, q) >= 0.0:  # at the limit and not decreasing
+        flow = flow or ps.start(t, x, v)
+        if fS[q] * flow.f_stuck.scalar(0.0, 1, q) >= 0.0:  # at the limit and not decreasing
             return False
-    return True
-
-
-def _moves_off(flow: PhaseFlow, released, h: float) -> bool:
+    if not released:
+        return True
+    # relative accelerations g'' = w^T x'' - s'' of the released contacts
+    rhs = ps.load(t) - ps._C @ v - ps._K @ x - ps._W_fL
+    if ps.stuck:
+        rhs = rhs - ps.WS @ fS
+    acc = ps._Mi @ rhs
+    fo = ps.forcing
+    if fo.omegas.size:
+        sdd = ((-(fo.omegas**2) * np.exp(1j * fo.omegas * float(t))) @ np.asarray(fo.S)).real
+    else:
+        sdd = np.zeros(ps.structure.n_contacts)
+    scale_vec = np.abs(ps._Mi) @ (np.abs(ps.load(t)) + np.abs(ps._C) @ np.abs(v) + np.abs(ps._K) @ np.abs(x)
+                                  + np.abs(ps._W) @ np.abs(ps.f_slip)
+                                  + (np.abs(ps.WS) @ np.abs(fS) if ps.stuck else 0.0))
     for j in released:
-        ev = _SlipStop(flow.g.component(j), int(flow.system.mode[j]))
-        if _start_offset(ev, h, h) is None:
+        w = ps._W[:, j]
+        q1 = int(ps.mode[j]) * (w @ acc - sdd[j])
+        tol = _ROUNDING_RATE * (np.abs(w) @ scale_vec + abs(sdd[j]))
+        if q1 > tol:
+            continue
+        if q1 < -tol:
+            return False
+        flow = flow or ps.start(t, x, v)
+        if _start_offset(_SlipStop(flow.g.component(j), int(ps.mode[j])), h, h) is None:
             return False
     return True
 
@@ -351,10 +373,9 @@ def resolve_mode(structure: Structure, forcing: Forcing, t: float, x, v, base_mo
                     except SolverError as err:
                         last_error = err
                         continue
-                    flow = ps.start(t, x, v)
                     h = 2.0 * math.pi / ps.w_max / opts.cells_per_period
-                    if _holds(flow, limits) and _moves_off(flow, released, h):
-                        return ps.mode, flow, v
+                    if _consistent(ps, t, x, v, released, limits, h):
+                        return ps.mode, ps.start(t, x, v), v
     raise SolverError(
         "no_consistent_mode",
         f"no stick set of the contacts {[structure.contacts[j].name for j in zero]} at zero relative velocity at "
