@@ -26,8 +26,9 @@ from .systems import chain3, two_track
 
 OSC = preset("y25-empty")
 # Both solvers are exact closed forms with Brent-polished events: they agree to the
-# rounding of their (different) sums, a few 1e-15 of the period and of the lock zone
-# over 20 periods (measured: <= 3e-15); 1e-12 leaves room for the accumulation.
+# rounding of their (different) sums, a few 1e-15 of the period and of the response
+# over 20 periods (measured: <= 3e-15 for the times); 1e-12 leaves room for the
+# accumulation.
 EXACT = 1e-12
 
 RUNS = [  # (A, f_hz, periods, (u0, v0)): stick-slip, pure slip near resonance, locked start, dither
@@ -56,7 +57,10 @@ def _compare_1dof(osc, st, tr, T, dur, u0, v0, contact=0, dof=0, traj=None):
     t = np.union1d(np.linspace(0.0, dur, 777), r1.events.t)
     s1 = r1.evaluate(t)
     s2 = r2.evaluate(t)
-    zl = osc.lock_zone
+    # relative to the lock zone, or to the response where it is larger (both solvers
+    # round relative to the size of the terms they sum: 36 lock zones at A = 6 near
+    # resonance, measured 1.4e-12 of the lock zone = 4e-14 of the amplitude)
+    zl = max(osc.lock_zone, float(np.max(np.abs(s1.u))))
     np.testing.assert_allclose(s2["x"][:, dof], s1.u, rtol=0, atol=EXACT * zl)
     vs = max(np.max(np.abs(s1.v)), zl * osc.omega0)
     np.testing.assert_allclose(s2["v"][:, dof], s1.v, rtol=0, atol=EXACT * vs)

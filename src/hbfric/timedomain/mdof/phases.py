@@ -113,18 +113,16 @@ _PHI1_TAYLOR = np.array([1.0 / math.factorial(k + 1) for k in range(16)][::-1]) 
 
 
 def _phi1(z):
-    """``(e^z - 1)/z`` for complex arrays, accurate everywhere (value 1 at 0): the Taylor
-    series ``sum_k z^k / (k+1)!`` (16 terms, truncation below ``1e-17`` for
-    ``|z| <= 1/2``) near 0, the quotient elsewhere (no cancellation for ``|z| > 1/2``)."""
+    """``(e^z - 1)/z`` for complex arrays, accurate near 0 (value 1 at 0): ``e^z - 1``
+    from ``expm1`` of the real part, ``e^{a+ib} - 1 = expm1(a) cos b - 2 sin^2(b/2) +
+    i e^a sin b`` (error ``~ eps |z|``, no cancellation against the 1)."""
     z = np.asarray(z, dtype=complex)
-    small = np.abs(z) <= 0.5
-    if np.all(small):
-        return np.polyval(_PHI1_TAYLOR, z)
-    with np.errstate(invalid="ignore", divide="ignore", over="ignore"):
-        out = (np.exp(z) - 1.0) / np.where(small, 1.0, z)
-    if np.any(small):
-        out = np.where(small, np.polyval(_PHI1_TAYLOR, z), out)
-    return out
+    a, b = z.real, z.imag
+    sb = np.sin(0.5 * b)
+    em1 = (np.expm1(a) * np.cos(b) - 2.0 * sb * sb) + 1j * (np.exp(a) * np.sin(b))
+    small = np.abs(z) < 1e-8
+    with np.errstate(invalid="ignore", divide="ignore"):
+        return np.where(small, 1.0 + 0.5 * z, em1 / np.where(small, 1.0, z))
 
 
 def _phi1_scalar(z: complex) -> complex:
@@ -172,7 +170,12 @@ class Series:
         return Series(self.s, self.A @ L.T, self.lam, self.dl, self.B @ L.T)
 
     def component(self, j: int) -> "Series":
-        return Series(self.s, self.A[:, j : j + 1], self.lam, self.dl, self.B[:, j : j + 1])
+        """Component ``j`` as a 1-component series (kept, with its cached bounds)."""
+        key = ("component", j)
+        hit = self._bexp.get(key)
+        if hit is None:
+            hit = self._bexp[key] = Series(self.s, self.A[:, j : j + 1], self.lam, self.dl, self.B[:, j : j + 1])
+        return hit
 
     def __call__(self, tau, n: int = 0) -> np.ndarray:
         """``y^(n)`` at the local times ``tau`` (array of shape (N,) or scalar): shape
@@ -220,15 +223,23 @@ class Series:
                 np.where(self.s.real > 0.0, np.inf, 1.0)
             b = (np.abs(self.s) ** n * grow) @ np.abs(self.A)
         if self.B.shape[0]:
-            mu = self.lam + self.dl
-            amu, alam = np.abs(mu), np.abs(self.lam)
-            re = np.maximum(np.maximum(mu.real, self.lam.real), 0.0)
-            E = np.exp(re * tau_max) if math.isfinite(tau_max) else np.where(re > 0.0, np.inf, 1.0)
-            secular = amu**n * tau_max + n * np.maximum(amu, alam) ** max(n - 1, 0)
-            adl = np.abs(self.dl)
-            with np.errstate(divide="ignore", invalid="ignore"):
-                split = np.where(adl > 0, (amu**n + alam**n) / np.where(adl > 0, adl, 1.0), np.inf)
-            b = b + (np.minimum(secular, split) * E) @ np.abs(self.B)
+            key = ("secular", n)
+            parts = self._bexp.get(key)
+            if parts is None:
+                mu = self.lam + self.dl
+                amu, alam = np.abs(mu), np.abs(self.lam)
+                re = np.maximum(np.maximum(mu.real, self.lam.real), 0.0)
+                adl = np.abs(self.dl)
+                with np.errstate(divide="ignore", invalid="ignore"):
+                    split = np.where(adl > 0, (amu**n + alam**n) / np.where(adl > 0, adl, 1.0), np.inf)
+                parts = self._bexp[key] = (re, amu**n, n * np.maximum(amu, alam) ** max(n - 1, 0), split,
+                                           np.abs(self.B), bool(np.all(re == 0.0)))
+            re, c1, c0, split, absB, flat = parts
+            if flat:
+                E = 1.0
+            else:
+                E = np.exp(re * tau_max) if math.isfinite(tau_max) else np.where(re > 0.0, np.inf, 1.0)
+            b = b + (np.minimum(c1 * tau_max + c0, split) * E) @ absB
         return b
 
 
@@ -254,6 +265,10 @@ class _SlipStop(EventFunction):
     def bound2(self, tau_max):
         return float(self.g.bound(3, tau_max)[0])
 
+    def frequency_scale(self, tau_max):
+        b1 = float(self.g.bound(1, tau_max)[0])
+        return math.sqrt(float(self.g.bound(3, tau_max)[0]) / b1) if b1 > 0 else 0.0
+
     def bound3(self, tau_max):
         return float(self.g.bound(4, tau_max)[0])
 
@@ -277,6 +292,10 @@ class _Breakaway(EventFunction):
 
     def bound2(self, tau_max):
         return float(self.f.bound(2, tau_max)[0])
+
+    def frequency_scale(self, tau_max):
+        b0 = float(self.f.bound(0, tau_max)[0])
+        return math.sqrt(float(self.f.bound(2, tau_max)[0]) / b0) if b0 > 0 else 0.0
 
     def bound3(self, tau_max):
         return float(self.f.bound(3, tau_max)[0])
@@ -784,9 +803,15 @@ class PhaseFlow:
         tau_max = float(t_end) - self.t0
         if not tau_max > 0:
             return None
-        h = 2.0 * math.pi / self.system.w_max / cells_per_period
+        w_max = self.system.w_max
         best = None
         for j, stuck, ev in self.event_functions():
+            # the grid follows the frequency content of this event function,
+            # sqrt(max|q''| / max|q|) from its bounds (between 1e-3 w_max and w_max): a
+            # mode that barely shows in q does not refine its grid (the certificate holds
+            # for any cell width)
+            w_eff = min(w_max, max(1e-3 * w_max, ev.frequency_scale(tau_max)))
+            h = 2.0 * math.pi / w_eff / cells_per_period
             at0 = ev.q_scalar(0.0) <= 0.0 if stuck else j in started_at_boundary
             tau = first_zero(ev, h, tau_max if best is None else best[0], at0, chunk_cells)
             if tau is not None and (best is None or tau < best[0]):
@@ -824,11 +849,14 @@ def phase_system(structure: Structure, forcing: Forcing, mode) -> PhaseSystem:
     """The :class:`PhaseSystem` of ``(structure, forcing, mode)``, built once and cached
     (keyed by the objects' identities and the mode; the structure and the forcing are
     immutable)."""
-    mode = _mode_of(structure, mode)
-    key = (id(structure), id(forcing), mode)
-    hit = _CACHE.get(key)
+    try:  # Phase is an IntEnum: a tuple of ints or of Phase finds the same entry
+        hit = _CACHE.get((id(structure), id(forcing), tuple(mode)))
+    except TypeError:
+        hit = None
     if hit is not None and hit.structure is structure and hit.forcing is forcing:
         return hit
+    mode = _mode_of(structure, mode)
+    key = (id(structure), id(forcing), mode)
     if len(_CACHE) >= _CACHE_LIMIT:
         _CACHE.clear()
     ps = PhaseSystem(structure, forcing, mode)
