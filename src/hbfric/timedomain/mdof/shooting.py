@@ -24,7 +24,10 @@ single-harmonic track the system is equivariant under ``(z, t) -> (-z, t + T/2)`
 (every load and input is odd in ``eta``); the half-period map ``z -> -P_{1/2}(z)``
 (Jacobian ``-Phi_half``) is tried first, and every orbit is verified on its whole
 period. Convergence: the scaled residual ``max(|dx| / U, |dx'| / (U omega)) <= tol``
-(:data:`RESIDUAL_NORM`; ``U`` the largest lock zone ``mu_s_j N_j (W^T K^-1 W)_jj``).
+(:data:`RESIDUAL_NORM`; ``U`` the largest ``|x_i|`` or ``|g_j|`` of the run-in's last
+period: the tolerance is relative to the response). Distances of a run from an orbit
+(whether it settles there) are scaled by the largest lock zone
+``mu_s_j N_j (W^T K^-1 W)_jj`` instead, as in the 1-DOF.
 
 What is returned is what the motion *settles on* from the initial state (default:
 rest at ``t = 0``), as in the 1-DOF: run-ins doubling in length up to
@@ -62,12 +65,14 @@ from ...stability import STABILITY_MARGIN, Floquet, _sorted_eig
 from ...structure import Forcing, Structure
 from ...validation import check_fields
 from .monodromy import MonodromyBuilder
+from .phases import forcing_of
 
 __all__ = ["StructureSteadyOptions", "StructureShootingDetail", "steady_state_structure",
            "find_structure_attractors", "same_structure_orbit", "RESIDUAL_NORM"]
 
 #: the residual norm of the stroboscopic map (the convergence test)
-RESIDUAL_NORM = "max(|x' - x| / U, |v' - v| / (U omega)) (scaled stroboscopic-map residual, U the lock zone)"
+RESIDUAL_NORM = ("max(|x' - x| / U, |v' - v| / (U omega)) (scaled stroboscopic-map residual, U the largest "
+                 "|x_i| or |g_j| of the run-in's last period)")
 
 
 @dataclass(frozen=True)
@@ -172,9 +177,9 @@ class _Run:
 
     @property
     def final(self):
-        """``(x, v, mode)`` at ``t_end`` (the last segment's mode)."""
-        x, v, _ = self.state(self.t_end)
-        return x, v, self.segs[-1].mode
+        """``(x, v, mode)`` at ``t_end``."""
+        tr = self.traj
+        return np.asarray(tr.final_x, float), np.asarray(tr.final_v, float), tuple(int(p) for p in tr.final_mode)
 
 
 # ----------------------------------------------------------------------------------
@@ -202,8 +207,10 @@ class _Problem:
                                   v0=np.asarray(v0, float), mode0=mode0, options=self.opts.solver)
         return _Run(traj, t0, t0 + duration)
 
-    def scaled(self, dx, dv) -> float:
-        return float(max(np.max(np.abs(dx)) / self.U, np.max(np.abs(dv)) / (self.U * self.omega)))
+    def scaled(self, dx, dv, U: float | None = None) -> float:
+        """``max(|dx| / U, |dv| / (U omega))`` (``U`` default the lock zone)."""
+        U = self.U if U is None else U
+        return float(max(np.max(np.abs(dx)) / U, np.max(np.abs(dv)) / (U * self.omega)))
 
 
 def _period_of(track: Track) -> float:
@@ -265,8 +272,9 @@ class _Map:
     """The stroboscopic map over ``span`` periods from the section time ``ts``, with
     sign ``sym`` (``-1``: the half-period map of a symmetric orbit)."""
 
-    def __init__(self, prob: _Problem, ts: float, mode0, span: float, sym: float):
+    def __init__(self, prob: _Problem, ts: float, mode0, span: float, sym: float, U: float):
         self.prob, self.ts, self.mode0 = prob, float(ts), tuple(mode0)
+        self.U = U
         self.span, self.sym = span, sym
         self.t1 = self.ts + span * prob.T
         self.B = _tangent_basis(prob.structure, mode0)
@@ -309,7 +317,7 @@ def _newton(fmap: _Map, x, v, tol: float, max_iter: int):
     prob = fmap.prob
     n = prob.structure.n_dofs
     R, Phi, _ = fmap(x, v, jacobian=True)
-    res = prob.scaled(R[:n], R[n:])
+    res = prob.scaled(R[:n], R[n:], fmap.U)
     for it in range(1, max_iter + 1):
         if res <= tol:
             return x, v, res, it - 1, True
@@ -327,7 +335,7 @@ def _newton(fmap: _Map, x, v, tol: float, max_iter: int):
         for _ in range(12):
             xn, vn = x + lam * dz[:n], v + lam * dz[n:]
             Rn, Phin, _ = fmap(xn, vn, jacobian=True)
-            resn = prob.scaled(Rn[:n], Rn[n:])
+            resn = prob.scaled(Rn[:n], Rn[n:], fmap.U)
             if resn < res:
                 accepted = True
                 break
@@ -344,7 +352,7 @@ def _fd_jacobian(fmap: _Map, x, v, R):
     prob = fmap.prob
     n = prob.structure.n_dofs
     Phi = np.zeros((2 * n, 2 * n))
-    scale = np.r_[np.full(n, prob.U), np.full(n, prob.U * prob.omega)]
+    scale = np.r_[np.full(n, fmap.U), np.full(n, fmap.U * prob.omega)]
     for c in range(fmap.B.shape[1]):
         d = fmap.B[:, c] * 1e-8 * scale
         Rp, _, _ = fmap(x + d[:n], v + d[n:])
@@ -370,12 +378,13 @@ def _floquet(prob: _Problem, run: _Run, ts: float, P: float, *, locked: bool, ha
     return Floquet(ev, Mx, P, mx, bool(mx < 1.0 - STABILITY_MARGIN), False, half)
 
 
-def _solve_orbit(prob: _Problem, ts: float, x0, v0, mode0, k: int, sym: bool):
+def _solve_orbit(prob: _Problem, ts: float, x0, v0, mode0, k: int, sym: bool, U: float):
     """Newton on the period-``k`` (``sym``: half-period symmetric) map from the section
-    ``(ts, x0, v0, mode0)``; the orbit verified over its whole period. ``(orbit, why)``."""
+    ``(ts, x0, v0, mode0)`` with the residual scale ``U`` (m); the orbit verified over its
+    whole period. ``(orbit, why)``."""
     opts, T = prob.opts, prob.T
     span, sgn = (0.5, -1.0) if sym else (float(k), 1.0)
-    fmap = _Map(prob, ts, mode0, span, sgn)
+    fmap = _Map(prob, ts, mode0, span, sgn, U)
     x, v, res, it, ok = _newton(fmap, np.asarray(x0, float), np.asarray(v0, float), opts.tol, opts.max_newton)
     if not ok:
         what = "half-period symmetric" if sym else f"period-{k}"
@@ -383,10 +392,10 @@ def _solve_orbit(prob: _Problem, ts: float, x0, v0, mode0, k: int, sym: bool):
     P = k * T
     run = prob.simulate(ts, P, x, v, mode0)
     xe, ve, _ = run.final
-    fres = prob.scaled(xe - x, ve - v)
+    fres = prob.scaled(xe - x, ve - v, U)
     if not fres <= max(opts.tol, 10 * res) * 10:
         return None, f"the symmetric orbit does not close on the full period (residual {fres:.3g})"
-    if k > 1 and _minimal_multiple(prob, run, ts, x, v, k) < k:
+    if k > 1 and _minimal_multiple(prob, run, ts, x, v, k, U) < k:
         return None, ""
     half = None
     if sym:
@@ -395,12 +404,13 @@ def _solve_orbit(prob: _Problem, ts: float, x0, v0, mode0, k: int, sym: bool):
     return _Orbit(ts, x, v, tuple(mode0), k, max(fres, res), it, bool(sym), run, fl), ""
 
 
-def _minimal_multiple(prob: _Problem, run: _Run, ts, x, v, k) -> int:
+def _minimal_multiple(prob: _Problem, run: _Run, ts, x, v, k, U) -> int:
+    """Smallest ``j <= k`` after which the orbit through the section repeats."""
     for j in range(1, k):
         if k % j:
             continue
         xj, vj, _ = run.state(ts + j * prob.T)
-        if prob.scaled(xj - x, vj - v) < 1e-7:
+        if prob.scaled(xj - x, vj - v, U) < 1e-7:
             return j
     return k
 
@@ -536,7 +546,7 @@ def steady_state_structure(structure: Structure, track: Track, options: Structur
     vs = _initial("v0", v0, n)
     if isinstance(t0, bool) or not isinstance(t0, (int, float)) or not math.isfinite(t0):
         raise ValidationError("t0", t0, "must be a finite number")
-    forcing = structure.forcing(track)
+    forcing = forcing_of(structure, track)
     prob = _Problem(structure, track, forcing, T, opts, _lock_zone(structure), MonodromyBuilder(structure, forcing))
     try:
         return _search(prob, xs, vs, float(t0))
@@ -596,12 +606,13 @@ def _search(prob: _Problem, x0, v0, t0: float) -> PeriodicSolution:
             ts = _section_time(run, run.t_end - T, run.t_end)
             xs, vs, ms = run.state(ts)
             ms = _mode_at(run, ts)
+            U = _response_scale(prob, run, run.t_end - T, run.t_end)
             ks = _recurrences(prob, run, opts.max_period_multiple)
             if total == n_run:
                 ks = [1] + [k for k in ks if k != 1]
             tries = ([(1, True)] if use_sym and 1 in ks else []) + [(k, False) for k in ks]
             for k, sym in tries:
-                orb, why = _solve_orbit(prob, ts, xs, vs, ms, k, sym)
+                orb, why = _solve_orbit(prob, ts, xs, vs, ms, k, sym, U)
                 if orb is None:
                     last_failure = why or last_failure
                     continue
@@ -629,6 +640,16 @@ def _search(prob: _Problem, x0, v0, t0: float) -> PeriodicSolution:
     return _failure(prob, run, message, total)
 
 
+def _response_scale(prob: _Problem, run: _Run, t_lo: float, t_hi: float) -> float:
+    """The residual scale of an orbit (m): the largest ``|x_i|`` and ``|g_j|`` at the
+    phase starts and the stroboscopic samples of ``[t_lo, t_hi]`` (at least ``1e-9``
+    lock zones), so the tolerance is relative to the response itself."""
+    vals = [float(np.max(np.abs(s.x0))) for s in run.segs if t_lo <= s.t0 <= t_hi]
+    e = run.evaluate(np.linspace(t_lo, t_hi, 9))
+    vals += [float(np.max(np.abs(e["x"]))), float(np.max(np.abs(e["g"])))]
+    return max(max(vals), 1e-9 * prob.U)
+
+
 def _mode_at(run: _Run, t: float) -> tuple:
     i = int(np.searchsorted(run.seg_t1, t, side="left"))
     i = min(max(i, 0), len(run.segs) - 1)
@@ -643,7 +664,7 @@ def _locked(prob: _Problem, run: _Run, total: int):
     ts = run.t_end - 0.5 * T
     x, v, _ = run.state(ts)
     mode = tuple(0 for _ in prob.structure.contacts)
-    fmap = _Map(prob, ts, mode, 1.0, 1.0)
+    fmap = _Map(prob, ts, mode, 1.0, 1.0, _response_scale(prob, run, run.t_end - T, run.t_end))
     x, v, res, it, ok = _newton(fmap, x, v, prob.opts.tol, prob.opts.max_newton)
     if not ok:
         return None
@@ -887,7 +908,7 @@ def find_structure_attractors(structure: Structure, track: Track, initial_states
         _period_of(track)
         from ...structure.receptance import Receptance
 
-        fo = structure.forcing(track)
+        fo = forcing_of(structure, track)
         glin = Receptance(structure).contact_linear(float(fo.omegas[0]), fo.P[0], fo.S[0])[0]
         zl = _lock_zone(structure)
         G = 3.0 * max(zl, min(abs(glin), 1e3 * zl))
