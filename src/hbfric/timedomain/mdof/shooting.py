@@ -362,9 +362,20 @@ def _fd_jacobian(fmap: _Map, x, v, R):
     return Phi
 
 
+def _on_manifold(structure: Structure, mode) -> np.ndarray:
+    """The projector (2n x 2n) of a state perturbation onto the stick manifold of
+    ``mode``: ``dx' -> T T^T dx'`` (``T`` an orthonormal basis of ``w_j^T dx' = 0`` over
+    the stuck contacts). A stuck contact's relative velocity is not a state of the
+    motion (it is zero by the constraint), so the monodromy of an orbit whose section lies
+    in a stick is taken on the manifold: its collapsed directions get multiplier 0, as in
+    the 1-DOF analysis."""
+    B = _tangent_basis(structure, mode)
+    return B @ B.T
+
+
 def _floquet(prob: _Problem, run: _Run, ts: float, P: float, *, locked: bool, half=None) -> Floquet:
     """The Floquet analysis of the orbit traced by ``run`` over ``[ts, ts + P]``."""
-    Mx = prob.builder.product(run.segs, ts, ts + P)
+    Mx = prob.builder.product(run.segs, ts, ts + P) @ _on_manifold(prob.structure, _mode_at(run, ts))
     ev = _sorted_eig(Mx) if np.all(np.isfinite(Mx)) else np.full(Mx.shape[0], np.nan + 0j)
     mx = float(np.max(np.abs(ev))) if np.all(np.isfinite(ev)) else math.inf
     if locked:
@@ -399,7 +410,7 @@ def _solve_orbit(prob: _Problem, ts: float, x0, v0, mode0, k: int, sym: bool, U:
         return None, ""
     half = None
     if sym:
-        half = -prob.builder.product(run.segs, ts, ts + 0.5 * T)
+        half = -prob.builder.product(run.segs, ts, ts + 0.5 * T) @ _on_manifold(prob.structure, tuple(mode0))
     fl = _floquet(prob, run, ts, P, locked=False, half=half)
     return _Orbit(ts, x, v, tuple(mode0), k, max(fres, res), it, bool(sym), run, fl), ""
 
@@ -661,7 +672,7 @@ def _locked(prob: _Problem, run: _Run, total: int):
     stuck structure's periodic response there (Newton on its linear map when its free
     part has not yet settled)."""
     T = prob.T
-    ts = run.t_end - 0.5 * T
+    ts = run.t_end - T
     x, v, _ = run.state(ts)
     mode = tuple(0 for _ in prob.structure.contacts)
     fmap = _Map(prob, ts, mode, 1.0, 1.0, _response_scale(prob, run, run.t_end - T, run.t_end))
