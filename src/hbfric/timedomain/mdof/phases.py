@@ -109,9 +109,6 @@ def stick_limit(structure: Structure) -> np.ndarray:
     return structure.static_friction * (1.0 + 8.0 * _EPS)
 
 
-_PHI1_TAYLOR = np.array([1.0 / math.factorial(k + 1) for k in range(16)][::-1])  # highest power first
-
-
 def _phi1(z):
     """``(e^z - 1)/z`` for complex arrays, accurate near 0 (value 1 at 0): ``e^z - 1``
     from ``expm1`` of the real part, ``e^{a+ib} - 1 = expm1(a) cos b - 2 sin^2(b/2) +
@@ -121,17 +118,19 @@ def _phi1(z):
     sb = np.sin(0.5 * b)
     em1 = (np.expm1(a) * np.cos(b) - 2.0 * sb * sb) + 1j * (np.exp(a) * np.sin(b))
     small = np.abs(z) < 1e-8
-    with np.errstate(invalid="ignore", divide="ignore"):
-        return np.where(small, 1.0 + 0.5 * z, em1 / np.where(small, 1.0, z))
+    if not small.any():
+        return em1 / z
+    zz = np.where(small, 1.0, z)
+    return np.where(small, 1.0 + 0.5 * z, em1 / zz)
 
 
 def _phi1_scalar(z: complex) -> complex:
-    if abs(z) <= 0.5:
-        acc = 0j
-        for c in _PHI1_TAYLOR:
-            acc = acc * z + c
-        return acc
-    return (cmath.exp(z) - 1.0) / z
+    """:func:`_phi1` for one complex number."""
+    if abs(z) < 1e-8:
+        return 1.0 + 0.5 * z
+    a, b = z.real, z.imag
+    sb = math.sin(0.5 * b)
+    return complex(math.expm1(a) * math.cos(b) - 2.0 * sb * sb, math.exp(a) * math.sin(b)) / z
 
 
 # ----------------------------------------------------------------------------------
@@ -177,20 +176,33 @@ class Series:
             hit = self._bexp[key] = Series(self.s, self.A[:, j : j + 1], self.lam, self.dl, self.B[:, j : j + 1])
         return hit
 
+    def _coef(self, n: int):
+        """``(A s^n, B mu^n, B G_n)`` (cached per derivative order)."""
+        key = ("coef", n)
+        hit = self._bexp.get(key)
+        if hit is None:
+            An = self.A * (self.s**n)[:, None] if n else self.A
+            if self.B.shape[0]:
+                mu = self.lam + self.dl
+                Bn = self.B * (mu**n)[:, None]
+                Gn = self.B * sum(mu**j * self.lam ** (n - 1 - j) for j in range(n))[:, None] if n else None
+            else:
+                Bn = Gn = None
+            hit = self._bexp[key] = (An, Bn, Gn)
+        return hit
+
     def __call__(self, tau, n: int = 0) -> np.ndarray:
         """``y^(n)`` at the local times ``tau`` (array of shape (N,) or scalar): shape
         ``tau.shape + (d,)``."""
         tau = np.asarray(tau, dtype=float)
-        ex = np.exp(np.multiply.outer(tau, self.s))
-        val = ex @ (self.A * (self.s**n)[:, None]) if n else ex @ self.A
-        if self.B.shape[0]:
-            mu = self.lam + self.dl
+        An, Bn, Gn = self._coef(n)
+        val = np.exp(np.multiply.outer(tau, self.s)) @ An
+        if Bn is not None:
             el = np.exp(np.multiply.outer(tau, self.lam))
             h = tau[..., None] * el * _phi1(np.multiply.outer(tau, self.dl))
-            val = val + h @ (self.B * (mu**n)[:, None])
-            if n:
-                geo = sum(mu**j * self.lam ** (n - 1 - j) for j in range(n))
-                val = val + el @ (self.B * geo[:, None])
+            val = val + h @ Bn
+            if Gn is not None:
+                val = val + el @ Gn
         return val.real
 
     def scalar(self, tau: float, n: int = 0, j: int = 0) -> float:
@@ -518,6 +530,8 @@ class PhaseSystem:
             self._sec_lam = self._sec_dl = np.zeros(0, complex)
             self._sec = np.zeros((0, 2), dtype=int)
         self._maps = None
+        #: the static limits of the stick decisions (:func:`stick_limit`), N
+        self.limits = stick_limit(structure)
 
     # ------------------------------------------------------------ coefficients
     def _coefficients(self, x0: np.ndarray, v0: np.ndarray, ph: np.ndarray) -> tuple:
@@ -776,7 +790,7 @@ class PhaseFlow:
         for j in ps.slipping:
             out.append((j, False, _SlipStop(self.g.component(j), int(ps.mode[j]))))
         if ps.stuck:
-            lim = stick_limit(ps.structure)
+            lim = ps.limits
             fs = self.f_stuck
             for q, j in enumerate(ps.stuck):
                 fj = fs.component(q)

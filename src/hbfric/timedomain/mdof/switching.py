@@ -225,6 +225,17 @@ class StructureTrajectory:
 # mode resolution
 # ----------------------------------------------------------------------------------
 _PINV: dict = {}
+_LIMITS: dict = {}
+
+
+def _limits(structure: Structure) -> np.ndarray:
+    """:func:`~hbfric.timedomain.mdof.phases.stick_limit`, once per structure."""
+    hit = _LIMITS.get(id(structure))
+    if hit is None or hit[0] is not structure:
+        if len(_LIMITS) > 4096:
+            _LIMITS.clear()
+        hit = _LIMITS[id(structure)] = (structure, stick_limit(structure))
+    return hit[1]
 
 
 def _track_rate(forcing: Forcing, t: float, cols) -> np.ndarray:
@@ -323,7 +334,7 @@ def resolve_mode(structure: Structure, forcing: Forcing, t: float, x, v, base_mo
     zero = tuple(sorted(set(int(j) for j in zero)))
     v = _project_velocity(structure, forcing, t, np.asarray(v, dtype=float), zero)
     base = list(Phase(int(p)) for p in base_mode)
-    limits = stick_limit(structure)
+    limits = _limits(structure)
     if not zero:
         ps = phase_system(structure, forcing, tuple(base))
         return ps.mode, ps.start(t, x, v), v
@@ -482,7 +493,7 @@ def simulate_structure(structure: Structure, track: Track, t_end: float, *, t0: 
         state.append(arr)
     x, v = state
     forcing = forcing_of(structure, track)
-    limits = stick_limit(structure)
+    limits = _limits(structure)
     if mode0 is None:
         mode, flow, v = initial_mode(structure, forcing, t0, x, v, opts)
     else:
