@@ -142,6 +142,37 @@ def test_a_contact_that_never_slips_gives_the_linear_answer():
     np.testing.assert_allclose(s["g"][:, 0], 0.0, atol=1e-15)
 
 
+def test_a_contact_that_always_slips_at_a_resonance_gives_the_free_linear_answer():
+    """y25-2dof with a negligible friction force (``N = 1e-6 N``), driven at the free
+    structure's first natural frequency (lightly damped by ``cp``): the contact slips
+    all the time (two reversals per period, no stick: at ``g' = 0`` the holding force
+    is far above ``mu_s N``) and the motion is the linear steady state of the structure
+    without the contact, ``x = Re(H(w) P e^{i w t})``, ``H = (K - w^2 M + i w C)^-1``,
+    up to the friction's share (``mu_k N`` against forces of ~1e3 N; measured 1.4e-11)."""
+    st = y25_2dof(N=1e-6)
+    M, C, K = st.M, st.damping, st.stiffness
+    ev, V = np.linalg.eig(np.linalg.solve(M, K))
+    w = float(np.sqrt(np.min(ev.real)))
+    f = w / (2 * math.pi)
+    tr = Track.harmonic(1e-4, f)
+    fo = st.forcing(tr)
+    X = np.linalg.solve(K - w * w * M + 1j * w * C, fo.P[0])
+
+    def x_lin(t, d=0):
+        return np.real(np.multiply.outer(np.exp(1j * w * np.asarray(t)) * (1j * w) ** d, X))
+
+    t0 = 0.1
+    traj = simulate_structure(st, tr, t0 + 6.0 / f, t0=t0, x0=x_lin(t0), v0=x_lin(t0, 1))
+    kinds = {e.kind for e in traj.events}
+    assert kinds == {EventKind.REVERSAL}
+    assert traj.n_events in (11, 12, 13)  # two per period over 6 periods
+    t = np.linspace(t0, t0 + 6.0 / f, 401)
+    s = traj.evaluate(t)
+    ref = x_lin(t)
+    np.testing.assert_allclose(s["x"], ref, rtol=0, atol=1e-9 * np.max(np.abs(ref)))
+    np.testing.assert_allclose(np.abs(s["f"][:, 0]), st.contacts[0].kinetic_friction, rtol=1e-15)
+
+
 def _ivp_one_contact(st: Structure, tr: Track, t_end: float, x0, v0):
     """An event-driven ``solve_ivp`` reference for one contact (written from the physics):
     slip ``M x'' = p - C x' - K x - w sigma mu_k N`` until ``g' = 0``; stick with the

@@ -52,8 +52,9 @@ whose constraint forces are not unique.
   a stick candidate);
 - stuck contact ``j``: ``q = L_j - f_j`` and ``q = L_j + f_j`` with
   ``L_j = mu_s_j N_j (1 + 8 eps)`` (a zero: ``|f_j|`` reaches the static limit,
-  breakaway; two smooth functions, so the bounds of ``f``'s derivatives are theirs). The ``8 eps`` is the rounding of the
-  force's own sum, as in the 1-DOF solver (an excitation exactly at the limit holds).
+  breakaway; two smooth functions, so the bounds of ``f``'s derivatives are theirs).
+  The ``8 eps`` is the rounding of the force's own sum, as in the 1-DOF solver (an
+  excitation exactly at the limit holds).
 
 Their bounds of ``|q''|`` and ``|q'''|`` on ``[0, tau_max]`` come from the series: for
 ``c e^{s tau}``, ``|d^k/dtau^k| <= |c| |s|^k max(1, e^{Re s tau_max})``; for a secular
@@ -63,8 +64,19 @@ term ``B h(tau)``, ``h = (e^{mu tau} - e^{lambda tau})/(mu - lambda)``,
 ``e^{lambda (tau - u) + mu u}`` over ``u`` in ``[0, tau]``), or the split bound
 ``|B| (|mu|^k + |lambda|^k) E / |mu - lambda|``, whichever is smaller.
 
-Build a :class:`PhaseSystem` once per (structure, forcing, mode) (:func:`phase_system`
-caches them); :meth:`PhaseSystem.start` is cheap.
+**Real parts.** Only the ``e^{+i w_k t}`` components are carried: the system is real,
+so the response to ``Re(F e^{i w t})`` is the real part of the response to
+``F e^{i w t}``. The two exponents of a conjugate pair of eigenvalues are folded into
+one, ``Re(a e^{lambda tau} + b e^{conj(lambda) tau}) = Re((a + conj(b)) e^{lambda tau})``.
+
+**Cost.** Build a :class:`PhaseSystem` once per (structure, forcing, mode)
+(:func:`phase_system` caches them, :func:`forcing_of` the forcings). The coefficients
+of a flow are affine in ``(x0, v0, Re e^{i w t0}, Im e^{i w t0})``; the system tabulates
+that map once, so :meth:`PhaseSystem.start` is a few matrix-vector products. The event
+search of one event function uses cells of ``1/cells_per_period`` of the period
+``2 pi / w_q``, ``w_q = sqrt(max|q''| / max|q|)`` from its bounds (clipped to
+``[1e-3, 1] w_max``): the certificate holds for any cell width, this only sets the
+work.
 """
 
 from __future__ import annotations
@@ -765,7 +777,6 @@ class PhaseFlow:
         Phi[:n, :n] = RW
         if r:
             lam = ps.eigenvalues
-            V, Vi = ps._V, ps._Vi
             e = np.exp(lam * tau)
             psi = tau * _phi1(lam * tau)
             # modal derivatives: dq/dx0 = e * (Pz_x (I - R W_S^T)) + psi * (beta0_g W_S^T)
