@@ -11,6 +11,9 @@
     follows the track. Absolute vertical coordinates ``x = (z_c, z_f)``; the friction
     acts on the frame-to-wheelset deflection ``g = z_f - eta``. ``Mc + Mf`` is the seed's
     ``M = 2325 kg``, so with a rigid pivot it reduces to ``y25-empty``.
+``y25-wagon``
+    The whole empty four-axle wagon on two Y25 bogies (6 DOFs, four Lenoir contacts,
+    axle delays ``x_i / V``) at 80 km/h: :mod:`hbfric.structure.wagon`.
 """
 
 from __future__ import annotations
@@ -19,6 +22,7 @@ from ..errors import ValidationError
 from ..model import G_STANDARD
 from ..model import preset as oscillator_preset
 from .system import Contact, Structure, TrackInput, WheelLoad
+from .wagon import DEFAULT_SPEED_KMH, y25_wagon
 
 __all__ = ["structure_preset", "structure_preset_names", "y25_2dof"]
 
@@ -45,11 +49,12 @@ def y25_2dof(*, Mc: float = 1925.0, Mf: float = 400.0, kp: float = 8.0e6, cp: fl
 PRESETS = {
     "y25-empty": lambda: Structure.from_oscillator(oscillator_preset("y25-empty")),
     "y25-2dof": y25_2dof,
+    "y25-wagon": lambda: y25_wagon(DEFAULT_SPEED_KMH / 3.6),
 }
 
 
 def structure_preset(name: str) -> Structure:
-    """A built-in structure by name (``y25-empty``, ``y25-2dof``).
+    """A built-in structure by name (``y25-empty``, ``y25-2dof``, ``y25-wagon``).
 
     Raises
     ------
