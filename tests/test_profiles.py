@@ -145,6 +145,19 @@ def test_rail_joint_track_is_the_series_in_time():
     np.testing.assert_allclose(tr.eta(t + 25.0 / V), tr.eta(t), rtol=0, atol=1e-15)
 
 
+def test_peak_acceleration_of_a_wheel_that_follows_the_profile():
+    V = kmh_to_m_s(80.0)
+    p = RailJoints(25.0, 2e-3, 0.5)
+    s = np.linspace(-0.3, 0.3, 60001)
+    h = s[1] - s[0]
+    curv = np.diff(p.height(s), 2) / h**2  # second differences of the dip itself
+    assert p.peak_acceleration_m_s2(V) == pytest.approx(V * V * np.max(np.abs(curv)), rel=1e-6)
+    assert p.peak_acceleration_m_s2(V) == pytest.approx(78.0, abs=0.1)  # 1300 kg x 78 m/s^2 = 1.8 Q0
+    assert RailJoints(25.0, 2e-3, 0.5, "vee").peak_acceleration_m_s2(V) == math.inf
+    assert Sinusoid(1e-3, 2.0).peak_acceleration_m_s2(2.0) == pytest.approx(1e-3 * (2 * math.pi) ** 2)
+    assert CsvProfile((0.0, 1.0, 2.0), (0.0, 1e-3, 0.0)).peak_acceleration_m_s2(1.0) == math.inf
+
+
 def test_default_tolerance_is_one_percent_of_the_depth():
     p = RailJoints(25.0, 2e-3, 0.5)
     ser = p.series()

@@ -32,6 +32,13 @@ Profiles:
 - :class:`CsvProfile`: the piecewise-linear interpolant of (position, height) points
   over one period, coefficients by exact integration of the interpolant.
 
+The truncation bound is on the height. The derivatives of a truncated series converge
+more slowly: where ``z''`` jumps (COSINE: at the dip ends) a truncated ``eta''`` converges
+only in the mean (with Gibbs overshoot), and where the slope jumps (VEE, CSV knots) the
+exact ``eta''`` holds an impulse; :meth:`Profile.peak_acceleration_m_s2` is the exact
+peak ``V^2 max |z''|`` (``inf`` with kinks), the acceleration a wheel that follows the
+rail rigidly must have.
+
 Speeds: :func:`kmh_to_m_s`, :func:`m_s_to_kmh`.
 """
 
@@ -292,6 +299,16 @@ class Profile:
         """The primary frequency ``V / L`` (Hz)."""
         return _positive("speed_m_s", speed_m_s) / self.period_m
 
+    def peak_acceleration_m_s2(self, speed_m_s: float) -> float:
+        """``max_t |eta''(t)| = V^2 max_s |z''(s)|`` (m/s^2) of the profile itself (not of
+        a truncation): the acceleration a wheel that follows it rigidly must have;
+        ``inf`` where the slope jumps (a kink asks for an impulse)."""
+        V = _positive("speed_m_s", speed_m_s)
+        return V * V * self._max_curvature()
+
+    def _max_curvature(self) -> float:
+        return math.inf
+
 
 # ---------------------------------------------------------------------------- sinusoid
 @dataclass(frozen=True)
@@ -334,6 +351,9 @@ class Sinusoid(Profile):
     def harmonics_for(self, tol_m: float) -> int:
         _positive("tol_m", tol_m)
         return 1 if self.amplitude_m > tol_m else 0
+
+    def _max_curvature(self) -> float:
+        return self.amplitude_m * (2.0 * math.pi / self.wavelength_m) ** 2
 
 
 # ------------------------------------------------------------------------- rail joints
@@ -448,6 +468,14 @@ class RailJoints(Profile):
         else:
             f = _sinc(0.5 * r) ** 2
         return -d * eps * f, np.zeros(n)
+
+    def _max_curvature(self) -> float:
+        # COSINE: |z''| = (d / 2) (2 pi / l)^2 |cos(2 pi s / l)|; VEE: kinks
+        if self.depth_m == 0.0:
+            return 0.0
+        if self.shape is DipShape.COSINE:
+            return 0.5 * self.depth_m * (2.0 * math.pi / self.dip_length_m) ** 2
+        return math.inf
 
     def _tail_bounds(self, K: np.ndarray) -> np.ndarray:
         eps, d = self._ratio, self.depth_m
@@ -578,6 +606,9 @@ class CsvProfile(Profile):
     @property
     def peak_to_peak_m(self) -> float:
         return float(max(self.heights_m) - min(self.heights_m))
+
+    def _max_curvature(self) -> float:
+        return 0.0 if not np.any(self._slope_jumps()[1]) else math.inf
 
     def height(self, s) -> np.ndarray:
         """The interpolant (m) at positions ``s`` (m), periodic."""

@@ -237,7 +237,8 @@ def test_at_the_real_pivot_stiffness_the_one_mass_model_holds_only_well_below_th
         w = 2 * math.pi * f
         return abs(_in_phase_linear(wagon, w)[0][0] / (_in_phase_linear(seed, w)[0][0] / 2) - 1)
 
-    assert dev(0.5) < 5e-3 and dev(6.0) > 0.3
+    # measured: 8.5e-5 at 0.5 Hz, 4.1e-2 at 2 Hz, 0.56 at 6 Hz
+    assert dev(0.5) < 1e-4 and 0.03 < dev(2.0) < 0.05 and dev(6.0) > 0.5
 
 
 # ------------------------------------------------------------------------ the preset
