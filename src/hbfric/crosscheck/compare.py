@@ -12,6 +12,9 @@ stick fraction and the event phases of the approximation with those of the exact
   where the exact motion sticks), the periods differ (the exact motion is a period-``k``
   subharmonic), one orbit is half-wave symmetric and the other not, or the
   approximation's orbit is unstable (the wagon does not settle on it);
+* for a multi-DOF structure (both solutions carry a ``response``) also every contact's
+  topology (``invalid`` when one differs) and stick fraction, every DOF's rms absolute
+  acceleration and every wheel's peak ``dQ`` (keys ``<quantity>[<name>]``);
 * ``no periodic attractor`` / ``unbounded`` / ``exact solve failed`` -- the exact side
   has no steady state to compare with (its :class:`~hbfric.solution.Status`).
 
@@ -347,6 +350,31 @@ def _rel(a, b):
     return abs(a - b) / abs(b) if b != 0 else math.inf
 
 
+def _member_diffs(approx: PeriodicSolution, exact: PeriodicSolution) -> dict:
+    """Per-member differences of two multi-DOF solutions (empty unless both have a
+    ``response``): ``stick_fraction[c]`` absolute, ``rms_acc_m_s2[d]`` and
+    ``peak_dq_N[w]`` relative, and under ``"topologies"`` each contact's pair of labels."""
+    out = {"topologies": {}}
+    a, e = approx.response, exact.response
+    if a is None or e is None:
+        return out
+    for ce in e.contacts:
+        ca = a.contact(ce.name)
+        out["topologies"][ce.name] = (_topology_label(ca), _topology_label(ce))
+        out[f"stick_fraction[{ce.name}]"] = abs(ca.stick_fraction - ce.stick_fraction)
+    for de in e.dofs:
+        out[f"rms_acc_m_s2[{de.name}]"] = _rel(a.dof(de.name).rms_acc, de.rms_acc)
+    for we in e.wheels:
+        out[f"peak_dq_N[{we.name}]"] = _rel(a.wheel(we.name).peak_dq, we.peak_dq)
+    return out
+
+
+def _topology_label(contact) -> str:
+    """A contact's topology label, a zero-length stick compared as sliding."""
+    label = contact.topology.label
+    return "slip" if label.startswith("stick-slip") and contact.stick_fraction <= ZERO_STICK_FRACTION else label
+
+
 def compare(approx: PeriodicSolution, exact, tolerances: Tolerances | None = None, *,
             label: str | None = None) -> PointCheck:
     """Compare an approximation with the exact periodic solution at the same point.
@@ -445,6 +473,11 @@ def _compare_one(approx: PeriodicSolution, ss: PeriodicSolution, tol: Tolerances
     if vals["stable"] is False:
         invalid.append(f"unstable: the approximation's orbit has max |Floquet multiplier| "
                        f"{vals['max_abs_multiplier']:.4g} >= 1 (the motion does not settle on it)")
+    members = _member_diffs(approx, ss)
+    for name, (a_topo, e_topo) in members.pop("topologies").items():
+        if a_topo != e_topo:
+            invalid.append(f"contact {name}: topology {a_topo} but the exact motion is {e_topo}")
+    diffs.update(members)
     if invalid:
         flag, reasons = INVALID, invalid
     else:
@@ -458,5 +491,9 @@ def _compare_one(approx: PeriodicSolution, ss: PeriodicSolution, tol: Tolerances
                 reasons.append(f"{key} differs by {diffs[key]:.3g} rad > {tol.phase_rad:g}")
         if not diffs["stick_fraction"] <= tol.stick_fraction:
             reasons.append(f"stick fraction differs by {diffs['stick_fraction']:.3g} > {tol.stick_fraction:g}")
+        for key, d in members.items():
+            limit = tol.stick_fraction if key.startswith("stick_fraction[") else tol.rel
+            if not d <= limit:
+                reasons.append(f"{key} differs by {d:.3g} > {limit:g}")
         flag = INACCURATE if reasons else VALID
     return PointCheck(p.freq_hz, p.amp_m, A, method, topo, td_topo, vals, td, diffs, flag, tuple(reasons))

@@ -399,6 +399,28 @@ class Structure:
         return _nonneg("A", A) * self.contacts[0].static_friction / (self.reference_mass * w * w)
 
     @functools.cached_property
+    def lock_zone(self) -> float:
+        """The first contact's lock zone (m): ``mu_s N`` times its static compliance
+        ``w^T K^-1 w`` (the seed's ``mu_s N / k``), the length scale of its motion."""
+        w = np.asarray(self.contacts[0].w)
+        return float(self.contacts[0].static_friction * (w @ np.linalg.solve(self.stiffness, w)))
+
+    @property
+    def Q0(self) -> float:
+        """Static load of the first wheel (N); NaN without wheels."""
+        return self.wheels[0].static_load_N if self.wheels else math.nan
+
+    @property
+    def omega0(self) -> float:
+        """Lowest undamped natural angular frequency with every contact free (rad/s)."""
+        return float(2.0 * math.pi * self.natural_frequencies_hz[0])
+
+    @property
+    def f0(self) -> float:
+        """Lowest undamped natural frequency with every contact free (Hz)."""
+        return float(self.natural_frequencies_hz[0])
+
+    @functools.cached_property
     def natural_frequencies_hz(self) -> np.ndarray:
         """Undamped natural frequencies (Hz) with every contact slipping freely
         (the eigenvalues of ``(K, M)``), ascending."""
