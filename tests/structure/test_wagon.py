@@ -259,3 +259,36 @@ def test_validation(call, field):
     with pytest.raises(ValidationError) as e:
         call()
     assert e.value.field == field and "\n" not in str(e.value)
+
+
+# ------------------------------------------------- the 1/8 model, phase by phase
+@pytest.mark.parametrize("mode", [(0, 0, 0, 0), (1, 1, 1, 1), (-1, -1, -1, -1)])
+def test_in_phase_wagon_phase_flows_are_the_two_mass_model_s(mode):
+    """One phase of the motion (all stuck, or all slipping the same way) from the same
+    state under an in-phase track: the wagon's exact flow (hbfric.timedomain.mdof) is
+    the per-axle two-mass model's -- contact motion, constraint forces, bounces. What
+    this does not yet show: that the switching between phases, and so the stick-slip
+    steady state, reduces too (for the N-DOF solvers)."""
+    from hbfric.solution import Phase
+    from hbfric.timedomain.mdof import PhaseSystem
+
+    V = 6.0 * 2 * b  # 6 Hz on a 1.8 m sinusoid: every axle in phase
+    track = Sinusoid(1.5e-3, 2 * b).track(V)
+    wagon = y25_wagon(V)
+    share = y25_2dof(Mc=Mc / 4, Mf=Mf / 2, kp=kp / 2, cp=cp / 2, k=ks, N=2 * 9126.0, m_wheel=m_ws)
+    phases = tuple(Phase(p) for p in mode)
+    # (a stuck phase takes the frame's velocity from the track, whatever v0 says)
+    x0_2, v0_2 = np.array([-1e-4, 2e-4]), np.array([0.01, -0.02])
+    x0 = np.array([x0_2[0], 0, x0_2[1], 0, x0_2[1], 0])
+    v0 = np.array([v0_2[0], 0, v0_2[1], 0, v0_2[1], 0])
+    fw = PhaseSystem(wagon, wagon.forcing(track), phases).start(0.3, x0, v0)
+    f2 = PhaseSystem(share, share.forcing(track), phases[:1]).start(0.3, x0_2, v0_2)
+    t = np.linspace(0.3, 0.5, 201)
+    g2, F2 = f2.contact_displacement(t)[:, 0], f2.contact_force(t)[:, 0]
+    scale_g, scale_f = np.max(np.abs(g2)), 2 * 9126.0 * 0.204
+    for i in range(4):
+        np.testing.assert_allclose(fw.contact_displacement(t)[:, i], g2, rtol=0, atol=1e-10 * scale_g)
+        np.testing.assert_allclose(fw.contact_force(t)[:, i], F2, rtol=0, atol=1e-10 * scale_f)
+    x, _ = fw.state(t)
+    x2, _ = f2.state(t)
+    np.testing.assert_allclose(x[:, [0, 2, 4]], x2[:, [0, 1, 1]], rtol=0, atol=1e-10 * np.max(np.abs(x2)))
