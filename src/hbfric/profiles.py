@@ -109,7 +109,7 @@ def _positions(s) -> np.ndarray:
         raise ValidationError("s", s, "must be a position (m) or an array of positions") from None
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, eq=False)  # holds arrays: compared by identity
 class FourierSeries:
     """A truncated Fourier series of a profile (see the module docstring).
 
@@ -249,8 +249,8 @@ class Profile:
         tol = _positive("tol_m", tol_m)
         n_hi = self._harmonics_upper(tol)
         if n_hi > MAX_HARMONICS:
-            raise ValidationError("tol_m", tol, f"needs more than {MAX_HARMONICS} harmonics "
-                                  "(MAX_HARMONICS); give a larger tolerance")
+            raise ValidationError("tol_m", tol, f"needs more than MAX_HARMONICS = {MAX_HARMONICS} "
+                                  "harmonics; give a larger tolerance")
         ok = np.nonzero(self._bounds(n_hi) <= tol)[0]
         return int(ok[0]) if ok.size else n_hi
 

@@ -55,7 +55,8 @@ one-mass model with ``M = Mc/8 + Mf/4`` per wheel: 2275 kg with the issue's mass
 the seed's 2325 kg (8 x 2325 = 18600 kg against Mc + 2 Mf = 18200 kg), so ``f0`` is
 ``sqrt(2325/2275) = 1.011`` times the seed's; ``Q0`` per wheel ``(M + m/2) g`` with
 ``m/2 = 650 kg``, the seed's wheel mass. The tests check this limit for the linear part
-(receptances, contact motion, wheel loads); at the real ``kp`` the per-axle pivot mode
+(receptances, contact motion, wheel loads) and for single phases of the friction
+(all dampers stuck, all slipping the same way); at the real ``kp`` the per-axle pivot mode
 (``Mc/4`` on ``kp/2``, 8.2 Hz with a locked suspension) sits in the frequency range of
 the seed's study, where the 1/8 model does not apply.
 """
