@@ -196,8 +196,12 @@ def test_derivative_bounds_hold(name, mode):
         for k in range(5):
             vals = np.max(np.abs(ser(tau, k)), axis=0) if ser.dim else np.zeros(0)
             assert np.all(vals <= ser.bound(k, span) * (1 + 1e-12) + 1e-300)
-        # the scalar path equals the array path
+        # the scalar path equals the array path (values and bounds)
         for j in range(ser.dim):
+            c = ser.component(j)
+            for k in range(5):
+                for tm in (0.0, 0.3 * span, span):
+                    assert c.bound1(k, tm) == pytest.approx(float(ser.bound(k, tm)[j]), rel=1e-13)
             for k in range(4):
                 assert ser.scalar(0.31 * span, k, j) == pytest.approx(ser(np.array([0.31 * span]), k)[0, j],
                                                                       rel=1e-12, abs=1e-14 * ser.bound(k, span)[j])

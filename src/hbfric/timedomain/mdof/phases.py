@@ -234,6 +234,34 @@ class Series:
                 val += b[j] * el * sum(mu**i * lam ** (n - 1 - i) for i in range(n))
         return val.real
 
+    def bound1(self, n: int, tau_max: float) -> float:
+        """:meth:`bound` of component 0 as a float (the event functions' fast path)."""
+        key = ("bound1", n)
+        parts = self._bexp.get(key)
+        if parts is None:
+            if not self._decay:
+                parts = None
+            else:
+                b0 = float(self.bound(n, 0.0)[0]) if not self.B.shape[0] else \
+                    float(((np.abs(self.s) ** n) @ np.abs(self.A))[0])
+                sec = []
+                if self.B.shape[0]:
+                    mu = self.lam + self.dl
+                    for m in range(self.B.shape[0]):
+                        amu, alam, adl = abs(mu[m]), abs(self.lam[m]), abs(self.dl[m])
+                        re = max(mu[m].real, self.lam[m].real, 0.0)
+                        split = (amu**n + alam**n) / adl if adl > 0 else math.inf
+                        sec.append((amu**n, n * max(amu, alam) ** max(n - 1, 0), split, abs(self.B[m, 0]), re))
+                parts = (b0, sec)
+            self._bexp[key] = parts
+        if parts is None:
+            return float(self.bound(n, tau_max)[0])
+        b, sec = parts
+        for c1, c0, split, absb, re in sec:
+            E = 1.0 if re == 0.0 else (math.exp(re * tau_max) if math.isfinite(tau_max) else math.inf)
+            b += min(c1 * tau_max + c0, split) * E * absb
+        return b
+
     def bound(self, n: int, tau_max: float) -> np.ndarray:
         """Upper bound of ``|y^(n)(tau)|`` over ``0 <= tau <= tau_max``, per component."""
         # max(1, e^{Re s tau_max}), with tau_max = inf allowed (a bound over all times);
@@ -287,14 +315,14 @@ class _SlipStop(EventFunction):
         return self.sg * self.g.scalar(0.0, 2), self.sg * self.g.scalar(0.0, 3), None
 
     def bound2(self, tau_max):
-        return float(self.g.bound(3, tau_max)[0])
+        return self.g.bound1(3, tau_max)
 
     def frequency_scale(self, tau_max):
-        b1 = float(self.g.bound(1, tau_max)[0])
-        return math.sqrt(float(self.g.bound(3, tau_max)[0]) / b1) if b1 > 0 else 0.0
+        b1 = self.g.bound1(1, tau_max)
+        return math.sqrt(self.g.bound1(3, tau_max) / b1) if b1 > 0 else 0.0
 
     def bound3(self, tau_max):
-        return float(self.g.bound(4, tau_max)[0])
+        return self.g.bound1(4, tau_max)
 
 
 class _Breakaway(EventFunction):
@@ -315,14 +343,14 @@ class _Breakaway(EventFunction):
         return -self.sg * self.f.scalar(0.0, 1), -self.sg * self.f.scalar(0.0, 2), None
 
     def bound2(self, tau_max):
-        return float(self.f.bound(2, tau_max)[0])
+        return self.f.bound1(2, tau_max)
 
     def frequency_scale(self, tau_max):
-        b0 = float(self.f.bound(0, tau_max)[0])
-        return math.sqrt(float(self.f.bound(2, tau_max)[0]) / b0) if b0 > 0 else 0.0
+        b0 = self.f.bound1(0, tau_max)
+        return math.sqrt(self.f.bound1(2, tau_max) / b0) if b0 > 0 else 0.0
 
     def bound3(self, tau_max):
-        return float(self.f.bound(3, tau_max)[0])
+        return self.f.bound1(3, tau_max)
 
 
 @dataclass(frozen=True)
