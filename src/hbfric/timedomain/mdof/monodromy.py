@@ -142,7 +142,9 @@ class MonodromyBuilder:
         self.forcing = forcing
         self._modes: dict = {}
         self.W = np.asarray(structure.W)
-        self.mu_s_N = structure.static_friction
+        self._PS = np.hstack([np.asarray(forcing.P, complex).reshape(len(forcing.omegas), -1),
+                              np.asarray(forcing.S, complex).reshape(len(forcing.omegas), -1)])
+        self._iw = 1j * np.asarray(forcing.omegas, float)
 
     def mode(self, mode) -> ModeMatrices:
         key = tuple(int(p) for p in mode)
@@ -152,10 +154,16 @@ class MonodromyBuilder:
         return mm
 
     def _signals(self, t: float) -> _Signals:
-        fo = self.forcing
-        sig = Forcing.signal
-        return _Signals(sig(fo.omegas, fo.P, t, 0), sig(fo.omegas, fo.P, t, 1), sig(fo.omegas, fo.S, t, 1),
-                        sig(fo.omegas, fo.S, t, 2), sig(fo.omegas, fo.S, t, 3))
+        """``p, p'`` and the first three derivatives of ``s`` at one time:
+        ``Re sum_k X_k (i w_k)^d e^{i w_k t}`` (as :meth:`Forcing.signal`, one
+        exponential per track component for all five)."""
+        e = np.exp(self._iw * float(t))
+        n = self.structure.n_dofs
+        d0 = e @ self._PS
+        d1 = (self._iw * e) @ self._PS
+        d2 = (self._iw**2 * e) @ self._PS
+        d3 = (self._iw**3 * e) @ self._PS
+        return _Signals(d0[:n].real, d1[:n].real, d1[n:].real, d2[n:].real, d3[n:].real)
 
     def saltation(self, before, after, x, v, t: float) -> np.ndarray:
         """Saltation matrix of the switch ``before -> after`` (modes) at state

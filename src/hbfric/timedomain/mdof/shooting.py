@@ -622,7 +622,10 @@ def _search(prob: _Problem, x0, v0, t0: float) -> PeriodicSolution:
             if total == n_run:
                 ks = [1] + [k for k in ks if k != 1]
             tries = ([(1, True)] if use_sym and 1 in ks else []) + [(k, False) for k in ks]
+            stable_k = set()
             for k, sym in tries:
+                if k in stable_k:
+                    continue  # the symmetric map found a stable period-T orbit, a fixed point of this map too
                 orb, why = _solve_orbit(prob, ts, xs, vs, ms, k, sym, U)
                 if orb is None:
                     last_failure = why or last_failure
@@ -636,6 +639,7 @@ def _search(prob: _Problem, x0, v0, t0: float) -> PeriodicSolution:
                     continue
                 if _reached(prob, run, orb):
                     return _result(prob, orb, _converged_message(orb, total), total)
+                stable_k.add(k)
                 if not any(_same_section(prob, orb, c) for c in candidates):
                     candidates.append(orb)
         t_cur = run.t_end
