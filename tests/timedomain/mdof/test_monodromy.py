@@ -14,9 +14,9 @@ import itertools
 import numpy as np
 import pytest
 
-from hbfric.model import Oscillator, Track, preset
+from hbfric.model import Track, preset
 from hbfric.solution import EventKind, Phase
-from hbfric.structure import Contact, Structure, WheelLoad, y25_2dof
+from hbfric.structure import Contact, Structure, y25_2dof
 from hbfric.timedomain import steady_state
 from hbfric.timedomain.mdof.monodromy import ModeMatrices, MonodromyBuilder
 from hbfric.timedomain.mdof.phases import forcing_of, phase_system
@@ -107,7 +107,6 @@ def test_two_contacts_stick_slip_monodromy_equals_finite_differences(damped):
     S = chain3(damped=damped)
     tr = two_track(1.0, 0.01)
     run = simulate_structure(S, tr, 2.0)
-    seg = run.segments[-1]
     ta, tb = 2.0, 3.0
     x0, v0 = run.final_x, run.final_v
     err, traj, _ = _fd_error(S, tr, ta, tb, x0, v0, run.final_mode, 0.01)

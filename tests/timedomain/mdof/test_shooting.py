@@ -20,7 +20,6 @@ from hbfric.model import Track
 from hbfric.solution import EventKind, Method, Status
 from hbfric.structure import Structure, y25_2dof
 from hbfric.timedomain import SteadyOptions, find_attractors, steady_state
-from hbfric.timedomain.mdof import shooting as mshoot
 from hbfric.timedomain.mdof.shooting import (StructureSteadyOptions, find_structure_attractors,
                                               steady_state_structure)
 from hbfric.timedomain.mdof.switching import simulate_structure

@@ -59,9 +59,9 @@ import numpy as np
 from ... import metrics
 from ...errors import SolverError, ValidationError
 from ...model import Track
-from ...solution import (ContactResponse, DofResponse, Event, EventKind, Method, PeriodicSolution, Phase, Status,
+from ...solution import (ContactResponse, DofResponse, Event, EventKind, Method, PeriodicSolution, Status,
                          StructureResponse, Topology, WheelResponse)
-from ...stability import STABILITY_MARGIN, Floquet, _sorted_eig
+from ...stability import STABILITY_MARGIN, Floquet
 from ...structure import Forcing, Structure
 from ...validation import check_fields
 from .monodromy import MonodromyBuilder
@@ -286,7 +286,6 @@ class _Map:
         prob.evaluations += 1
         run = prob.simulate(self.ts, self.span * prob.T, x, v, self.mode0)
         xe, ve, _ = run.final
-        n = prob.structure.n_dofs
         R = np.concatenate([self.sym * xe - x, self.sym * ve - v])
         if not jacobian:
             return R, None, run
@@ -362,6 +361,12 @@ def _fd_jacobian(fmap: _Map, x, v, R):
     return Phi
 
 
+def _eigs_by_modulus(J) -> np.ndarray:
+    """Eigenvalues of ``J`` by decreasing modulus (the order of :attr:`Floquet.multipliers`)."""
+    ev = np.linalg.eigvals(np.asarray(J, dtype=float)).astype(complex)
+    return ev[np.argsort(-np.abs(ev), kind="stable")]
+
+
 def _on_manifold(structure: Structure, mode) -> np.ndarray:
     """The projector (2n x 2n) of a state perturbation onto the stick manifold of
     ``mode``: ``dx' -> T T^T dx'`` (``T`` an orthonormal basis of ``w_j^T dx' = 0`` over
@@ -376,7 +381,7 @@ def _on_manifold(structure: Structure, mode) -> np.ndarray:
 def _floquet(prob: _Problem, run: _Run, ts: float, P: float, *, locked: bool, half=None) -> Floquet:
     """The Floquet analysis of the orbit traced by ``run`` over ``[ts, ts + P]``."""
     Mx = prob.builder.product(run.segs, ts, ts + P) @ _on_manifold(prob.structure, _mode_at(run, ts))
-    ev = _sorted_eig(Mx) if np.all(np.isfinite(Mx)) else np.full(Mx.shape[0], np.nan + 0j)
+    ev = _eigs_by_modulus(Mx) if np.all(np.isfinite(Mx)) else np.full(Mx.shape[0], np.nan + 0j)
     mx = float(np.max(np.abs(ev))) if np.all(np.isfinite(ev)) else math.inf
     if locked:
         # each stuck value g_j* is neutral (multiplier 1, and 0 for its collapsed
