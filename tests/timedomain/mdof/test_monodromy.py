@@ -190,3 +190,27 @@ def test_saltation_into_stick_collapses_onto_the_manifold():
     # w^T dv after is 0 for any perturbation
     np.testing.assert_allclose(w @ Sm[2:], 0.0, atol=1e-12)
     assert np.allclose(Sm[:2], np.eye(4)[:2])
+
+
+def test_floquet_test_functions_of_a_4x4_monodromy():
+    """:meth:`Floquet.test_functions` on the 4 x 4 half-period Jacobian of a symmetric
+    y25-2dof orbit equals the products over its multipliers ``mu``: ``det(I - J) =
+    prod(1 - mu)``, ``det(I + J) = prod(1 + mu)``, and the Neimark-Sacker function
+    ``prod_{i<j} (mu_i mu_j - 1)`` (this orbit has a complex pair)."""
+    from hbfric.stability import Bifurcation
+
+    sol = steady_state_structure(y25_2dof(), Track.harmonic(1e-3, 6.0))
+    fl = sol.floquet
+    assert fl.symmetric  # the functions are those of the half-period map J_h
+    lam = np.linalg.eigvals(fl.half_jacobian)
+    assert np.any(np.abs(lam.imag) > 1e-3)
+    # the full-period monodromy (its own product over the whole period) has mu^2
+    np.testing.assert_allclose(np.sort_complex(lam**2), np.sort_complex(fl.multipliers), rtol=0, atol=1e-12)
+    tf = fl.test_functions()
+    assert tf[Bifurcation.FOLD] == pytest.approx(np.prod(1 - lam).real, rel=1e-12)
+    flip = Bifurcation.SYMMETRY_BREAKING if fl.symmetric else Bifurcation.PERIOD_DOUBLING
+    assert tf[flip] == pytest.approx(np.prod(1 + lam).real, rel=1e-12)
+    i, j = np.triu_indices(4, 1)
+    assert tf[Bifurcation.NEIMARK_SACKER] == pytest.approx(np.prod(lam[i] * lam[j] - 1).real, rel=1e-12)
+    # stable orbit: every multiplier inside the circle, so no crossing has happened
+    assert tf[Bifurcation.FOLD] > 0 and fl.critical() is Bifurcation.NEIMARK_SACKER
