@@ -32,7 +32,7 @@ modes: non-proportional damping is exact). Each modal coordinate
 
 so an exact resonance ``mu = lambda`` (undamped) gives the secular term
 ``beta tau e^{lambda tau}`` with no division by zero. Away from resonance
-(``|mu - lambda| >= NEAR_RESONANCE |lambda|``) the term is split into
+(``|mu - lambda| >= NEAR_RESONANCE |lambda|``, 5 %) the term is split into
 ``beta/(mu - lambda) (e^{mu tau} - e^{lambda tau})``. Every quantity of the flow is
 then a :class:`Series`, a sum of exponentials plus those secular terms, and its
 derivatives and bounds are exact.
@@ -107,8 +107,10 @@ __all__ = [
 _EPS = float(np.finfo(float).eps)
 
 #: forcing exponents closer than this fraction of ``|lambda|`` to a modal eigenvalue
-#: ``lambda`` are kept in the secular (resonance-exact) form
-NEAR_RESONANCE = 0.25
+#: ``lambda`` are kept in the secular (resonance-exact) form; farther ones are split,
+#: whose rounding ``eps |beta| / |mu - lambda|`` is then at most ``20 eps`` of the
+#: term's scale ``|beta| / |lambda|``
+NEAR_RESONANCE = 0.05
 #: largest condition number of the (balanced) eigenvector matrix of a mode; beyond it
 #: the reduced system is treated as defective
 MAX_MODAL_CONDITION = 1e8
