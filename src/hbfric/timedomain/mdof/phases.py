@@ -208,16 +208,26 @@ class Series:
     def __call__(self, tau, n: int = 0) -> np.ndarray:
         """``y^(n)`` at the local times ``tau`` (array of shape (N,) or scalar): shape
         ``tau.shape + (d,)``."""
+        return self.derivatives(tau, (n,))[0]
+
+    def derivatives(self, tau, orders) -> list:
+        """``[y^(n) for n in orders]`` at the local times ``tau`` (the exponentials
+        evaluated once)."""
         tau = np.asarray(tau, dtype=float)
-        An, Bn, Gn = self._coef(n)
-        val = np.exp(np.multiply.outer(tau, self.s)) @ An
-        if Bn is not None:
+        ex = np.exp(np.multiply.outer(tau, self.s))
+        if self.B.shape[0]:
             el = np.exp(np.multiply.outer(tau, self.lam))
             h = tau[..., None] * el * _phi1(np.multiply.outer(tau, self.dl))
-            val = val + h @ Bn
-            if Gn is not None:
-                val = val + el @ Gn
-        return val.real
+        out = []
+        for n in orders:
+            An, Bn, Gn = self._coef(n)
+            val = ex @ An
+            if Bn is not None:
+                val = val + h @ Bn
+                if Gn is not None:
+                    val = val + el @ Gn
+            out.append(val.real)
+        return out
 
     def scalar(self, tau: float, n: int = 0, j: int = 0) -> float:
         """Component ``j`` of ``y^(n)(tau)`` for one float (fast path for root polishing)."""
@@ -307,8 +317,8 @@ class _SlipStop(EventFunction):
         self.g, self.sg = g, float(sigma)
 
     def q_dq(self, tau):
-        tau = np.asarray(tau, dtype=float)
-        return self.sg * self.g(tau, 1)[..., 0], self.sg * self.g(tau, 2)[..., 0]
+        d1, d2 = self.g.derivatives(tau, (1, 2))
+        return self.sg * d1[..., 0], self.sg * d2[..., 0]
 
     def q_scalar(self, tau):
         return self.sg * self.g.scalar(float(tau), 1)
@@ -335,8 +345,8 @@ class _Breakaway(EventFunction):
         self.f, self.L, self.sg = f, limit, float(sigma)
 
     def q_dq(self, tau):
-        tau = np.asarray(tau, dtype=float)
-        return self.L - self.sg * self.f(tau, 0)[..., 0], -self.sg * self.f(tau, 1)[..., 0]
+        d0, d1 = self.f.derivatives(tau, (0, 1))
+        return self.L - self.sg * d0[..., 0], -self.sg * d1[..., 0]
 
     def q_scalar(self, tau):
         return self.L - self.sg * self.f.scalar(float(tau), 0)
@@ -763,7 +773,8 @@ class PhaseFlow:
 
     def state(self, t):
         """``(x, v)`` at ``t`` (m, m/s)."""
-        return self._eval(self.x, t, 0), self._eval(self.x, t, 1)
+        x, v = self.x.derivatives(np.asarray(t, dtype=float) - self.t0, (0, 1))
+        return x, v
 
     def acceleration(self, t):
         """``x''`` at ``t`` (m/s^2)."""
