@@ -527,9 +527,13 @@ def simulate_structure(structure: Structure, track: Track, t_end: float, *, t0: 
         # candidates: the stuck contacts, the one that stopped, and every other slipping
         # contact at zero relative velocity up to the rounding of its closed form (two
         # contacts stopping at one instant are resolved together)
-        gd = flow.contact_velocity(te)
-        tol = _ROUNDING_RATE * flow.g.bound(1, te - flow.t0)
-        zero = sorted(set(stuck) | {ev.contact} | {j for j in range(len(mode)) if abs(gd[j]) <= tol[j]})
+        others = [j for j in range(len(mode)) if mode[j] != Phase.STICK and j != ev.contact]
+        near = []
+        if others:
+            gd = flow.contact_velocity(te)
+            tol = _ROUNDING_RATE * flow.g.bound(1, te - flow.t0)
+            near = [j for j in others if abs(gd[j]) <= tol[j]]
+        zero = sorted(set(stuck) | {ev.contact} | set(near))
         release = ()
         if ev.stuck:
             # |f_j| reached its limit: the contact breaks away, unless the limit was only
