@@ -168,11 +168,12 @@ class Series:
 
     __slots__ = ("s", "A", "lam", "dl", "B", "_sc", "_bexp", "_decay")
 
-    def __init__(self, s, A, lam, dl, B):
+    def __init__(self, s, A, lam, dl, B, decay: bool | None = None):
         self.s, self.A, self.lam, self.dl, self.B = s, A, lam, dl, B
         self._sc = None
         self._bexp = {}
-        self._decay = bool(np.all(s.real <= 0.0))
+        #: no growing exponential (``Re s <= 0``): the bounds do not depend on tau_max
+        self._decay = bool(np.all(s.real <= 0.0)) if decay is None else decay
 
     @property
     def dim(self) -> int:
@@ -187,7 +188,8 @@ class Series:
         key = ("component", j)
         hit = self._bexp.get(key)
         if hit is None:
-            hit = self._bexp[key] = Series(self.s, self.A[:, j : j + 1], self.lam, self.dl, self.B[:, j : j + 1])
+            hit = self._bexp[key] = Series(self.s, self.A[:, j : j + 1], self.lam, self.dl, self.B[:, j : j + 1],
+                                           self._decay)
         return hit
 
     def _coef(self, n: int):
@@ -582,6 +584,7 @@ class PhaseSystem:
             self._sec_lam = self._sec_dl = np.zeros(0, complex)
             self._sec = np.zeros((0, 2), dtype=int)
         self._maps = None
+        self._decay = bool(np.all(self._s.real <= 0.0))
         #: the static limits of the stick decisions (:func:`stick_limit`), N
         self.limits = stick_limit(structure)
 
@@ -742,7 +745,7 @@ class PhaseFlow:
         self._u = u = np.concatenate([x0, v0, ph.real, ph.imag])
         xA, xB, gs = (m.eval(u) for m in maps[:3])
         self.g_star = gs.real
-        self.x = Series(ps._s, xA, ps._sec_lam, ps._sec_dl, xB)
+        self.x = Series(ps._s, xA, ps._sec_lam, ps._sec_dl, xB, ps._decay)
         self._g = None
         self._f = None
 
@@ -753,7 +756,7 @@ class PhaseFlow:
         if self._g is None:
             ps = self.system
             self._g = Series(ps._s, self._maps[3].eval(self._u), ps._sec_lam, ps._sec_dl,
-                             self.x.B @ ps._W)
+                             self.x.B @ ps._W, ps._decay)
         return self._g
 
     @property
@@ -763,7 +766,7 @@ class PhaseFlow:
         if self._f is None:
             ps = self.system
             self._f = Series(ps._s, self._maps[4].eval(self._u), ps._sec_lam, ps._sec_dl,
-                             self._maps[5].eval(self._u))
+                             self._maps[5].eval(self._u), ps._decay)
         return self._f
 
     # -------------------------------------------------------------- values

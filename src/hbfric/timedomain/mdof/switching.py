@@ -407,12 +407,14 @@ def _at_rest_contacts(structure: Structure, forcing: Forcing, t: float, v: np.nd
 
 
 def initial_mode(structure: Structure, forcing: Forcing, t0: float, x0, v0,
-                 options: SwitchingOptions | None = None):
+                 options: SwitchingOptions | None = None, zero=None):
     """The mode entered from ``(x0, v0)`` at ``t0``: contacts with ``|g_j'|`` at
-    rounding level (``<= 4 eps (|w_j| |v0| + |s_j'(t0)|)``) are the candidates of
-    :func:`resolve_mode`, the others slip in ``sign(g_j')``. Returns ``(mode, flow, v0)``."""
+    rounding level (``<= 4 eps (|w_j| |v0| + |s_j'(t0)|)``; or the given ``zero``) are the
+    candidates of :func:`resolve_mode`, the others slip in ``sign(g_j')``. Returns
+    ``(mode, flow, v0)``."""
     v0 = np.asarray(v0, dtype=float)
-    zero, gd = _at_rest_contacts(structure, forcing, t0, v0)
+    zero_found, gd = _at_rest_contacts(structure, forcing, t0, v0)
+    zero = zero_found if zero is None else list(zero)
     base = [Phase.STICK if j in zero else (Phase.SLIP_POSITIVE if gd[j] > 0 else Phase.SLIP_NEGATIVE)
             for j in range(structure.n_contacts)]
     return resolve_mode(structure, forcing, t0, x0, v0, base, zero, options)
@@ -495,7 +497,8 @@ def simulate_structure(structure: Structure, track: Track, t_end: float, *, t0: 
     forcing = forcing_of(structure, track)
     limits = _limits(structure)
     if mode0 is None:
-        mode, flow, v = initial_mode(structure, forcing, t0, x, v, opts)
+        initial_zero = tuple(_at_rest_contacts(structure, forcing, t0, v)[0])
+        mode, flow, v = initial_mode(structure, forcing, t0, x, v, opts, zero=initial_zero)
     else:
         ps = phase_system(structure, forcing, mode0)
         v = _project_velocity(structure, forcing, t0, v, ps.stuck)
@@ -505,7 +508,7 @@ def simulate_structure(structure: Structure, track: Track, t_end: float, *, t0: 
     zeno_window = opts.zeno_window_periods * 2.0 * math.pi / w_ref
     recent = deque(maxlen=opts.zeno_events + 1)
     segments, events = [], []
-    boundary = tuple(_at_rest_contacts(structure, forcing, t0, v)[0])
+    boundary = tuple(_at_rest_contacts(structure, forcing, t0, v)[0]) if mode0 is not None else initial_zero
     t = t0
     at_rest = False
     # each pass ends a segment at an event or at t_end; every event is counted
