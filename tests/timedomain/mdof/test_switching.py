@@ -404,3 +404,32 @@ def test_inputs_are_validated():
     traj = simulate_structure(st, tr, 1.0)
     with pytest.raises(ValidationError, match="t"):
         traj.evaluate([2.0])
+
+
+def test_initial_mode_sticks_a_contact_at_rest_if_it_can():
+    """y25-2dof started with the frame moving with the wheelset (``g' = 0``): it sticks
+    when the holding force (the Lagrange multiplier, computed here) is within
+    ``mu_s N``, else it slips the way that force pushes it; ``mode0`` overrides."""
+    st = structure_preset("y25-2dof")
+    f = 3.0
+    tr = Track.harmonic(2e-3, f)
+    t0 = 0.05
+    eta_d = tr.eta_dot(t0)
+    M, K, C, W = st.M, st.stiffness, st.damping, st.W
+    fo = st.forcing(tr)
+    p = np.real(np.exp(1j * fo.omegas * t0) @ fo.P)
+    Mi = np.linalg.inv(M)
+    w = W[:, 0]
+    seen = set()
+    for x0 in ([tr.eta(t0), tr.eta(t0)], [0.0, tr.eta(t0) + 0.01]):
+        x0 = np.array(x0)
+        v0 = np.array([0.0, eta_d])
+        hold = (w @ Mi @ (p - C @ v0 - K @ x0) - tr.eta_ddot(t0)) / (w @ Mi @ w)
+        traj = simulate_structure(st, tr, t0 + 0.2 / f, t0=t0, x0=x0, v0=v0)
+        expect = Phase.STICK if abs(hold) < st.contacts[0].static_friction else Phase(int(np.sign(hold)))
+        assert traj.segments[0].mode == (expect,)
+        seen.add(expect == Phase.STICK)
+    assert seen == {True, False}  # both branches of the rule
+    forced = simulate_structure(st, tr, t0 + 0.2 / f, t0=t0, x0=[0.0, tr.eta(t0)], v0=[0.0, eta_d],
+                                mode0=(Phase.SLIP_POSITIVE,))
+    assert forced.segments[0].mode == (Phase.SLIP_POSITIVE,)
