@@ -9,23 +9,25 @@ reaches its static limit (``|f_j| = mu_s_j N_j``). The state ``(x, v)`` is conti
 across an event; the new mode is resolved by the rule below.
 
 **Mode resolution** at time ``t`` in the state ``(x, v)``. The *candidates* ``Z`` are
-the contacts at zero relative velocity: the stuck ones and the one whose slip stopped
-and every other contact whose ``|g_j'|`` is at the rounding level of its closed form
+the contacts at zero relative velocity: the stuck ones, the one whose slip stopped, and
+every other contact whose ``|g_j'|`` is at the rounding level of its closed form
 (``64 eps`` times the sum of the magnitudes of its terms; at the initial state: of
-``|w_j| |v| + |s_j'|``). A stuck
-contact whose force has just reached its limit while growing (a breakaway event, not a
-touch of the limit) may not stick again (as in the 1-DOF solver, it breaks away). Every other
-contact keeps slipping in ``sign(g_j')``. The velocity is first projected (a
-rounding-level, minimum-norm correction) so that ``g_j' = 0`` exactly for ``j`` in ``Z``.
-A choice is a stick set ``S`` of ``Z`` and a slip direction ``sigma_j`` for every
-released contact ``j`` in ``Z \\ S``; it is **consistent** when, in the mode it defines,
+``|w_j| |v| + |s_j'|``), so contacts stopping at one instant are resolved together.
+Every other contact keeps slipping in ``sign(g_j')``. A stuck contact whose force has
+just reached its limit while growing (a breakaway event, not a touch of the limit) may
+not stick again (as in the 1-DOF solver, it breaks away). The velocity is first
+projected (a rounding-level, minimum-norm correction) so that ``g_j' = 0`` exactly for
+``j`` in ``Z``. A choice is a stick set ``S`` of ``Z`` and a slip direction ``sigma_j``
+for every released contact ``j`` in ``Z \\ S``; it is **consistent** when, in the mode
+it defines (constraint forces and accelerations from the Lagrange-multiplier form of
+:meth:`~hbfric.timedomain.mdof.phases.PhaseSystem.constraint_force_of`),
 
-- every stuck contact holds: ``|f_j| < L_j``, or ``|f_j| <= L_j`` with ``|f_j|``
-  decreasing (``f_j f_j' < 0``), where ``L_j`` is
+- every stuck contact holds: ``|f_j| < L_j``, or ``|f_j| = L_j`` with ``|f_j|``
+  decreasing (``f_j f_j' < 0``, from the mode's closed form), where ``L_j`` is
   :func:`~hbfric.timedomain.mdof.phases.stick_limit` (``mu_s N`` up to 8 ulp);
 - every released contact moves off in its direction: ``q = sigma_j g_j'`` grows from
-  0 (``sigma_j g_j'' > 0``, or ``g_j''`` zero at rounding level and
-  ``sigma_j g_j''' > 0``, the test of :func:`hbfric.timedomain.roots.first_zero`).
+  0 (``sigma_j g_j'' > 0``; with ``g_j''`` at rounding level, the Taylor test of
+  :func:`hbfric.timedomain.roots.first_zero` on the closed form).
 
 The search tries, in this deterministic order, and takes the first consistent choice:
 first every stick set with the *natural* directions ``sigma_j = sign(f_j^Z)`` (the
@@ -34,17 +36,20 @@ contact slips the way its net force pushes it), stick sets by decreasing size (a
 contact sticks if it can), sets of one size in lexicographic order of contact indices;
 then the same sets with every other sign vector (lexicographic, ``+1`` first). At most
 :attr:`SwitchingOptions.max_mode_candidates` choices are tried; if none is consistent
-the motion is refused with :class:`~hbfric.errors.SolverError` ``"no_consistent_mode"``
-(it does not happen for one contact: the seed's rule, slip in ``-h`` when
-``|h| >= mu_s N``, is always consistent). With one contact this is exactly the rule of
-:func:`hbfric.timedomain.driver.decide`.
+the motion is refused with :class:`~hbfric.errors.SolverError` ``"no_consistent_mode"``.
+With one contact this is the rule of :func:`hbfric.timedomain.driver.decide` (stick if
+``|h| < mu_s N``, else slip the way the holding force pushes), which with
+``mu_s > mu_k`` is always consistent.
 
-Several contacts changing at once are several events at one instant, separated by
-zero-length segments. The **Zeno guard**: more than
-:attr:`SwitchingOptions.zeno_events` events within
-:attr:`SwitchingOptions.zeno_window_periods` of the shortest period of the structure and
-track raise ``SolverError("zeno")``; more than :attr:`SwitchingOptions.max_events` in
-all raise ``"max_events"``. Every loop is bounded.
+**Events.** One :class:`ContactSwitch` per contact whose phase changes at an event, and
+one ``REVERSAL`` for a stopped contact that slips on the same way (a touch of
+``g' = 0``). Contacts that the rounding of their closed forms puts a few ulp apart
+give several events at (nearly) one instant, separated by zero-length segments. The
+**Zeno guard**: more than :attr:`SwitchingOptions.zeno_events` events within
+:attr:`SwitchingOptions.zeno_window_periods` of the shortest period of the structure
+(all contacts slipping) and of the track raise ``SolverError("zeno")``; more than
+:attr:`SwitchingOptions.max_events` in all raise ``"max_events"``. Every loop is
+bounded.
 """
 
 from __future__ import annotations
