@@ -1,0 +1,675 @@
+"""The independent ``solve_ivp`` path of the N-DOF stick/slip motion: the cross-check of
+the closed-form phases.
+
+It integrates the model of :mod:`hbfric.structure.system` numerically, phase by phase,
+from its equations alone (no eigen-decomposition, no closed form)::
+
+    M x'' + C x' + K x = p(t) - W f,         g_j = w_j^T x - s_j(t),  s_j = e_j eta(t - d_j)
+    p(t) = sum_i b_i (k_i eta(t - d_i) + c_i eta'(t - d_i)) - M r eta''(t)
+
+with ``C`` and ``K`` the assembled matrices (:attr:`Structure.damping`,
+:attr:`Structure.stiffness`) and ``p``, ``s`` evaluated from the track in the time domain
+(:meth:`hbfric.model.Track.displacement`), not from :class:`~hbfric.structure.Forcing`.
+
+**One mode** (a :class:`~hbfric.solution.Phase` per contact): the slipping contacts
+``j`` carry ``f_j = sigma_j mu_k_j N_j`` (``sigma_j = +-1``); the stuck set ``S`` holds
+``g_S'' = 0`` by its constraint forces ``f_S``, the Lagrange multipliers of::
+
+    [ M     W_S ] [ x'' ]   [ p(t) - C x' - K x - sum_{j slip} w_j sigma_j mu_k_j N_j ]
+    [ W_S^T  0  ] [ f_S ] = [ s_S''(t)                                                ]
+
+(``W_S`` of full column rank; the block matrix is inverted once per mode). The first
+order system ``(x, x')' = (x', x'')`` is integrated with DOP853 (default ``rtol =
+1e-12``, ``atol = rtol`` times the displacement and velocity scales of the structure,
+:class:`IvpOptions`), the step capped at a fraction of the shortest period of the
+motion so that the step-wise sign test of the event functions does not jump over an
+excursion longer than a step (there is no certificate, unlike the closed form). At the
+start of a stuck phase the velocity is projected (in the metric of ``M``) onto
+``W_S^T x' = s_S'(t)``, which the event location satisfies only to its tolerance.
+
+**Events** (terminal, falling zero crossings):
+
+* slip -> (stick or reversal) of contact ``j``: ``sigma_j g_j' = 0``;
+* breakaway of stuck contact ``j``: ``mu_s_j N_j - f_j = 0`` or ``mu_s_j N_j + f_j = 0``.
+
+**The mode after an event** (:func:`resolve_mode`): contacts with ``g_j' != 0`` keep
+slipping in ``sign(g_j')``; the *candidates* (the contact whose slip just ended and the
+stuck ones) get a stick set ``S`` and release directions ``sigma_R`` by
+complementarity: every ``j`` in ``S`` has ``|f_j| < mu_s_j N_j`` (or ``=`` with ``|f_j|``
+decreasing), every released ``j`` accelerates in its slip direction, ``sigma_j g_j'' >
+0`` (or ``g_j'' = 0`` with ``sigma_j g_j''' > 0``). Among the consistent choices the
+largest stick set wins (a contact sticks whenever it can, as in the 1-DOF rule); ties go
+to the smaller contact indices, then to the release directions of the forces the
+contacts would need to stay stuck together. An event that leaves a contact in its
+phase (none by construction) is not recorded. More than :data:`MAX_SAME_INSTANT`
+events at one instant stop the run (``"zeno"``).
+
+Public: :func:`simulate_structure_ivp` -> :class:`IvpTrajectory` (segments with their
+modes, events ``(t, contact, EventKind)``, dense evaluation), :class:`IvpOptions`,
+:func:`resolve_mode`.
+"""
+
+from __future__ import annotations
+
+import itertools
+import math
+from dataclasses import dataclass, field
+from typing import NamedTuple
+
+import numpy as np
+from scipy.integrate import solve_ivp
+
+from ...errors import SolverError, ValidationError
+from ...model import Track, finite_real
+from ...solution import EventKind, Phase
+from ...structure.system import Structure
+
+__all__ = [
+    "IvpEvent",
+    "IvpOptions",
+    "IvpSegment",
+    "IvpTrajectory",
+    "MAX_SAME_INSTANT",
+    "resolve_mode",
+    "simulate_structure_ivp",
+]
+
+#: more events than this at one instant: the switching does not resolve (Zeno)
+MAX_SAME_INSTANT = 16
+
+#: relative width of the stick/slip boundaries in :func:`resolve_mode`: a force within
+#: this fraction of ``mu_s N`` (or an acceleration within this fraction of the one
+#: ``mu_s N`` gives the contact) is *on* the boundary and decided by its rate; the
+#: event location and DOP853 at ``rtol = 1e-12`` put the state within ~1e-12 of it
+BOUNDARY_REL = 1e-9
+
+
+# ----------------------------------------------------------------------------------
+# options and results
+# ----------------------------------------------------------------------------------
+@dataclass(frozen=True)
+class IvpOptions:
+    """Options of :func:`simulate_structure_ivp`.
+
+    Attributes
+    ----------
+    rtol : float
+        Relative tolerance of DOP853, in ``[1e-13, 1e-3]``.
+    atol_scale : float or None
+        Absolute tolerance on the displacements as a fraction of the displacement
+        scale ``z = max_j mu_s_j N_j / lambda_min(K)`` plus the track's amplitude (m);
+        the velocities get it times ``omega_max``. Default: ``rtol``.
+    max_step_fraction : float
+        Largest step as a fraction of the shortest period ``2 pi / omega_max`` (the
+        highest natural frequency with every contact slipping, or of the track), in
+        ``(0, 1]``: it bounds how short an excursion of an event function may be
+        before the sign test could miss it.
+    max_events : int
+        Stop with :class:`~hbfric.errors.SolverError` (``"max_events"``) beyond this.
+    """
+
+    rtol: float = 1e-12
+    atol_scale: float | None = None
+    max_step_fraction: float = 1.0 / 32.0
+    max_events: int = 100_000
+
+    def __post_init__(self):
+        rtol = finite_real("rtol", self.rtol)
+        if not 1e-13 <= rtol <= 1e-3:
+            raise ValidationError("rtol", rtol, "must lie in [1e-13, 1e-3]")
+        object.__setattr__(self, "rtol", rtol)
+        if self.atol_scale is not None:
+            a = finite_real("atol_scale", self.atol_scale)
+            if not a > 0:
+                raise ValidationError("atol_scale", a, "must be > 0")
+            object.__setattr__(self, "atol_scale", a)
+        f = finite_real("max_step_fraction", self.max_step_fraction)
+        if not 0 < f <= 1:
+            raise ValidationError("max_step_fraction", f, "must lie in (0, 1]")
+        object.__setattr__(self, "max_step_fraction", f)
+        if isinstance(self.max_events, bool) or int(self.max_events) != self.max_events or self.max_events < 1:
+            raise ValidationError("max_events", self.max_events, "must be an integer >= 1")
+        object.__setattr__(self, "max_events", int(self.max_events))
+
+
+class IvpSegment(NamedTuple):
+    """One phase of the motion: ``mode`` (a :class:`Phase` per contact) on ``[t0, t1]``
+    (s) from the state ``x0`` (m), ``v0`` (m/s)."""
+
+    mode: tuple
+    t0: float
+    t1: float
+    x0: np.ndarray
+    v0: np.ndarray
+
+
+class IvpEvent(NamedTuple):
+    """A switching event: time (s), contact index, kind."""
+
+    t: float
+    contact: int
+    kind: EventKind
+
+
+@dataclass(frozen=True)
+class IvpTrajectory:
+    """A span simulated by :func:`simulate_structure_ivp`.
+
+    Attributes
+    ----------
+    structure, track : the inputs
+    t0, t_end : float
+        The span (s).
+    segments : tuple of IvpSegment
+        In time order; a span that ends on an event closes with a zero-length segment
+        of the new mode.
+    events : tuple of IvpEvent
+        In time order (several at one instant in contact order).
+    final_x, final_v : ndarray
+        State at ``t_end``.
+    final_mode : tuple of Phase
+    n_rhs : int
+        Right-hand-side evaluations of all phases.
+    """
+
+    structure: Structure
+    track: Track
+    t0: float
+    t_end: float
+    segments: tuple
+    events: tuple
+    final_x: np.ndarray
+    final_v: np.ndarray
+    final_mode: tuple
+    n_rhs: int
+    _dense: tuple = field(repr=False, default=())
+    _model: object = field(repr=False, default=None)
+
+    @property
+    def n_events(self) -> int:
+        return len(self.events)
+
+    @property
+    def event_times(self) -> np.ndarray:
+        return np.array([e.t for e in self.events], dtype=float)
+
+    def segment_index(self, t) -> np.ndarray:
+        """Index of the segment holding each time (the earlier one at an event)."""
+        t = np.asarray(t, dtype=float)
+        tol = 1e-12 * max(1.0, abs(self.t0), abs(self.t_end))
+        if np.any(t < self.t0 - tol) or np.any(t > self.t_end + tol):
+            raise ValidationError("t", "outside", f"must lie in [{self.t0}, {self.t_end}] s")
+        t1 = np.array([s.t1 for s in self.segments])
+        return np.clip(np.searchsorted(t1, t, side="left"), 0, len(self.segments) - 1)
+
+    def evaluate(self, t) -> dict:
+        """Dense output at times ``t`` (s, array of ``K`` times): a dict of arrays
+
+        ``x``, ``v``, ``a`` (K, n): ``x, x', x''`` (m, m/s, m/s^2);
+        ``g``, ``gdot`` (K, m): ``g_j`` and ``g_j'``; ``f`` (K, m): contact forces (N);
+        ``mode`` (K, m): the :class:`Phase` values of the segment holding each time.
+        """
+        t = np.atleast_1d(np.asarray(t, dtype=float))
+        idx = self.segment_index(t)
+        n, m = self.structure.n_dofs, self.structure.n_contacts
+        out = {key: np.empty((t.size, size)) for key, size in
+               (("x", n), ("v", n), ("a", n), ("g", m), ("gdot", m), ("f", m))}
+        out["mode"] = np.empty((t.size, m), dtype=int)
+        for i in sorted(set(idx.tolist())):
+            sel = idx == i
+            ts = t[sel]
+            seg = self.segments[i]
+            dense = self._dense[i]
+            if dense is None:  # zero-length segment: its start state
+                y = np.concatenate([seg.x0, seg.v0])[:, None] * np.ones(ts.size)
+            else:
+                y = dense(ts)
+            x, v = y[:n], y[n:]
+            mm = self._model.mode(seg.mode)
+            a, f = mm.accel_force(ts, x, v)
+            out["x"][sel], out["v"][sel], out["a"][sel], out["f"][sel] = x.T, v.T, a.T, f.T
+            s0, s1 = self._model.contact_input(ts, 0), self._model.contact_input(ts, 1)
+            out["g"][sel] = (self._model.WT @ x).T - s0.T
+            out["gdot"][sel] = (self._model.WT @ v).T - s1.T
+            out["mode"][sel] = np.array([int(p) for p in seg.mode])
+        return out
+
+
+# ----------------------------------------------------------------------------------
+# the model in the time domain
+# ----------------------------------------------------------------------------------
+class _Model:
+    """The structure's equations evaluated from the track in the time domain."""
+
+    def __init__(self, structure: Structure, track: Track):
+        self.structure, self.track = structure, track
+        self.M = np.asarray(structure.M, float)
+        self.C = np.asarray(structure.damping, float)
+        self.K = np.asarray(structure.stiffness, float)
+        self.W = np.asarray(structure.W, float)
+        self.WT = self.W.T.copy()
+        self.n, self.m = structure.n_dofs, structure.n_contacts
+        self.kinetic = structure.kinetic_friction
+        self.static = structure.static_friction
+        self.flat = track.is_flat
+        # load terms: (b_i k_i, b_i c_i, d_i) per input, the inertial vector M r
+        self.inputs = [(np.asarray(it.b) * it.k, np.asarray(it.b) * it.c, it.delay_s) for it in structure.inputs]
+        r = structure.inertial
+        self.Mr = None if r is None or not any(r) else self.M @ np.asarray(r)
+        self.gains = np.array([c.track_gain for c in structure.contacts])
+        self.delays = np.array([c.delay_s for c in structure.contacts])
+        self._modes = {}
+
+    def eta(self, t, d: int):
+        return self.track.displacement(t, d)
+
+    def load(self, t, d: int = 0):
+        """``d^d p / dt^d`` at time(s) ``t``: shape (n,) for a float, (n, K) for an array."""
+        scalar = isinstance(t, float)
+        tt = t if scalar else np.asarray(t, float)
+        shape = (self.n,) if scalar else (self.n, tt.size)
+        p = np.zeros(shape)
+        if self.flat:
+            return p
+        for bk, bc, delay in self.inputs:
+            p += np.multiply.outer(bk, self.eta(tt - delay, d)) if not scalar else bk * self.eta(tt - delay, d)
+            if bc.any():
+                p += np.multiply.outer(bc, self.eta(tt - delay, d + 1)) if not scalar else bc * self.eta(tt - delay, d + 1)
+        if self.Mr is not None:
+            p -= np.multiply.outer(self.Mr, self.eta(tt, d + 2)) if not scalar else self.Mr * self.eta(tt, d + 2)
+        return p
+
+    def contact_input(self, t, d: int, which=None):
+        """``d^d s_j / dt^d`` for the contacts ``which`` (all by default)."""
+        idx = range(self.m) if which is None else which
+        scalar = isinstance(t, float)
+        if scalar:
+            return np.array([self.gains[j] * self.eta(t - self.delays[j], d) if self.gains[j] and not self.flat
+                             else 0.0 for j in idx])
+        tt = np.asarray(t, float)
+        rows = [self.gains[j] * self.eta(tt - self.delays[j], d) if self.gains[j] and not self.flat
+                else np.zeros(tt.size) for j in idx]
+        return np.array(rows).reshape(len(rows), tt.size)
+
+    def mode(self, mode: tuple) -> "_Mode":
+        mode = tuple(Phase(int(p)) for p in mode)
+        if mode not in self._modes:
+            self._modes[mode] = _Mode(self, mode)
+        return self._modes[mode]
+
+
+class _Mode:
+    """The equations of one mode: the block system solved once for its inverse."""
+
+    def __init__(self, model: _Model, mode: tuple):
+        self.model, self.mode = model, mode
+        n = model.n
+        self.stuck = [j for j, p in enumerate(mode) if p == Phase.STICK]
+        self.slipping = [j for j, p in enumerate(mode) if p != Phase.STICK]
+        sigma = np.array([int(p) for p in mode], float)
+        # constant load of the slipping contacts' kinetic friction
+        self.q = -model.W @ (sigma * model.kinetic)
+        ns = len(self.stuck)
+        WS = model.W[:, self.stuck]
+        self.WS = WS
+        if ns and np.linalg.matrix_rank(WS) < ns:
+            raise _Singular(self.stuck)
+        A = np.block([[model.M, WS], [WS.T, np.zeros((ns, ns))]])
+        Ai = np.linalg.inv(A)
+        self.P11, self.P12 = Ai[:n, :n], Ai[:n, n:]
+        self.P21, self.P22 = Ai[n:, :n], Ai[n:, n:]
+        # the velocity projection onto W_S^T v = s_S' in the metric of M
+        if ns:
+            Minv_WS = np.linalg.solve(model.M, WS)
+            self._proj = Minv_WS @ np.linalg.inv(WS.T @ Minv_WS)
+        self.n_rhs = 0
+
+    def rhs_force(self, t, x, v):
+        md = self.model
+        r = md.load(t) - md.C @ v - md.K @ x
+        return r + (self.q if r.ndim == 1 else self.q[:, None])
+
+    def accel_force(self, t, x, v):
+        """``x''`` and every contact force at ``(t, x, v)`` (arrays over time allowed)."""
+        md = self.model
+        t = np.asarray(t, float)
+        scalar = t.ndim == 0
+        tt = float(t) if scalar else t
+        r = self.rhs_force(tt, x, v)
+        f = np.multiply.outer(np.array([int(p) for p in self.mode], float) * md.kinetic,
+                              np.ones(()) if scalar else np.ones(t.size))
+        if self.stuck:
+            s2 = md.contact_input(tt, 2, self.stuck)
+            a = self.P11 @ r + self.P12 @ s2
+            f[self.stuck] = self.P21 @ r + self.P22 @ s2
+        else:
+            a = self.P11 @ r
+        return a, f
+
+    def rates(self, t: float, x, v):
+        """``x''``, ``x'''``, every contact force and its rate at one instant (stuck
+        forces from the differentiated block system, slip forces constant)."""
+        md = self.model
+        a, f = self.accel_force(t, x, v)
+        r1 = md.load(t, 1) - md.C @ a - md.K @ v
+        fdot = np.zeros(md.m)
+        if self.stuck:
+            s3 = md.contact_input(t, 3, self.stuck)
+            j = self.P11 @ r1 + self.P12 @ s3
+            fdot[self.stuck] = self.P21 @ r1 + self.P22 @ s3
+        else:
+            j = self.P11 @ r1
+        return a, j, f, fdot
+
+    def project(self, t: float, v):
+        if not self.stuck:
+            return v
+        res = self.WS.T @ v - self.model.contact_input(t, 1, self.stuck)
+        return v - self._proj @ res
+
+    def fun(self, t, y):
+        n = self.model.n
+        x, v = y[:n], y[n:]
+        a, _ = self.accel_force(t, x, v)
+        return np.concatenate([v, a])
+
+
+class _Singular(Exception):
+    """The stuck contacts' directions are linearly dependent."""
+
+    def __init__(self, stuck):
+        self.stuck = stuck
+
+
+# ----------------------------------------------------------------------------------
+# the decision at an event
+# ----------------------------------------------------------------------------------
+def resolve_mode(n_contacts: int, moving: dict, candidates, evaluate, static_limit, accel_scale) -> tuple:
+    """The mode entered at an instant, by complementarity (module docstring).
+
+    Parameters
+    ----------
+    n_contacts : int
+    moving : dict
+        ``{j: Phase}`` of the contacts that keep slipping (``g_j' != 0``).
+    candidates : sequence of int
+        The contacts with ``g_j' = 0`` whose phase is to be decided.
+    evaluate : callable
+        ``evaluate(mode) -> (gdd, gddd, f, fdot)`` at the instant for a full mode:
+        ``g''`` and ``g'''`` of every contact (m/s^2, m/s^3), its force and force rate
+        (N, N/s); may raise for a stick set with dependent directions (skipped).
+    static_limit : array (m,)
+        ``mu_s_j N_j`` (N).
+    accel_scale : array (m,)
+        The ``g_j''`` that ``mu_s_j N_j`` alone gives (m/s^2), the scale of the
+        boundary test on the accelerations.
+
+    Returns
+    -------
+    tuple of Phase
+
+    Raises
+    ------
+    SolverError
+        ``"switching"`` when no choice is consistent.
+    """
+    cand = sorted(candidates)
+    base = [moving.get(j, Phase.STICK) for j in range(n_contacts)]
+
+    def stick_ok(j, f, fd):
+        lim = static_limit[j]
+        if abs(f[j]) < lim * (1.0 - BOUNDARY_REL):
+            return True
+        return abs(f[j]) <= lim * (1.0 + BOUNDARY_REL) and f[j] * fd[j] < 0.0
+
+    def release_ok(j, sigma, gdd, gddd):
+        tol = BOUNDARY_REL * accel_scale[j]
+        if sigma * gdd[j] > tol:
+            return True
+        return abs(gdd[j]) <= tol and sigma * gddd[j] > 0.0
+
+    # preferred release directions: those of the forces that would hold all candidates
+    pref = {j: 1 for j in cand}
+    try:
+        _, _, f_all, _ = evaluate(tuple(base))
+        pref = {j: (1 if f_all[j] >= 0 else -1) for j in cand}
+    except _Singular:
+        pass
+    for size in range(len(cand), -1, -1):
+        for S in itertools.combinations(cand, size):
+            R = [j for j in cand if j not in S]
+            # release directions ordered by how many differ from the preferred ones
+            choices = sorted(itertools.product((1, -1), repeat=len(R)),
+                             key=lambda sg: sum(s != pref[j] for s, j in zip(sg, R)))
+            for signs in choices:
+                mode = list(base)
+                for j, s in zip(R, signs):
+                    mode[j] = Phase(s)
+                mode = tuple(mode)
+                try:
+                    gdd, gddd, f, fd = evaluate(mode)
+                except _Singular:
+                    break
+                if all(stick_ok(j, f, fd) for j in S) and \
+                        all(release_ok(j, s, gdd, gddd) for j, s in zip(R, signs)):
+                    return mode
+    raise SolverError("switching", f"no stick set of the contacts {cand} is consistent (complementarity)")
+
+
+# ----------------------------------------------------------------------------------
+# the integrator
+# ----------------------------------------------------------------------------------
+def _scales(structure: Structure, track: Track):
+    """Displacement scale (m) and the highest angular frequency (rad/s)."""
+    K = np.asarray(structure.stiffness)
+    kmin = float(np.linalg.eigvalsh(K)[0])
+    z = float(np.max(structure.static_friction)) / kmin
+    z += track.max_displacement(0) if not track.is_flat else 0.0
+    w = [2.0 * math.pi * float(structure.natural_frequencies_hz[-1])]
+    w += [c.omega for c in track.components]
+    return z, max(w)
+
+
+def simulate_structure_ivp(structure: Structure, track: Track, t_end: float, *, t0: float = 0.0,
+                           x0=None, v0=None, mode0=None, options: IvpOptions | None = None) -> IvpTrajectory:
+    """Integrate the stick/slip motion of ``structure`` under ``track`` with ``solve_ivp``
+    (DOP853) and event functions, from ``(x0, v0)`` at ``t0`` to ``t_end`` (module
+    docstring).
+
+    Parameters
+    ----------
+    structure : Structure
+    track : Track
+        Flat for free vibration.
+    t_end : float
+        End of the span (s), > ``t0``.
+    t0 : float
+        Start (s).
+    x0, v0 : array (n,), optional
+        Initial displacements (m) and velocities (m/s); zeros by default.
+    mode0 : sequence of Phase, optional
+        The initial mode; by default contacts with ``g_j' != 0`` slip in its sign and the
+        others are decided by :func:`resolve_mode`. A given stick must have ``g_j' = 0``.
+    options : IvpOptions, optional
+
+    Returns
+    -------
+    IvpTrajectory
+
+    Raises
+    ------
+    ValidationError
+        A bad input (the message names it).
+    SolverError
+        ``"integration"`` when ``solve_ivp`` fails, ``"switching"`` when no mode is
+        consistent, ``"singular"`` for stuck contacts with dependent directions,
+        ``"zeno"``, ``"max_events"``.
+    """
+    opts = options or IvpOptions()
+    if not isinstance(structure, Structure):
+        raise ValidationError("structure", structure, "must be a hbfric.structure.Structure")
+    if not isinstance(track, Track):
+        raise ValidationError("track", track, "must be a hbfric.Track")
+    if not isinstance(opts, IvpOptions):
+        raise ValidationError("options", opts, "must be an IvpOptions")
+    t0, t_end = float(finite_real("t0", t0)), float(finite_real("t_end", t_end))
+    if not t_end > t0:
+        raise ValidationError("t_end", t_end, f"must be > t0 = {t0!r} s")
+    n, m = structure.n_dofs, structure.n_contacts
+    x = _state("x0", x0, n)
+    v = _state("v0", v0, n)
+    model = _Model(structure, track)
+    z, w_max = _scales(structure, track)
+    atol_frac = opts.rtol if opts.atol_scale is None else opts.atol_scale
+    atol = np.concatenate([np.full(n, atol_frac * z), np.full(n, atol_frac * z * w_max)])
+    h_max = 2.0 * math.pi / w_max * opts.max_step_fraction
+    Minv = np.linalg.inv(model.M)
+    accel_scale = model.static * np.einsum("ij,jk,ki->i", model.WT, Minv, model.W)
+    v_tol = 1e-12 * z * w_max  # |g'| below this at the start counts as at rest
+
+    def evaluator(t, x, v):
+        def evaluate(mode):
+            mm = model.mode(mode)
+            vv = mm.project(t, v)
+            a, j, f, fd = mm.rates(t, x, vv)
+            gdd = model.WT @ a - model.contact_input(t, 2)
+            gddd = model.WT @ j - model.contact_input(t, 3)
+            return gdd, gddd, f, fd
+        return evaluate
+
+    def decide(t, x, v, moving, candidates):
+        return resolve_mode(m, moving, candidates, evaluator(t, x, v), model.static, accel_scale)
+
+    gdot0 = model.WT @ v - model.contact_input(t0, 1)
+    if mode0 is None:
+        moving = {j: Phase(1 if gdot0[j] > 0 else -1) for j in range(m) if abs(gdot0[j]) > v_tol}
+        mode = decide(t0, x, v, moving, [j for j in range(m) if j not in moving])
+    else:
+        try:
+            mode = tuple(Phase(int(p)) for p in mode0)
+        except (TypeError, ValueError):
+            raise ValidationError("mode0", mode0, "must be a sequence of Phase (-1, 0, +1)") from None
+        if len(mode) != m:
+            raise ValidationError("mode0", mode0, f"must have {m} entries (one per contact)")
+        for j, p in enumerate(mode):
+            if p == Phase.STICK and abs(gdot0[j]) > max(v_tol, 1e-9 * np.abs(v).max(initial=0.0)):
+                raise ValidationError("mode0", mode0, f"contact {j} is stuck but moves (g' = {gdot0[j]:.3g} m/s)")
+
+    segments, dense, events = [], [], []
+    n_rhs = 0
+    t = t0
+    same_instant = 0
+    while True:
+        try:
+            mm = model.mode(mode)
+        except _Singular as exc:
+            raise SolverError("singular", f"the stuck contacts {exc.stuck} have linearly dependent directions "
+                              f"at t = {t:.9g} s: their constraint forces are not unique") from None
+        v = mm.project(t, v)
+        evs, owners = _event_functions(mm, t)
+        sol = solve_ivp(mm.fun, (t, t_end), np.concatenate([x, v]), method="DOP853", rtol=opts.rtol,
+                        atol=atol, events=evs, dense_output=True, max_step=h_max)
+        if sol.status < 0:
+            raise SolverError("integration", f"solve_ivp failed at t = {t:.9g} s: {sol.message}",
+                              reached={"t": float(sol.t[-1])})
+        n_rhs += int(sol.nfev)
+        hits = [(float(te[0]), i) for i, te in enumerate(sol.t_events) if len(te)]
+        if not hits:
+            segments.append(IvpSegment(mode, t, t_end, x, v))
+            dense.append(sol.sol)
+            x, v = sol.y[:n, -1].copy(), sol.y[n:, -1].copy()
+            break
+        t_ev, i_ev = min(hits)
+        y_ev = sol.y_events[i_ev][0]
+        segments.append(IvpSegment(mode, t, t_ev, x, v))
+        dense.append(sol.sol)
+        x, v = y_ev[:n].copy(), y_ev[n:].copy()
+        trigger, kind = owners[i_ev]
+        # the contacts whose phase is decided now: the trigger and every stuck contact
+        moving = {j: mode[j] for j in range(m) if mode[j] != Phase.STICK and j != trigger}
+        new_mode = decide(t_ev, x, v, moving, [j for j in range(m) if j not in moving])
+        for j in range(m):
+            if new_mode[j] == mode[j]:
+                continue
+            if mode[j] == Phase.STICK:
+                k = EventKind.BREAKAWAY
+            elif new_mode[j] == Phase.STICK:
+                k = EventKind.STICK
+            else:
+                k = EventKind.REVERSAL
+            events.append(IvpEvent(t_ev, j, k))
+        if new_mode == mode:
+            raise SolverError("switching", f"the {kind} event of contact {trigger} at t = {t_ev:.12g} s "
+                              "leaves every contact in its phase")
+        same_instant = same_instant + 1 if t_ev - t <= 4.0 * np.finfo(float).eps * max(1.0, abs(t_ev)) else 0
+        if same_instant > MAX_SAME_INSTANT:
+            raise SolverError("zeno", f"{same_instant} phase changes at the same instant t = {t_ev:.17g} s: the "
+                              f"switching does not resolve; reached {len(events)} events",
+                              reached={"t": t_ev, "n_events": len(events)})
+        if len(events) > opts.max_events:
+            raise SolverError("max_events", f"more than {opts.max_events} events before t = {t_ev:.6g} s "
+                              f"(of {t0:.6g}..{t_end:.6g} s); raise the event budget (max_events)",
+                              reached={"t": t_ev, "n_events": len(events)})
+        mode, t = new_mode, t_ev
+        if t >= t_end:
+            segments.append(IvpSegment(mode, t, t_end, x, v))
+            dense.append(None)
+            break
+    return IvpTrajectory(structure, track, t0, t_end, tuple(segments), tuple(events), x, v, mode, n_rhs,
+                         tuple(dense), model)
+
+
+def _event_functions(mm: _Mode, start: float):
+    """The terminal event functions of a mode and, per function, ``(contact, kind)``.
+
+    Each is held positive at the phase's first instant, where it starts on zero (a
+    contact just released) or at rounding distance from it."""
+    md = mm.model
+    n = md.n
+    funcs, owners = [], []
+    for j in mm.slipping:
+        sigma = float(int(mm.mode[j]))
+        w = md.WT[j]
+
+        def g_slip(t, y, w=w, sigma=sigma, j=j):
+            if t <= start:
+                return 1.0
+            return sigma * (w @ y[n:] - md.contact_input(t, 1, (j,))[0])
+
+        funcs.append(g_slip)
+        owners.append((j, "slip end"))
+    for pos, j in enumerate(mm.stuck):
+        lim = md.static[j]
+        row_f = mm.P21[pos]
+        row_s = mm.P22[pos]
+
+        def force(t, y, row_f=row_f, row_s=row_s):
+            x, v = y[:n], y[n:]
+            r = mm.rhs_force(t, x, v)
+            return row_f @ r + row_s @ md.contact_input(t, 2, mm.stuck)
+
+        def g_hi(t, y, force=force, lim=lim):
+            return 1.0 if t <= start else lim - force(t, y)
+
+        def g_lo(t, y, force=force, lim=lim):
+            return 1.0 if t <= start else lim + force(t, y)
+
+        funcs += [g_hi, g_lo]
+        owners += [(j, "breakaway"), (j, "breakaway")]
+    for g in funcs:
+        g.terminal, g.direction = True, -1
+    return funcs, owners
+
+
+def _state(where: str, value, n: int) -> np.ndarray:
+    if value is None:
+        return np.zeros(n)
+    try:
+        arr = np.asarray(value, dtype=float).reshape(-1)
+    except (TypeError, ValueError):
+        raise ValidationError(where, value, "must be a vector of real numbers") from None
+    if arr.size != n:
+        raise ValidationError(where, list(arr), f"must have {n} entries (one per DOF)")
+    if not np.all(np.isfinite(arr)):
+        raise ValidationError(where, list(arr), "must be finite")
+    return arr.copy()
