@@ -33,15 +33,17 @@ start of a stuck phase the velocity is projected (in the metric of ``M``) onto
 * breakaway of stuck contact ``j``: ``mu_s_j N_j - f_j = 0`` or ``mu_s_j N_j + f_j = 0``.
 
 **The mode after an event** (:func:`resolve_mode`): contacts with ``g_j' != 0`` keep
-slipping in ``sign(g_j')``; the *candidates* (the contact whose slip just ended and the
-stuck ones) get a stick set ``S`` and release directions ``sigma_R`` by
+slipping in ``sign(g_j')``; the *candidates* (the contact whose event fired, the stuck
+ones, and the slipping ones that stop at the same instant: ``|g_j'|`` within the event
+location's tolerance while decelerating) get a stick set ``S`` and release directions
+``sigma_R`` by
 complementarity: every ``j`` in ``S`` has ``|f_j| < mu_s_j N_j`` (or ``=`` with ``|f_j|``
 decreasing), every released ``j`` accelerates in its slip direction, ``sigma_j g_j'' >
 0`` (or ``g_j'' = 0`` with ``sigma_j g_j''' > 0``). Among the consistent choices the
 largest stick set wins (a contact sticks whenever it can, as in the 1-DOF rule); ties go
 to the smaller contact indices, then to the release directions of the forces the
-contacts would need to stay stuck together. An event that leaves a contact in its
-phase (none by construction) is not recorded. More than :data:`MAX_SAME_INSTANT`
+contacts would need to stay stuck together. Only the contacts whose phase changes get
+an event (a grazing zero that changes nothing records none). More than :data:`MAX_SAME_INSTANT`
 events at one instant stop the run (``"zeno"``).
 
 Public: :func:`simulate_structure_ivp` -> :class:`IvpTrajectory` (segments with their
@@ -526,6 +528,7 @@ def simulate_structure_ivp(structure: Structure, track: Track, t_end: float, *, 
     Minv = np.linalg.inv(model.M)
     accel_scale = model.static * np.einsum("ij,jk,ki->i", model.WT, Minv, model.W)
     v_tol = 1e-12 * z * w_max  # |g'| below this at the start counts as at rest
+    v_same = 1e-10 * z * w_max  # |g'| below this at another's event: it stops too
 
     def evaluator(t, x, v):
         def evaluate(mode):
@@ -584,9 +587,15 @@ def simulate_structure_ivp(structure: Structure, track: Track, t_end: float, *, 
         segments.append(IvpSegment(mode, t, t_ev, x, v))
         dense.append(sol.sol)
         x, v = y_ev[:n].copy(), y_ev[n:].copy()
-        trigger, kind = owners[i_ev]
-        # the contacts whose phase is decided now: the trigger and every stuck contact
-        moving = {j: mode[j] for j in range(m) if mode[j] != Phase.STICK and j != trigger}
+        trigger = owners[i_ev]
+        # the contacts whose phase is decided now: the trigger, every stuck contact and
+        # every slipping one that stops at the same instant (g' at the event location's
+        # tolerance, decelerating)
+        a_ev, _ = mm.accel_force(t_ev, x, v)
+        gd = model.WT @ v - model.contact_input(t_ev, 1)
+        gdd = model.WT @ a_ev - model.contact_input(t_ev, 2)
+        moving = {j: mode[j] for j in range(m) if mode[j] != Phase.STICK and j != trigger
+                  and not (abs(gd[j]) <= v_same and int(mode[j]) * gdd[j] <= 0.0)}
         new_mode = decide(t_ev, x, v, moving, [j for j in range(m) if j not in moving])
         for j in range(m):
             if new_mode[j] == mode[j]:
@@ -598,9 +607,6 @@ def simulate_structure_ivp(structure: Structure, track: Track, t_end: float, *, 
             else:
                 k = EventKind.REVERSAL
             events.append(IvpEvent(t_ev, j, k))
-        if new_mode == mode:
-            raise SolverError("switching", f"the {kind} event of contact {trigger} at t = {t_ev:.12g} s "
-                              "leaves every contact in its phase")
         same_instant = same_instant + 1 if t_ev - t <= 4.0 * np.finfo(float).eps * max(1.0, abs(t_ev)) else 0
         if same_instant > MAX_SAME_INSTANT:
             raise SolverError("zeno", f"{same_instant} phase changes at the same instant t = {t_ev:.17g} s: the "
@@ -620,7 +626,7 @@ def simulate_structure_ivp(structure: Structure, track: Track, t_end: float, *, 
 
 
 def _event_functions(mm: _Mode, start: float):
-    """The terminal event functions of a mode and, per function, ``(contact, kind)``.
+    """The terminal event functions of a mode and, per function, its contact.
 
     Each is held positive at the phase's first instant, where it starts on zero (a
     contact just released) or at rounding distance from it."""
@@ -637,7 +643,7 @@ def _event_functions(mm: _Mode, start: float):
             return sigma * (w @ y[n:] - md.contact_input(t, 1, (j,))[0])
 
         funcs.append(g_slip)
-        owners.append((j, "slip end"))
+        owners.append(j)
     for pos, j in enumerate(mm.stuck):
         lim = md.static[j]
         row_f = mm.P21[pos]
@@ -655,7 +661,7 @@ def _event_functions(mm: _Mode, start: float):
             return 1.0 if t <= start else lim + force(t, y)
 
         funcs += [g_hi, g_lo]
-        owners += [(j, "breakaway"), (j, "breakaway")]
+        owners += [j, j]
     for g in funcs:
         g.terminal, g.direction = True, -1
     return funcs, owners
