@@ -261,6 +261,44 @@ class _Model:
         self.gains = np.array([c.track_gain for c in structure.contacts])
         self.delays = np.array([c.delay_s for c in structure.contacts])
         self._modes = {}
+        self._trig_coefficients()
+
+    def _trig_coefficients(self):
+        """``p(t)``, ``s'(t)`` and ``s''(t)`` as ``A sin(theta(t)) + B cos(theta(t))``,
+        ``theta_k = w_k t + phi_k`` per track component (the inner loop of the
+        integration; :meth:`load` and :meth:`contact_input` are the direct sums).
+
+        With ``eta_k(t - d) = a_k sin(theta_k - w_k d)`` expanded by the angle-difference
+        formula: ``b k eta_k(t - d)`` adds ``b k a (cos(w d), -sin(w d))`` to the
+        (sin, cos) coefficients, ``b c eta_k'(t - d)`` adds ``b c a w (sin(w d), cos(w d))``,
+        ``-M r eta_k''(t)`` adds ``(M r a w^2, 0)``; ``e eta_k^(n)(t - d)`` likewise."""
+        comps = self.track.components
+        K = len(comps)
+        self.omega = np.array([c.omega for c in comps], float)
+        self.phi = np.array([c.phase_rad for c in comps], float)
+        self.p_sin, self.p_cos = np.zeros((self.n, K)), np.zeros((self.n, K))
+        self.s1_sin, self.s1_cos = np.zeros((self.m, K)), np.zeros((self.m, K))
+        self.s2_sin, self.s2_cos = np.zeros((self.m, K)), np.zeros((self.m, K))
+        for k, c in enumerate(comps):
+            a, w = c.amp_m, c.omega
+            for bk, bc, d in self.inputs:
+                cd, sd = math.cos(w * d), math.sin(w * d)
+                self.p_sin[:, k] += a * (bk * cd + bc * w * sd)
+                self.p_cos[:, k] += a * (-bk * sd + bc * w * cd)
+            if self.Mr is not None:
+                self.p_sin[:, k] += self.Mr * a * w * w
+            for j in range(self.m):
+                e, d = self.gains[j], self.delays[j]
+                cd, sd = math.cos(w * d), math.sin(w * d)
+                # eta' = a w cos(theta - w d), eta'' = -a w^2 sin(theta - w d)
+                self.s1_sin[j, k] = e * a * w * sd
+                self.s1_cos[j, k] = e * a * w * cd
+                self.s2_sin[j, k] = -e * a * w * w * cd
+                self.s2_cos[j, k] = e * a * w * w * sd
+
+    def trig(self, t: float):
+        th = self.omega * t + self.phi
+        return np.sin(th), np.cos(th)
 
     def eta(self, t, d: int):
         return self.track.displacement(t, d)
@@ -324,7 +362,16 @@ class _Mode:
         if ns:
             Minv_WS = np.linalg.solve(model.M, WS)
             self._proj = Minv_WS @ np.linalg.inv(WS.T @ Minv_WS)
-        self.n_rhs = 0
+        # the inner loop: x'' = Ax x + Av v + a0 + As sin(theta) + Ac cos(theta), and
+        # likewise the stuck forces (rows Fx, Fv, f0, Fs, Fc)
+        P11, P12 = self.P11, self.P12
+        self.Ax, self.Av, self.a0 = -P11 @ model.K, -P11 @ model.C, P11 @ self.q
+        self.As = P11 @ model.p_sin + P12 @ model.s2_sin[self.stuck]
+        self.Ac = P11 @ model.p_cos + P12 @ model.s2_cos[self.stuck]
+        P21, P22 = self.P21, self.P22
+        self.Fx, self.Fv, self.f0 = -P21 @ model.K, -P21 @ model.C, P21 @ self.q
+        self.Fs = P21 @ model.p_sin + P22 @ model.s2_sin[self.stuck]
+        self.Fc = P21 @ model.p_cos + P22 @ model.s2_cos[self.stuck]
 
     def rhs_force(self, t, x, v):
         md = self.model
@@ -372,8 +419,16 @@ class _Mode:
     def fun(self, t, y):
         n = self.model.n
         x, v = y[:n], y[n:]
-        a, _ = self.accel_force(t, x, v)
+        sn, cs = self.model.trig(t)
+        a = self.Ax @ x + self.Av @ v + self.a0 + self.As @ sn + self.Ac @ cs
         return np.concatenate([v, a])
+
+    def stuck_force(self, t, y, pos: int) -> float:
+        """The constraint force of the ``pos``-th stuck contact (N), inner-loop form."""
+        n = self.model.n
+        sn, cs = self.model.trig(t)
+        return float(self.Fx[pos] @ y[:n] + self.Fv[pos] @ y[n:] + self.f0[pos] + self.Fs[pos] @ sn
+                     + self.Fc[pos] @ cs)
 
 
 class _Singular(Exception):
@@ -635,30 +690,24 @@ def _event_functions(mm: _Mode, start: float):
     funcs, owners = [], []
     for j in mm.slipping:
         sigma = float(int(mm.mode[j]))
-        w = md.WT[j]
+        w, s1s, s1c = md.WT[j], md.s1_sin[j], md.s1_cos[j]
 
-        def g_slip(t, y, w=w, sigma=sigma, j=j):
+        def g_slip(t, y, w=w, sigma=sigma, s1s=s1s, s1c=s1c):
             if t <= start:
                 return 1.0
-            return sigma * (w @ y[n:] - md.contact_input(t, 1, (j,))[0])
+            sn, cs = md.trig(t)
+            return sigma * (w @ y[n:] - s1s @ sn - s1c @ cs)
 
         funcs.append(g_slip)
         owners.append(j)
     for pos, j in enumerate(mm.stuck):
         lim = md.static[j]
-        row_f = mm.P21[pos]
-        row_s = mm.P22[pos]
 
-        def force(t, y, row_f=row_f, row_s=row_s):
-            x, v = y[:n], y[n:]
-            r = mm.rhs_force(t, x, v)
-            return row_f @ r + row_s @ md.contact_input(t, 2, mm.stuck)
+        def g_hi(t, y, pos=pos, lim=lim):
+            return 1.0 if t <= start else lim - mm.stuck_force(t, y, pos)
 
-        def g_hi(t, y, force=force, lim=lim):
-            return 1.0 if t <= start else lim - force(t, y)
-
-        def g_lo(t, y, force=force, lim=lim):
-            return 1.0 if t <= start else lim + force(t, y)
+        def g_lo(t, y, pos=pos, lim=lim):
+            return 1.0 if t <= start else lim + mm.stuck_force(t, y, pos)
 
         funcs += [g_hi, g_lo]
         owners += [j, j]
