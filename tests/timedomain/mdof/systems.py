@@ -175,3 +175,12 @@ CASES = {
     "delayed-inputs": Case(pitch_bounce(), Track((Harmonic(2.5e-3, 4.0), Harmonic(1e-3, 11.0, 0.3))), 1.0),
     "y25-2dof-stick-slip": Case(y25_2dof(), Track.harmonic(566e-6, 6.0), 1.0),
 }
+
+
+def ivp_run(name: str):
+    """The ``solve_ivp`` run of the battery case ``name`` (for the session memo
+    ``solved(ivp_run, name)`` of tests/conftest.py)."""
+    from hbfric.timedomain.mdof.ivp import simulate_structure_ivp
+
+    c = CASES[name]
+    return simulate_structure_ivp(c.structure, c.track, c.t_end, x0=c.x0, v0=c.v0)

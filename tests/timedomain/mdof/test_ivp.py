@@ -28,7 +28,7 @@ from hbfric.structure import Contact, Receptance, Structure
 from hbfric.timedomain import simulate
 from hbfric.timedomain.mdof.ivp import IvpOptions, resolve_mode, simulate_structure_ivp
 
-from .systems import CASES, damped_nonproportional, decoupled_copies, two_mass_between
+from .systems import CASES, damped_nonproportional, decoupled_copies, ivp_run, two_mass_between
 
 Y25 = hbfric.preset("y25-empty")
 REL = 1e-9
@@ -174,17 +174,18 @@ def test_free_decay_of_a_linear_two_dof():
 
 
 @pytest.mark.parametrize("name", sorted(CASES))
-def test_model_identities_along_the_battery(name):
+def test_model_identities_along_the_battery(name, solved):
     """On every battery system: stuck contacts keep ``g' = 0`` with ``|f| <= mu_s N``,
     slipping ones carry ``f = sigma mu_k N`` and move in ``sigma``; the equation of
     motion holds with these forces; the events alternate consistently per contact."""
     case = CASES[name]
     st = case.structure
-    got = simulate_structure_ivp(st, case.track, case.t_end, x0=case.x0, v0=case.v0)
+    got = solved(ivp_run, name)
     assert len(got.events) >= 10
-    # every contact both sticks and slips on the span in all but the pure-slip contacts
     ts = np.concatenate([np.linspace(s.t0, s.t1, 7)[1:-1] for s in got.segments if s.t1 > s.t0])
     a = got.evaluate(ts)
+    # the systems are chosen so that every contact both sticks and slips on the span
+    assert np.all(np.any(a["mode"] == 0, axis=0)) and np.all(np.any(a["mode"] != 0, axis=0))
     vs = np.max(np.abs(a["gdot"])) + 1e-300
     stuck = a["mode"] == 0
     assert np.max(np.abs(a["gdot"][stuck]), initial=0.0) < 1e-9 * vs

@@ -39,10 +39,9 @@ import numpy as np
 import pytest
 
 from hbfric.solution import EventKind
-from hbfric.timedomain.mdof.ivp import simulate_structure_ivp
 from hbfric.timedomain.mdof.phases import phase_system
 
-from .systems import CASES
+from .systems import CASES, ivp_run
 
 REL = 1e-9
 
@@ -52,17 +51,9 @@ def _period_min(structure, track) -> float:
     return 2 * math.pi / max(w)
 
 
-@pytest.fixture(scope="module")
-def ivp_runs():
-    runs = {}
-
-    def get(name):
-        if name not in runs:
-            c = CASES[name]
-            runs[name] = simulate_structure_ivp(c.structure, c.track, c.t_end, x0=c.x0, v0=c.v0)
-        return runs[name]
-
-    return get
+@pytest.fixture
+def ivp_runs(solved):
+    return lambda name: solved(ivp_run, name)
 
 
 def _phase_errors(case, traj):
