@@ -34,9 +34,13 @@ Y25 = hbfric.preset("y25-empty")
 REL = 1e-9
 
 SEED_CASES = {
-    "stick-slip-566um": (Track.harmonic(566e-6, 6.0), 2.0, 0.0),
-    "slip-841um": (Track.harmonic(841e-6, 6.0), 2.0, 0.0),
-    "free-decay": (Track.flat(), 3.0, 14 * Y25.lock_zone),
+    "stick-slip-566um": (Y25, Track.harmonic(566e-6, 6.0), 2.0, 0.0),
+    "slip-841um": (Y25, Track.harmonic(841e-6, 6.0), 2.0, 0.0),
+    "free-decay": (Y25, Track.flat(), 3.0, 14 * Y25.lock_zone),
+    # mu_s = mu_k: a breakaway has g'' = 0 and is decided by g''' (resolve_mode)
+    "equal-coefficients": (Y25.with_(mu_s=Y25.mu_k), Track.harmonic(566e-6, 6.0), 2.0, 0.0),
+    "damped-dither": (Y25.with_(c=3000.0), Track.harmonic(700e-6, 3.0, dither_amp_m=20e-6, dither_freq_hz=40.0),
+                      2.0, 0.0),
 }
 
 
@@ -48,9 +52,9 @@ def _period_min(structure, track):
 @pytest.mark.parametrize("name", sorted(SEED_CASES))
 def test_seed_through_the_general_model(name):
     """``Structure.from_oscillator`` integrated by this path = the 1-DOF closed form."""
-    track, dur, u0 = SEED_CASES[name]
-    st = Structure.from_oscillator(Y25)
-    ref = simulate(Y25, track, dur, u0=u0)
+    osc, track, dur, u0 = SEED_CASES[name]
+    st = Structure.from_oscillator(osc)
+    ref = simulate(osc, track, dur, u0=u0)
     got = simulate_structure_ivp(st, track, dur, x0=[u0])
     assert len(got.events) == len(ref.events) > 5
     assert [e.kind for e in got.events] == list(ref.events.kind)
@@ -61,7 +65,7 @@ def test_seed_through_the_general_model(name):
     scale = np.max(np.abs(b.u))
     assert np.max(np.abs(a["x"][:, 0] - b.u)) < REL * scale
     assert np.max(np.abs(a["v"][:, 0] - b.v)) < REL * np.max(np.abs(b.v))
-    assert np.max(np.abs(a["f"][:, 0] - b.F)) < REL * Y25.static_friction
+    assert np.max(np.abs(a["f"][:, 0] - b.F)) < REL * osc.static_friction
     assert np.array_equal(a["mode"][:, 0], b.phase)
 
 
