@@ -39,10 +39,14 @@ location's tolerance while decelerating) get a stick set ``S`` and release direc
 ``sigma_R`` by
 complementarity: every ``j`` in ``S`` has ``|f_j| < mu_s_j N_j`` (or ``=`` with ``|f_j|``
 decreasing), every released ``j`` accelerates in its slip direction, ``sigma_j g_j'' >
-0`` (or ``g_j'' = 0`` with ``sigma_j g_j''' > 0``). Among the consistent choices the
-largest stick set wins (a contact sticks whenever it can, as in the 1-DOF rule); ties go
-to the smaller contact indices, then to the release directions of the forces the
-contacts would need to stay stuck together. Only the contacts whose phase changes get
+0`` (or ``g_j'' = 0`` with ``sigma_j g_j''' > 0``). The first consistent choice is
+taken in the order of the closed-form path's rule
+(:mod:`hbfric.timedomain.mdof.switching`): every stick set with the *natural*
+directions (those of the forces that would hold all candidates stuck), by decreasing
+size (a contact sticks whenever it can, as in the 1-DOF rule) and lexicographically
+within a size; then the same sets with the other sign vectors (lexicographic, ``+1``
+first). Contacts that stop at the same instant are decided together (the closed form
+separates them by zero-length segments; the events are the same). Only the contacts whose phase changes get
 an event (a grazing zero that changes nothing records none). More than :data:`MAX_SAME_INSTANT`
 events at one instant stop the run (``"zeno"``).
 
@@ -485,30 +489,41 @@ def resolve_mode(n_contacts: int, moving: dict, candidates, evaluate, static_lim
             return True
         return abs(gdd[j]) <= tol and sigma * gddd[j] > 0.0
 
-    # preferred release directions: those of the forces that would hold all candidates
-    pref = {j: 1 for j in cand}
+    # the natural release directions: those of the forces that would hold every candidate
+    natural = {j: 1 for j in cand}
     try:
         _, _, f_all, _ = evaluate(tuple(base))
-        pref = {j: (1 if f_all[j] >= 0 else -1) for j in cand}
+        natural = {j: (1 if f_all[j] >= 0 else -1) for j in cand}
     except _Singular:
         pass
-    for size in range(len(cand), -1, -1):
-        for S in itertools.combinations(cand, size):
-            R = [j for j in cand if j not in S]
-            # release directions ordered by how many differ from the preferred ones
-            choices = sorted(itertools.product((1, -1), repeat=len(R)),
-                             key=lambda sg: sum(s != pref[j] for s, j in zip(sg, R)))
-            for signs in choices:
-                mode = list(base)
-                for j, s in zip(R, signs):
-                    mode[j] = Phase(s)
-                mode = tuple(mode)
-                try:
-                    gdd, gddd, f, fd = evaluate(mode)
-                except _Singular:
-                    break
-                if all(stick_ok(j, f, fd) for j in S) and \
-                        all(release_ok(j, s, gdd, gddd) for j, s in zip(R, signs)):
+    sets = [S for size in range(len(cand), -1, -1) for S in itertools.combinations(cand, size)]
+
+    def consistent(S, R, signs):
+        mode = list(base)
+        for j, sg in zip(R, signs):
+            mode[j] = Phase(sg)
+        mode = tuple(mode)
+        try:
+            gdd, gddd, f, fd = evaluate(mode)
+        except _Singular:
+            return None
+        if all(stick_ok(j, f, fd) for j in S) and all(release_ok(j, sg, gdd, gddd) for j, sg in zip(R, signs)):
+            return mode
+        return None
+
+    # first every stick set with the natural directions, then with the other ones
+    for S in sets:
+        R = [j for j in cand if j not in S]
+        mode = consistent(S, R, [natural[j] for j in R])
+        if mode is not None:
+            return mode
+    for S in sets:
+        R = [j for j in cand if j not in S]
+        nat = tuple(natural[j] for j in R)
+        for signs in itertools.product((1, -1), repeat=len(R)):
+            if signs != nat:
+                mode = consistent(S, R, signs)
+                if mode is not None:
                     return mode
     raise SolverError("switching", f"no stick set of the contacts {cand} is consistent (complementarity)")
 
