@@ -28,7 +28,7 @@ from hbfric.structure import Contact, Receptance, Structure
 from hbfric.timedomain import simulate
 from hbfric.timedomain.mdof.ivp import IvpOptions, resolve_mode, simulate_structure_ivp
 
-from .systems import CASES, damped_nonproportional, decoupled_copies, ivp_run, two_mass_between
+from .systems import CASES, damped_nonproportional, decoupled_copies, ivp_run, near_simultaneous, two_mass_between
 
 Y25 = hbfric.preset("y25-empty")
 REL = 1e-9
@@ -265,3 +265,27 @@ def test_options_and_inputs_are_validated():
         simulate_structure_ivp(st, tr, 1.0, v0=[0.0, 1.0], mode0=(Phase.STICK,))
     with pytest.raises(SolverError, match="max_events"):
         simulate_structure_ivp(st, tr, 1.0, options=IvpOptions(max_events=3))
+
+
+def test_symmetric_coupled_pair_changes_both_contacts_at_once():
+    """Two equal masses coupled by a spring, driven alike: the motion stays symmetric, the
+    coupling spring idle, and each mass is the seed's form ``M u'' + k u = -M eta'' - f``
+    in ``u = x - eta`` (an :class:`hbfric.Oscillator`); both contacts change at the same
+    instants, decided together (the symmetry holds to rounding: the block inverse is
+    not bitwise symmetric)."""
+    st = near_simultaneous(delay_s=0.0)
+    track = Track.harmonic(1.5e-3, 6.0)
+    osc = hbfric.Oscillator(M=400.0, m=100.0, k=600e3, mu_s=0.25, mu_k=0.2, N=3000.0)
+    ref = simulate(osc, track, 1.0, u0=0.0, v0=-track.displacement(0.0, 1))
+    got = simulate_structure_ivp(st, track, 1.0)
+    t = got.event_times
+    assert len(t) == 2 * len(ref.events) > 10 and np.array_equal(t[0::2], t[1::2])
+    assert [e.kind for e in got.events[0::2]] == list(ref.events.kind)
+    assert [e.kind for e in got.events[1::2]] == list(ref.events.kind)
+    assert np.max(np.abs(t[0::2] - ref.events.t)) < REL * _period_min(st, track)
+    ts = np.linspace(0.0, 1.0, 201)
+    a, b = got.evaluate(ts), ref.evaluate(ts)
+    scale = np.max(np.abs(b.u))
+    assert np.max(np.abs(a["x"][:, 0] - a["x"][:, 1])) < REL * scale
+    for j in (0, 1):
+        assert np.max(np.abs(a["g"][:, j] - b.u)) < REL * scale
