@@ -289,3 +289,13 @@ def test_symmetric_coupled_pair_changes_both_contacts_at_once():
     assert np.max(np.abs(a["x"][:, 0] - a["x"][:, 1])) < REL * scale
     for j in (0, 1):
         assert np.max(np.abs(a["g"][:, j] - b.u)) < REL * scale
+
+
+def test_parallel_contacts_are_refused_when_they_would_stick_together():
+    """Two contacts along one direction: their constraint forces are not unique."""
+    base = two_mass_between()
+    c = base.contacts[0]
+    st = Structure(base.dofs, base.M, base.K, (c, Contact("twin", c.w, c.mu_s, c.mu_k, c.N)), C=base.C,
+                   inputs=base.inputs)
+    with pytest.raises(SolverError, match="dependent_contacts"):
+        simulate_structure_ivp(st, Track.harmonic(1e-3, 9.0), 1.0)

@@ -458,7 +458,7 @@ def resolve_mode(n_contacts: int, moving: dict, candidates, evaluate, static_lim
     evaluate : callable
         ``evaluate(mode) -> (gdd, gddd, f, fdot)`` at the instant for a full mode:
         ``g''`` and ``g'''`` of every contact (m/s^2, m/s^3), its force and force rate
-        (N, N/s); may raise for a stick set with dependent directions (skipped).
+        (N, N/s).
     static_limit : array (m,)
         ``mu_s_j N_j`` (N).
     accel_scale : array (m,)
@@ -472,11 +472,19 @@ def resolve_mode(n_contacts: int, moving: dict, candidates, evaluate, static_lim
     Raises
     ------
     SolverError
-        ``"switching"`` when no choice is consistent.
+        ``"no_consistent_mode"`` when no choice is consistent; ``"dependent_contacts"``
+        when a stick set to be tried has linearly dependent directions.
     """
     cand = sorted(candidates)
     base = [moving.get(j, Phase.STICK) for j in range(n_contacts)]
+    try:
+        return _resolve(cand, base, evaluate, static_limit, accel_scale)
+    except _Singular as exc:
+        raise SolverError("dependent_contacts", f"the contacts {exc.stuck} would stick together with linearly "
+                          "dependent directions: their constraint forces are not unique (not supported)") from None
 
+
+def _resolve(cand, base, evaluate, static_limit, accel_scale):
     def stick_ok(j, f, fd):
         lim = static_limit[j]
         if abs(f[j]) < lim * (1.0 - BOUNDARY_REL):
@@ -490,12 +498,8 @@ def resolve_mode(n_contacts: int, moving: dict, candidates, evaluate, static_lim
         return abs(gdd[j]) <= tol and sigma * gddd[j] > 0.0
 
     # the natural release directions: those of the forces that would hold every candidate
-    natural = {j: 1 for j in cand}
-    try:
-        _, _, f_all, _ = evaluate(tuple(base))
-        natural = {j: (1 if f_all[j] >= 0 else -1) for j in cand}
-    except _Singular:
-        pass
+    _, _, f_all, _ = evaluate(tuple(base))
+    natural = {j: (1 if f_all[j] >= 0 else -1) for j in cand}
     sets = [S for size in range(len(cand), -1, -1) for S in itertools.combinations(cand, size)]
 
     def consistent(S, R, signs):
@@ -503,10 +507,7 @@ def resolve_mode(n_contacts: int, moving: dict, candidates, evaluate, static_lim
         for j, sg in zip(R, signs):
             mode[j] = Phase(sg)
         mode = tuple(mode)
-        try:
-            gdd, gddd, f, fd = evaluate(mode)
-        except _Singular:
-            return None
+        gdd, gddd, f, fd = evaluate(mode)
         if all(stick_ok(j, f, fd) for j in S) and all(release_ok(j, sg, gdd, gddd) for j, sg in zip(R, signs)):
             return mode
         return None
@@ -525,7 +526,7 @@ def resolve_mode(n_contacts: int, moving: dict, candidates, evaluate, static_lim
                 mode = consistent(S, R, signs)
                 if mode is not None:
                     return mode
-    raise SolverError("switching", f"no stick set of the contacts {cand} is consistent (complementarity)")
+    raise SolverError("no_consistent_mode", f"no stick set of the contacts {cand} is consistent (complementarity)")
 
 
 # ----------------------------------------------------------------------------------
@@ -573,8 +574,8 @@ def simulate_structure_ivp(structure: Structure, track: Track, t_end: float, *, 
     ValidationError
         A bad input (the message names it).
     SolverError
-        ``"integration"`` when ``solve_ivp`` fails, ``"switching"`` when no mode is
-        consistent, ``"singular"`` for stuck contacts with dependent directions,
+        ``"integration"`` when ``solve_ivp`` fails, ``"no_consistent_mode"`` when no mode is
+        consistent, ``"dependent_contacts"`` for stuck contacts with dependent directions,
         ``"zeno"``, ``"max_events"``.
     """
     opts = options or IvpOptions()
@@ -636,7 +637,7 @@ def simulate_structure_ivp(structure: Structure, track: Track, t_end: float, *, 
         try:
             mm = model.mode(mode)
         except _Singular as exc:
-            raise SolverError("singular", f"the stuck contacts {exc.stuck} have linearly dependent directions "
+            raise SolverError("dependent_contacts", f"the stuck contacts {exc.stuck} have linearly dependent directions "
                               f"at t = {t:.9g} s: their constraint forces are not unique") from None
         v = mm.project(t, v)
         evs, owners = _event_functions(mm, t)
