@@ -174,6 +174,9 @@ CASES = {
     "near-simultaneous": Case(near_simultaneous(), Track.harmonic(1.5e-3, 6.0), 1.0),
     "delayed-inputs": Case(pitch_bounce(), Track((Harmonic(2.5e-3, 4.0), Harmonic(1e-3, 11.0, 0.3))), 1.0),
     "y25-2dof-stick-slip": Case(y25_2dof(), Track.harmonic(566e-6, 6.0), 1.0),
+    # two contacts changing at exactly the same instants
+    "decoupled-seeds": Case(decoupled_copies(), Track.harmonic(566e-6, 6.0), 1.0),
+    "symmetric-pair": Case(near_simultaneous(delay_s=0.0), Track.harmonic(1.5e-3, 6.0), 1.0),
 }
 
 

@@ -12,6 +12,8 @@ damped-nonproportional      2 DOF, damping not proportional to M or K, contact o
 near-simultaneous           2 contacts whose changes are 2e-7 s apart (delayed input)
 delayed-inputs              pitch and bounce on two axles, the rear one delayed
 y25-2dof-stick-slip         the ``y25-2dof`` preset at 6 Hz, 566 um (stick-slip)
+decoupled-seeds             two uncoupled seeds: both contacts change at the same instants
+symmetric-pair              two coupled equal masses driven alike: the same, with coupling
 ==========================  =========================================================
 
 Two comparisons:
@@ -63,8 +65,8 @@ def _phase_errors(case, traj):
     st, tr = case.structure, case.track
     forcing = st.forcing(tr)
     T = _period_min(st, tr)
-    xs = max(np.max(np.abs(s.x0)) for s in traj.segments)
-    vs = max(np.max(np.abs(s.v0)) for s in traj.segments)
+    grid = traj.evaluate(np.linspace(traj.t0, traj.t_end, 401))
+    xs, vs = np.max(np.abs(grid["x"])), np.max(np.abs(grid["v"]))
     e_t = e_x = e_v = e_f = 0.0
     n_checked = 0
     for i, seg in enumerate(traj.segments):
@@ -109,8 +111,10 @@ def _run_errors(case, ivp, ref):
     """(event count difference, event time / shortest period, state / scale, force / mu_s N)."""
     st = case.structure
     T = _period_min(st, case.track)
-    ev_i = [(e.t, e.contact, EventKind(e.kind)) for e in ivp.events]
-    ev_r = [(float(e.t), int(e.contact), EventKind(e.kind)) for e in ref.events]
+    # events at one instant in contact order (the order in which a path resolves
+    # simultaneous changes carries no meaning)
+    ev_i = sorted((float(e.t), int(e.contact), EventKind(e.kind)) for e in ivp.events)
+    ev_r = sorted((float(e.t), int(e.contact), EventKind(e.kind)) for e in ref.events)
     same = [(a[1], a[2]) for a in ev_i] == [(b[1], b[2]) for b in ev_r]
     e_t = max((abs(a[0] - b[0]) for a, b in zip(ev_i, ev_r)), default=0.0) / T
     ts = np.linspace(case.t0 if hasattr(case, "t0") else 0.0, case.t_end, 401)
