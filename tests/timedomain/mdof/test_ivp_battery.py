@@ -41,7 +41,9 @@ import numpy as np
 import pytest
 
 from hbfric.solution import EventKind
+from hbfric.errors import SolverError
 from hbfric.timedomain.mdof.phases import phase_system
+from hbfric.timedomain.mdof.switching import simulate_structure
 
 from .systems import CASES, ivp_run
 
@@ -102,11 +104,6 @@ def test_each_phase_against_its_closed_form(name, ivp_runs):
     assert e_f < REL, f"force {e_f:.3g} of mu_s N"
 
 
-def _switching():
-    return pytest.importorskip("hbfric.timedomain.mdof.switching",
-                               reason="the closed-form switching path is not on this branch")
-
-
 def _run_errors(case, ivp, ref):
     """(event count difference, event time / shortest period, state / scale, force / mu_s N)."""
     st = case.structure
@@ -125,11 +122,21 @@ def _run_errors(case, ivp, ref):
     return same, len(ev_i), len(ev_r), e_t, e_x, e_v, e_f
 
 
-@pytest.mark.parametrize("name", sorted(CASES))
+#: whole-run comparisons the closed-form switching does not pass yet (strict: a fix
+#: shows as XPASS and fails, so the mark is removed with it)
+CLOSED_FORM_OPEN = {
+    "decoupled-seeds": "closed form: SolverError zeno at the simultaneous breakaway of the two "
+                       "uncoupled contacts at t = 0.787067 s",
+    "symmetric-pair": "closed form: an extra reversal event of contact 0 that changes no phase at each "
+                      "simultaneous reversal from t = 0.581230 s (35 events, 30 phase changes); states agree",
+}
+
+
+@pytest.mark.parametrize("name", [pytest.param(n, marks=pytest.mark.xfail(reason=CLOSED_FORM_OPEN[n], strict=True))
+                                  if n in CLOSED_FORM_OPEN else n for n in sorted(CASES)])
 def test_closed_form_and_solve_ivp_runs_agree(name, ivp_runs):
-    sw = _switching()
     case = CASES[name]
-    ref = sw.simulate_structure(case.structure, case.track, case.t_end, x0=case.x0, v0=case.v0)
+    ref = simulate_structure(case.structure, case.track, case.t_end, x0=case.x0, v0=case.v0)
     same, n_i, n_r, e_t, e_x, e_v, e_f = _run_errors(case, ivp_runs(name), ref)
     assert same, f"event sequences differ ({n_i} solve_ivp, {n_r} closed form)"
     assert n_i >= 10
@@ -148,14 +155,13 @@ if __name__ == "__main__":  # reprint the measured differences
         n, e_t, e_x, e_v, e_f = _phase_errors(case, tr)
         line = f"{name:26s} {len(tr.events):3d} events  ivp {t_ivp:5.2f} s  per phase: t {e_t:.1e} x {e_x:.1e} " \
                f"v {e_v:.1e} f {e_f:.1e}"
-        try:
-            from hbfric.timedomain.mdof.switching import simulate_structure
-        except ImportError:
-            print(line)
-            continue
         t = time.perf_counter()
-        ref = simulate_structure(case.structure, case.track, case.t_end, x0=case.x0, v0=case.v0)
+        try:
+            ref = simulate_structure(case.structure, case.track, case.t_end, x0=case.x0, v0=case.v0)
+        except SolverError as exc:
+            print(line + f" | closed form: {exc}")
+            continue
         t_cf = time.perf_counter() - t
         same, n_i, n_r, e_t, e_x, e_v, e_f = _run_errors(case, tr, ref)
-        print(line + f" | runs (closed form {t_cf:5.2f} s): same events {same} t {e_t:.1e} x {e_x:.1e} "
-              f"v {e_v:.1e} f {e_f:.1e}")
+        print(line + f" | runs (closed form {t_cf:5.2f} s): same events {same} ({n_i}/{n_r}) t {e_t:.1e} "
+              f"x {e_x:.1e} v {e_v:.1e} f {e_f:.1e}")
