@@ -16,14 +16,16 @@ decoupled-seeds             two uncoupled seeds: both contacts change at the sam
 symmetric-pair              two coupled equal masses driven alike: the same, with coupling
 ==========================  =========================================================
 
-Two comparisons:
+Three comparisons:
 
 * **phase by phase**: every phase of the ``solve_ivp`` run restarted in closed form
   from the same initial state, mode and time: its end state and its first event
   (the certified search of the closed form) against the ``solve_ivp`` values; this
   checks the integration and the event location of each mode alone;
 * **whole runs**: the event sequences (time, contact, kind) and the states of the two
-  independent paths, each with its own switching.
+  independent paths, each with its own switching;
+* **the decision rule**: the two implementations of the complementarity rule on random
+  states (they must pick the same mode).
 
 Tolerance (the issue's target): event times to 1e-9 of the shortest period of the
 motion, states and forces to 1e-9 of their largest value on the span. With DOP853 at
@@ -40,9 +42,12 @@ import math
 import numpy as np
 import pytest
 
-from hbfric.solution import EventKind
+from hbfric.solution import EventKind, Phase
+from hbfric.structure import Forcing
 from hbfric.errors import SolverError
 from hbfric.timedomain.mdof.phases import phase_system
+from hbfric.timedomain.mdof.ivp import mode_at
+from hbfric.timedomain.mdof.switching import resolve_mode as switching_resolve
 from hbfric.timedomain.mdof.switching import simulate_structure
 
 from .systems import CASES, ivp_run
@@ -141,6 +146,39 @@ def test_closed_form_and_solve_ivp_runs_agree(name, ivp_runs):
     assert same, f"event sequences differ ({n_i} solve_ivp, {n_r} closed form)"
     assert n_i >= 10
     assert e_t < REL and e_x < REL and e_v < REL and e_f < REL, (e_t, e_x, e_v, e_f)
+
+
+@pytest.mark.parametrize("name", ["three-dof-two-contacts", "delayed-inputs", "near-simultaneous"])
+def test_the_two_decision_rules_agree_on_random_states(name):
+    """The mode entered from random states (candidates at g' = 0, the other contacts
+    slipping either way), by the ``solve_ivp`` path's rule
+    (:func:`~hbfric.timedomain.mdof.ivp.mode_at`) and by the closed form's
+    (:func:`~hbfric.timedomain.mdof.switching.resolve_mode`): the same on every state;
+    the states are scaled so that both stick sets and releases occur."""
+    case = CASES[name]
+    st, tr = case.structure, case.track
+    forcing = st.forcing(tr)
+    rng = np.random.default_rng(12)
+    m = st.n_contacts
+    z = float(np.max(st.static_friction)) / float(np.linalg.eigvalsh(st.stiffness)[0])
+    w = 2 * math.pi * st.natural_frequencies_hz[-1]
+    kinds = set()
+    for _ in range(120):
+        t = float(rng.uniform(0.0, 1.0))
+        x = rng.normal(size=st.n_dofs) * z
+        v = rng.normal(size=st.n_dofs) * z * w
+        zero = [j for j in range(m) if rng.random() < 0.7] or [0]
+        # put the candidates at zero relative velocity (least-squares correction)
+        WZ = st.W[:, zero]
+        sdot = Forcing.signal(forcing.omegas, forcing.S[:, zero], t, 1)
+        v = v - np.linalg.pinv(WZ.T) @ (WZ.T @ v - sdot)
+        moving = {j: Phase(1 if rng.random() < 0.5 else -1) for j in range(m) if j not in zero}
+        base = tuple(moving.get(j, Phase.STICK) for j in range(m))
+        mine = mode_at(st, tr, t, x, v, moving, zero)
+        theirs, _, _ = switching_resolve(st, forcing, t, x, v, base, zero)
+        assert mine == theirs, (t, x, v, zero)
+        kinds |= {"stick" if mine[j] == Phase.STICK else "release" for j in zero}
+    assert kinds == {"stick", "release"}
 
 
 if __name__ == "__main__":  # reprint the measured differences

@@ -52,11 +52,13 @@ events at one instant stop the run (``"zeno"``).
 
 Public: :func:`simulate_structure_ivp` -> :class:`IvpTrajectory` (segments with their
 modes, events ``(t, contact, EventKind)``, dense evaluation), :class:`IvpOptions`,
-:func:`resolve_mode`.
+:func:`resolve_mode` (the rule on given numbers) and :func:`mode_at` (the rule at a
+state of a structure).
 """
 
 from __future__ import annotations
 
+import functools
 import itertools
 import math
 from dataclasses import dataclass, field
@@ -76,6 +78,7 @@ __all__ = [
     "IvpSegment",
     "IvpTrajectory",
     "MAX_SAME_INSTANT",
+    "mode_at",
     "resolve_mode",
     "simulate_structure_ivp",
 ]
@@ -334,6 +337,21 @@ class _Model:
         rows = [self.gains[j] * self.eta(tt - self.delays[j], d) if self.gains[j] and not self.flat
                 else np.zeros(tt.size) for j in idx]
         return np.array(rows).reshape(len(rows), tt.size)
+
+    @functools.cached_property
+    def accel_scale(self) -> np.ndarray:
+        """``g_j''`` that ``mu_s_j N_j`` alone gives, ``mu_s_j N_j w_j^T M^-1 w_j`` (m/s^2)."""
+        return self.static * np.einsum("ij,ji->i", self.WT, np.linalg.solve(self.M, self.W))
+
+    def decide(self, t: float, x, v, moving: dict, candidates) -> tuple:
+        """:func:`resolve_mode` at ``(t, x, v)`` with this model's modes (the velocity
+        projected onto each tried stick set's constraint)."""
+        def evaluate(mode):
+            mm = self.mode(mode)
+            a, jerk, f, fd = mm.rates(t, x, mm.project(t, v))
+            return self.WT @ a - self.contact_input(t, 2), self.WT @ jerk - self.contact_input(t, 3), f, fd
+
+        return resolve_mode(self.m, moving, candidates, evaluate, self.static, self.accel_scale)
 
     def mode(self, mode: tuple) -> "_Mode":
         mode = tuple(Phase(int(p)) for p in mode)
@@ -596,23 +614,9 @@ def simulate_structure_ivp(structure: Structure, track: Track, t_end: float, *, 
     atol_frac = opts.rtol if opts.atol_scale is None else opts.atol_scale
     atol = np.concatenate([np.full(n, atol_frac * z), np.full(n, atol_frac * z * w_max)])
     h_max = 2.0 * math.pi / w_max * opts.max_step_fraction
-    Minv = np.linalg.inv(model.M)
-    accel_scale = model.static * np.einsum("ij,jk,ki->i", model.WT, Minv, model.W)
     v_tol = 1e-12 * z * w_max  # |g'| below this at the start counts as at rest
     v_same = 1e-10 * z * w_max  # |g'| below this at another's event: it stops too
-
-    def evaluator(t, x, v):
-        def evaluate(mode):
-            mm = model.mode(mode)
-            vv = mm.project(t, v)
-            a, j, f, fd = mm.rates(t, x, vv)
-            gdd = model.WT @ a - model.contact_input(t, 2)
-            gddd = model.WT @ j - model.contact_input(t, 3)
-            return gdd, gddd, f, fd
-        return evaluate
-
-    def decide(t, x, v, moving, candidates):
-        return resolve_mode(m, moving, candidates, evaluator(t, x, v), model.static, accel_scale)
+    decide = model.decide
 
     gdot0 = model.WT @ v - model.contact_input(t0, 1)
     if mode0 is None:
@@ -730,6 +734,17 @@ def _event_functions(mm: _Mode, start: float):
     for g in funcs:
         g.terminal, g.direction = True, -1
     return funcs, owners
+
+
+def mode_at(structure: Structure, track: Track, t: float, x, v, moving: dict, candidates) -> tuple:
+    """The mode :func:`simulate_structure_ivp` enters at time ``t`` (s) from ``(x, v)``:
+    the contacts in ``moving`` (``{j: Phase}``) keep slipping, the ``candidates`` are
+    decided by :func:`resolve_mode` (the velocity projected onto each tried stick set's
+    constraint ``W_S^T x' = s_S'(t)``)."""
+    n = structure.n_dofs
+    return _Model(structure, track).decide(float(t), _state("x", x, n), _state("v", v, n),
+                                           {int(j): Phase(int(p)) for j, p in moving.items()},
+                                           [int(j) for j in candidates])
 
 
 def _state(where: str, value, n: int) -> np.ndarray:
