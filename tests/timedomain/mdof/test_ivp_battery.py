@@ -46,7 +46,7 @@ from hbfric.solution import EventKind, Phase
 from hbfric.structure import Forcing
 from hbfric.errors import SolverError
 from hbfric.timedomain.mdof.phases import phase_system
-from hbfric.timedomain.mdof.ivp import mode_at
+from hbfric.timedomain.mdof.ivp import mode_at, simulate_structure_ivp
 from hbfric.timedomain.mdof.switching import resolve_mode as switching_resolve
 from hbfric.timedomain.mdof.switching import simulate_structure
 
@@ -145,6 +145,19 @@ def test_closed_form_and_solve_ivp_runs_agree(name, ivp_runs):
     same, n_i, n_r, e_t, e_x, e_v, e_f = _run_errors(case, ivp_runs(name), ref)
     assert same, f"event sequences differ ({n_i} solve_ivp, {n_r} closed form)"
     assert n_i >= 10
+    assert e_t < REL and e_x < REL and e_v < REL and e_f < REL, (e_t, e_x, e_v, e_f)
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("name", ["three-dof-two-contacts", "y25-2dof-stick-slip"])
+def test_long_runs_agree(name):
+    """Five seconds (~240 and ~120 events): the differences do not grow with the events
+    (measured 1e-12 as over one second)."""
+    case = CASES[name]._replace(t_end=5.0)
+    ivp = simulate_structure_ivp(case.structure, case.track, case.t_end, x0=case.x0, v0=case.v0)
+    ref = simulate_structure(case.structure, case.track, case.t_end, x0=case.x0, v0=case.v0)
+    same, n_i, n_r, e_t, e_x, e_v, e_f = _run_errors(case, ivp, ref)
+    assert same and n_i > 100
     assert e_t < REL and e_x < REL and e_v < REL and e_f < REL, (e_t, e_x, e_v, e_f)
 
 
