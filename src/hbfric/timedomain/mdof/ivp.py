@@ -8,8 +8,11 @@ from its equations alone (no eigen-decomposition, no closed form)::
     p(t) = sum_i b_i (k_i eta(t - d_i) + c_i eta'(t - d_i)) - M r eta''(t)
 
 with ``C`` and ``K`` the assembled matrices (:attr:`Structure.damping`,
-:attr:`Structure.stiffness`) and ``p``, ``s`` evaluated from the track in the time domain
-(:meth:`hbfric.model.Track.displacement`), not from :class:`~hbfric.structure.Forcing`.
+:attr:`Structure.stiffness`) and ``p``, ``s`` evaluated from the track's components in
+the time domain, not from :class:`~hbfric.structure.Forcing`: the decisions and the
+dense output take the direct sums of :meth:`hbfric.model.Track.displacement`, the
+inner loop their angle-difference expansion in ``sin`` and ``cos`` of each component's
+phase ``w_k t + phi_k``.
 
 **One mode** (a :class:`~hbfric.solution.Phase` per contact): the slipping contacts
 ``j`` carry ``f_j = sigma_j mu_k_j N_j`` (``sigma_j = +-1``); the stuck set ``S`` holds
@@ -36,19 +39,19 @@ start of a stuck phase the velocity is projected (in the metric of ``M``) onto
 slipping in ``sign(g_j')``; the *candidates* (the contact whose event fired, the stuck
 ones, and the slipping ones that stop at the same instant: ``|g_j'|`` within the event
 location's tolerance while decelerating) get a stick set ``S`` and release directions
-``sigma_R`` by
-complementarity: every ``j`` in ``S`` has ``|f_j| < mu_s_j N_j`` (or ``=`` with ``|f_j|``
-decreasing), every released ``j`` accelerates in its slip direction, ``sigma_j g_j'' >
-0`` (or ``g_j'' = 0`` with ``sigma_j g_j''' > 0``). The first consistent choice is
-taken in the order of the closed-form path's rule
+``sigma_R`` by complementarity: every ``j`` in ``S`` holds, ``|f_j| < mu_s_j N_j`` (or
+within :data:`BOUNDARY_REL` of it with ``|f_j|`` decreasing), every released ``j``
+accelerates in its slip direction, ``sigma_j g_j'' > 0`` (or ``g_j''`` within
+:data:`BOUNDARY_REL` of zero and ``sigma_j g_j''' > 0``). The first consistent choice
+is taken in the order of the closed-form path's rule
 (:mod:`hbfric.timedomain.mdof.switching`): every stick set with the *natural*
 directions (those of the forces that would hold all candidates stuck), by decreasing
 size (a contact sticks whenever it can, as in the 1-DOF rule) and lexicographically
 within a size; then the same sets with the other sign vectors (lexicographic, ``+1``
-first). Contacts that stop at the same instant are decided together (the closed form
-separates them by zero-length segments; the events are the same). Only the contacts whose phase changes get
-an event (a grazing zero that changes nothing records none). More than :data:`MAX_SAME_INSTANT`
-events at one instant stop the run (``"zeno"``).
+first). Contacts that stop at the same instant are decided together, in one step (the
+closed form separates them by zero-length segments). Only the contacts whose phase
+changes get an event (a grazing zero that changes nothing records none). More than
+:data:`MAX_SAME_INSTANT` phase changes at one instant stop the run (``"zeno"``).
 
 Public: :func:`simulate_structure_ivp` -> :class:`IvpTrajectory` (segments with their
 modes, events ``(t, contact, EventKind)``, dense evaluation), :class:`IvpOptions`,
@@ -319,11 +322,11 @@ class _Model:
         if self.flat:
             return p
         for bk, bc, delay in self.inputs:
-            p += np.multiply.outer(bk, self.eta(tt - delay, d)) if not scalar else bk * self.eta(tt - delay, d)
+            p += np.multiply.outer(bk, self.eta(tt - delay, d))
             if bc.any():
-                p += np.multiply.outer(bc, self.eta(tt - delay, d + 1)) if not scalar else bc * self.eta(tt - delay, d + 1)
+                p += np.multiply.outer(bc, self.eta(tt - delay, d + 1))
         if self.Mr is not None:
-            p -= np.multiply.outer(self.Mr, self.eta(tt, d + 2)) if not scalar else self.Mr * self.eta(tt, d + 2)
+            p -= np.multiply.outer(self.Mr, self.eta(tt, d + 2))
         return p
 
     def contact_input(self, t, d: int, which=None):
@@ -641,8 +644,8 @@ def simulate_structure_ivp(structure: Structure, track: Track, t_end: float, *, 
         try:
             mm = model.mode(mode)
         except _Singular as exc:
-            raise SolverError("dependent_contacts", f"the stuck contacts {exc.stuck} have linearly dependent directions "
-                              f"at t = {t:.9g} s: their constraint forces are not unique") from None
+            raise SolverError("dependent_contacts", f"the stuck contacts {exc.stuck} have linearly dependent "
+                              f"directions at t = {t:.9g} s: their constraint forces are not unique") from None
         v = mm.project(t, v)
         evs, owners = _event_functions(mm, t)
         sol = solve_ivp(mm.fun, (t, t_end), np.concatenate([x, v]), method="DOP853", rtol=opts.rtol,
