@@ -26,8 +26,9 @@ from .systems import chain3, two_track
 
 OSC = preset("y25-empty")
 # Both solvers are exact closed forms with Brent-polished events: they agree to the
-# rounding of their (different) sums, a few 1e-15 of the period and of the lock zone
-# over 20 periods (measured: <= 3e-15); 1e-12 leaves room for the accumulation.
+# rounding of their (different) sums, a few 1e-15 of the period and of the response
+# over 20 periods (measured: <= 3e-15 for the times); 1e-12 leaves room for the
+# accumulation.
 EXACT = 1e-12
 
 RUNS = [  # (A, f_hz, periods, (u0, v0)): stick-slip, pure slip near resonance, locked start, dither
@@ -56,7 +57,10 @@ def _compare_1dof(osc, st, tr, T, dur, u0, v0, contact=0, dof=0, traj=None):
     t = np.union1d(np.linspace(0.0, dur, 777), r1.events.t)
     s1 = r1.evaluate(t)
     s2 = r2.evaluate(t)
-    zl = osc.lock_zone
+    # relative to the lock zone, or to the response where it is larger (both solvers
+    # round relative to the size of the terms they sum: 36 lock zones at A = 6 near
+    # resonance, measured 1.4e-12 of the lock zone = 4e-14 of the amplitude)
+    zl = max(osc.lock_zone, float(np.max(np.abs(s1.u))))
     np.testing.assert_allclose(s2["x"][:, dof], s1.u, rtol=0, atol=EXACT * zl)
     vs = max(np.max(np.abs(s1.v)), zl * osc.omega0)
     np.testing.assert_allclose(s2["v"][:, dof], s1.v, rtol=0, atol=EXACT * vs)
@@ -136,6 +140,37 @@ def test_a_contact_that_never_slips_gives_the_linear_answer():
     force = -Mf * eta(t, 2) - kp * (eta(t) - zc(t)) - cp * (eta(t, 1) - zc(t, 1))
     np.testing.assert_allclose(s["f"][:, 0], force, rtol=0, atol=1e-10 * np.max(np.abs(force)))
     np.testing.assert_allclose(s["g"][:, 0], 0.0, atol=1e-15)
+
+
+def test_a_contact_that_always_slips_at_a_resonance_gives_the_free_linear_answer():
+    """y25-2dof with a negligible friction force (``N = 1e-6 N``), driven at the free
+    structure's first natural frequency (lightly damped by ``cp``): the contact slips
+    all the time (two reversals per period, no stick: at ``g' = 0`` the holding force
+    is far above ``mu_s N``) and the motion is the linear steady state of the structure
+    without the contact, ``x = Re(H(w) P e^{i w t})``, ``H = (K - w^2 M + i w C)^-1``,
+    up to the friction's share (``mu_k N`` against forces of ~1e3 N; measured 1.4e-11)."""
+    st = y25_2dof(N=1e-6)
+    M, C, K = st.M, st.damping, st.stiffness
+    ev, V = np.linalg.eig(np.linalg.solve(M, K))
+    w = float(np.sqrt(np.min(ev.real)))
+    f = w / (2 * math.pi)
+    tr = Track.harmonic(1e-4, f)
+    fo = st.forcing(tr)
+    X = np.linalg.solve(K - w * w * M + 1j * w * C, fo.P[0])
+
+    def x_lin(t, d=0):
+        return np.real(np.multiply.outer(np.exp(1j * w * np.asarray(t)) * (1j * w) ** d, X))
+
+    t0 = 0.1
+    traj = simulate_structure(st, tr, t0 + 6.0 / f, t0=t0, x0=x_lin(t0), v0=x_lin(t0, 1))
+    kinds = {e.kind for e in traj.events}
+    assert kinds == {EventKind.REVERSAL}
+    assert traj.n_events in (11, 12, 13)  # two per period over 6 periods
+    t = np.linspace(t0, t0 + 6.0 / f, 401)
+    s = traj.evaluate(t)
+    ref = x_lin(t)
+    np.testing.assert_allclose(s["x"], ref, rtol=0, atol=1e-9 * np.max(np.abs(ref)))
+    np.testing.assert_allclose(np.abs(s["f"][:, 0]), st.contacts[0].kinetic_friction, rtol=1e-15)
 
 
 def _ivp_one_contact(st: Structure, tr: Track, t_end: float, x0, v0):
@@ -223,13 +258,14 @@ def _check_invariants(traj):
     mode's direction at interior points; the state is continuous across segments."""
     st = traj.structure
     lim = st.static_friction
+    # the velocity scale of the whole motion (a segment may be of rounding length)
+    vscale = float(np.max(np.abs(traj.evaluate(np.linspace(traj.t0, traj.t_end, 401))["gdot"])))
     for k, seg in enumerate(traj.segments):
         if seg.t1 > seg.t0:
             t = np.linspace(seg.t0, seg.t1, 41)[1:-1]
             fl = seg.flow
             gd = fl.contact_velocity(t)
             f = fl.contact_force(t)
-            vscale = max(1e-12, float(np.max(np.abs(fl.state(t)[1]))))
             for j, ph in enumerate(seg.mode):
                 if ph == Phase.STICK:
                     assert np.all(np.abs(f[:, j]) <= lim[j] * (1 + 1e-12))
