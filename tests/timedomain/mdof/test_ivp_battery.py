@@ -109,14 +109,26 @@ def test_each_phase_against_its_closed_form(name, ivp_runs):
     assert e_f < REL, f"force {e_f:.3g} of mu_s N"
 
 
+def _by_instant(events, tol: float) -> list:
+    """``(t, contact, kind)`` of the events in time order, those within ``tol`` (s) of
+    each other counted as one instant and put in contact order (the order in which a
+    path resolves simultaneous changes, and their rounding-level spread, carry no
+    meaning)."""
+    evs = sorted((float(e.t), int(e.contact), EventKind(e.kind)) for e in events)
+    instant, last, keyed = -1, -math.inf, []
+    for e in evs:
+        if e[0] - last > tol:
+            instant += 1
+        last = e[0]
+        keyed.append(((instant, e[1]), e))
+    return [e for _, e in sorted(keyed, key=lambda k: k[0])]
+
+
 def _run_errors(case, ivp, ref):
     """(event count difference, event time / shortest period, state / scale, force / mu_s N)."""
     st = case.structure
     T = _period_min(st, case.track)
-    # events at one instant in contact order (the order in which a path resolves
-    # simultaneous changes carries no meaning)
-    ev_i = sorted((float(e.t), int(e.contact), EventKind(e.kind)) for e in ivp.events)
-    ev_r = sorted((float(e.t), int(e.contact), EventKind(e.kind)) for e in ref.events)
+    ev_i, ev_r = _by_instant(ivp.events, 1e-12 * T), _by_instant(ref.events, 1e-12 * T)
     same = [(a[1], a[2]) for a in ev_i] == [(b[1], b[2]) for b in ev_r]
     e_t = max((abs(a[0] - b[0]) for a, b in zip(ev_i, ev_r)), default=0.0) / T
     ts = np.linspace(case.t0 if hasattr(case, "t0") else 0.0, case.t_end, 401)
@@ -127,18 +139,7 @@ def _run_errors(case, ivp, ref):
     return same, len(ev_i), len(ev_r), e_t, e_x, e_v, e_f
 
 
-#: whole-run comparisons the closed-form switching does not pass yet (strict: a fix
-#: shows as XPASS and fails, so the mark is removed with it)
-CLOSED_FORM_OPEN = {
-    "decoupled-seeds": "closed form: SolverError zeno at the simultaneous breakaway of the two "
-                       "uncoupled contacts at t = 0.787067 s",
-    "symmetric-pair": "closed form: an extra reversal event of contact 0 that changes no phase at each "
-                      "simultaneous reversal from t = 0.581230 s (35 events, 30 phase changes); states agree",
-}
-
-
-@pytest.mark.parametrize("name", [pytest.param(n, marks=pytest.mark.xfail(reason=CLOSED_FORM_OPEN[n], strict=True))
-                                  if n in CLOSED_FORM_OPEN else n for n in sorted(CASES)])
+@pytest.mark.parametrize("name", sorted(CASES))
 def test_closed_form_and_solve_ivp_runs_agree(name, ivp_runs):
     case = CASES[name]
     ref = simulate_structure(case.structure, case.track, case.t_end, x0=case.x0, v0=case.v0)
