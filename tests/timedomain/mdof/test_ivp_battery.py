@@ -29,10 +29,12 @@ Three comparisons:
 
 Tolerance (the issue's target): event times to 1e-9 of the shortest period of the
 motion, states and forces to 1e-9 of their largest value on the span. With DOP853 at
-``rtol = 1e-12`` the phase-by-phase differences are below 5e-12 on every system
-(reprint them with ``PYTHONPATH=src:. python -m tests.timedomain.mdof.test_ivp_battery``),
-so the margin is >= 100 for a single phase and covers the accumulation over the events
-of a whole run, while a wrong decision, a missed event or a sign error is O(1).
+``rtol = 1e-12`` the differences are below 2e-11 on every system, phase by phase and
+over whole runs (reprint them with
+``PYTHONPATH=src:. python -m tests.timedomain.mdof.test_ivp_battery``), a margin of 50,
+while a wrong decision, a missed event or a sign error is O(1). Events within 1e-12 of
+the shortest period count as one instant: the closed form may spread simultaneous
+changes over a few ulp of time.
 """
 
 from __future__ import annotations
