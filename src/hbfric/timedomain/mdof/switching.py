@@ -9,23 +9,25 @@ reaches its static limit (``|f_j| = mu_s_j N_j``). The state ``(x, v)`` is conti
 across an event; the new mode is resolved by the rule below.
 
 **Mode resolution** at time ``t`` in the state ``(x, v)``. The *candidates* ``Z`` are
-the contacts at zero relative velocity: the stuck ones and the one whose slip stopped
-and every other contact whose ``|g_j'|`` is at the rounding level of its closed form
+the contacts at zero relative velocity: the stuck ones, the one whose slip stopped, and
+every other contact whose ``|g_j'|`` is at the rounding level of its closed form
 (``64 eps`` times the sum of the magnitudes of its terms; at the initial state: of
-``|w_j| |v| + |s_j'|``). A stuck
-contact whose force has just reached its limit while growing (a breakaway event, not a
-touch of the limit) may not stick again (as in the 1-DOF solver, it breaks away). Every other
-contact keeps slipping in ``sign(g_j')``. The velocity is first projected (a
-rounding-level, minimum-norm correction) so that ``g_j' = 0`` exactly for ``j`` in ``Z``.
-A choice is a stick set ``S`` of ``Z`` and a slip direction ``sigma_j`` for every
-released contact ``j`` in ``Z \\ S``; it is **consistent** when, in the mode it defines,
+``|w_j| |v| + |s_j'|``), so contacts stopping at one instant are resolved together.
+Every other contact keeps slipping in ``sign(g_j')``. A stuck contact whose force has
+just reached its limit while growing (a breakaway event, not a touch of the limit) may
+not stick again (as in the 1-DOF solver, it breaks away). The velocity is first
+projected (a rounding-level, minimum-norm correction) so that ``g_j' = 0`` exactly for
+``j`` in ``Z``. A choice is a stick set ``S`` of ``Z`` and a slip direction ``sigma_j``
+for every released contact ``j`` in ``Z \\ S``; it is **consistent** when, in the mode
+it defines (constraint forces and accelerations from the Lagrange-multiplier form of
+:meth:`~hbfric.timedomain.mdof.phases.PhaseSystem.constraint_force_of`),
 
-- every stuck contact holds: ``|f_j| < L_j``, or ``|f_j| <= L_j`` with ``|f_j|``
-  decreasing (``f_j f_j' < 0``), where ``L_j`` is
+- every stuck contact holds: ``|f_j| < L_j``, or ``|f_j| = L_j`` with ``|f_j|``
+  decreasing (``f_j f_j' < 0``, from the mode's closed form), where ``L_j`` is
   :func:`~hbfric.timedomain.mdof.phases.stick_limit` (``mu_s N`` up to 8 ulp);
 - every released contact moves off in its direction: ``q = sigma_j g_j'`` grows from
-  0 (``sigma_j g_j'' > 0``, or ``g_j''`` zero at rounding level and
-  ``sigma_j g_j''' > 0``, the test of :func:`hbfric.timedomain.roots.first_zero`).
+  0 (``sigma_j g_j'' > 0``; with ``g_j''`` at rounding level, the Taylor test of
+  :func:`hbfric.timedomain.roots.first_zero` on the closed form).
 
 The search tries, in this deterministic order, and takes the first consistent choice:
 first every stick set with the *natural* directions ``sigma_j = sign(f_j^Z)`` (the
@@ -34,17 +36,20 @@ contact slips the way its net force pushes it), stick sets by decreasing size (a
 contact sticks if it can), sets of one size in lexicographic order of contact indices;
 then the same sets with every other sign vector (lexicographic, ``+1`` first). At most
 :attr:`SwitchingOptions.max_mode_candidates` choices are tried; if none is consistent
-the motion is refused with :class:`~hbfric.errors.SolverError` ``"no_consistent_mode"``
-(it does not happen for one contact: the seed's rule, slip in ``-h`` when
-``|h| >= mu_s N``, is always consistent). With one contact this is exactly the rule of
-:func:`hbfric.timedomain.driver.decide`.
+the motion is refused with :class:`~hbfric.errors.SolverError` ``"no_consistent_mode"``.
+With one contact this is the rule of :func:`hbfric.timedomain.driver.decide` (stick if
+``|h| < mu_s N``, else slip the way the holding force pushes), which with
+``mu_s > mu_k`` is always consistent.
 
-Several contacts changing at once are several events at one instant, separated by
-zero-length segments. The **Zeno guard**: more than
-:attr:`SwitchingOptions.zeno_events` events within
-:attr:`SwitchingOptions.zeno_window_periods` of the shortest period of the structure and
-track raise ``SolverError("zeno")``; more than :attr:`SwitchingOptions.max_events` in
-all raise ``"max_events"``. Every loop is bounded.
+**Events.** One :class:`ContactSwitch` per contact whose phase changes at an event, and
+one ``REVERSAL`` for a stopped contact that slips on the same way (a touch of
+``g' = 0``). Contacts that the rounding of their closed forms puts a few ulp apart
+give several events at (nearly) one instant, separated by zero-length segments. The
+**Zeno guard**: more than :attr:`SwitchingOptions.zeno_events` events within
+:attr:`SwitchingOptions.zeno_window_periods` of the shortest period of the structure
+(all contacts slipping) and of the track raise ``SolverError("zeno")``; more than
+:attr:`SwitchingOptions.max_events` in all raise ``"max_events"``. Every loop is
+bounded.
 """
 
 from __future__ import annotations
@@ -407,12 +412,14 @@ def _at_rest_contacts(structure: Structure, forcing: Forcing, t: float, v: np.nd
 
 
 def initial_mode(structure: Structure, forcing: Forcing, t0: float, x0, v0,
-                 options: SwitchingOptions | None = None):
+                 options: SwitchingOptions | None = None, zero=None):
     """The mode entered from ``(x0, v0)`` at ``t0``: contacts with ``|g_j'|`` at
-    rounding level (``<= 4 eps (|w_j| |v0| + |s_j'(t0)|)``) are the candidates of
-    :func:`resolve_mode`, the others slip in ``sign(g_j')``. Returns ``(mode, flow, v0)``."""
+    rounding level (``<= 4 eps (|w_j| |v0| + |s_j'(t0)|)``; or the given ``zero``) are the
+    candidates of :func:`resolve_mode`, the others slip in ``sign(g_j')``. Returns
+    ``(mode, flow, v0)``."""
     v0 = np.asarray(v0, dtype=float)
-    zero, gd = _at_rest_contacts(structure, forcing, t0, v0)
+    zero_found, gd = _at_rest_contacts(structure, forcing, t0, v0)
+    zero = zero_found if zero is None else list(zero)
     base = [Phase.STICK if j in zero else (Phase.SLIP_POSITIVE if gd[j] > 0 else Phase.SLIP_NEGATIVE)
             for j in range(structure.n_contacts)]
     return resolve_mode(structure, forcing, t0, x0, v0, base, zero, options)
@@ -495,7 +502,8 @@ def simulate_structure(structure: Structure, track: Track, t_end: float, *, t0: 
     forcing = forcing_of(structure, track)
     limits = _limits(structure)
     if mode0 is None:
-        mode, flow, v = initial_mode(structure, forcing, t0, x, v, opts)
+        initial_zero = tuple(_at_rest_contacts(structure, forcing, t0, v)[0])
+        mode, flow, v = initial_mode(structure, forcing, t0, x, v, opts, zero=initial_zero)
     else:
         ps = phase_system(structure, forcing, mode0)
         v = _project_velocity(structure, forcing, t0, v, ps.stuck)
@@ -505,7 +513,7 @@ def simulate_structure(structure: Structure, track: Track, t_end: float, *, t0: 
     zeno_window = opts.zeno_window_periods * 2.0 * math.pi / w_ref
     recent = deque(maxlen=opts.zeno_events + 1)
     segments, events = [], []
-    boundary = tuple(_at_rest_contacts(structure, forcing, t0, v)[0])
+    boundary = tuple(_at_rest_contacts(structure, forcing, t0, v)[0]) if mode0 is not None else initial_zero
     t = t0
     at_rest = False
     # each pass ends a segment at an event or at t_end; every event is counted
@@ -527,9 +535,13 @@ def simulate_structure(structure: Structure, track: Track, t_end: float, *, t0: 
         # candidates: the stuck contacts, the one that stopped, and every other slipping
         # contact at zero relative velocity up to the rounding of its closed form (two
         # contacts stopping at one instant are resolved together)
-        gd = flow.contact_velocity(te)
-        tol = _ROUNDING_RATE * flow.g.bound(1, te - flow.t0)
-        zero = sorted(set(stuck) | {ev.contact} | {j for j in range(len(mode)) if abs(gd[j]) <= tol[j]})
+        others = [j for j in range(len(mode)) if mode[j] != Phase.STICK and j != ev.contact]
+        near = []
+        if others:
+            gd = flow.contact_velocity(te)
+            tol = _ROUNDING_RATE * flow.g.bound(1, te - flow.t0)
+            near = [j for j in others if abs(gd[j]) <= tol[j]]
+        zero = sorted(set(stuck) | {ev.contact} | set(near))
         release = ()
         if ev.stuck:
             # |f_j| reached its limit: the contact breaks away, unless the limit was only
