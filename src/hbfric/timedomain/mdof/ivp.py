@@ -49,8 +49,10 @@ directions (those of the forces that would hold all candidates stuck), by decrea
 size (a contact sticks whenever it can, as in the 1-DOF rule) and lexicographically
 within a size; then the same sets with the other sign vectors (lexicographic, ``+1``
 first). Contacts that stop at the same instant are decided together, in one step (the
-closed form separates them by zero-length segments). Only the contacts whose phase
-changes get an event (a grazing zero that changes nothing records none). More than
+closed form separates them by zero-length segments). The contacts whose phase changes
+get an event, and so does a stopped contact that slips on the same way (a touch of
+``g_j' = 0``, a ``REVERSAL`` as the closed form records it); a stuck contact whose
+force touches its limit and stays stuck gets none. More than
 :data:`MAX_SAME_INSTANT` phase changes at one instant stop the run (``"zeno"``).
 
 Public: :func:`simulate_structure_ivp` -> :class:`IvpTrajectory` (segments with their
@@ -677,6 +679,10 @@ def simulate_structure_ivp(structure: Structure, track: Track, t_end: float, *, 
         new_mode = decide(t_ev, x, v, moving, [j for j in range(m) if j not in moving])
         for j in range(m):
             if new_mode[j] == mode[j]:
+                # a stopped contact that slips on the same way (a touch of g' = 0) is
+                # recorded as the closed form records it, a reversal
+                if j == trigger and mode[j] != Phase.STICK:
+                    events.append(IvpEvent(t_ev, j, EventKind.REVERSAL))
                 continue
             if mode[j] == Phase.STICK:
                 k = EventKind.BREAKAWAY
