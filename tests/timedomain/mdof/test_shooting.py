@@ -236,3 +236,21 @@ def test_bad_inputs_name_the_field():
     with pytest.raises(ValidationError) as e:
         find_structure_attractors(S, Track.harmonic(1e-3, 6.0), n_starts=0)
     assert e.value.field == "n_starts"
+
+
+@pytest.mark.parametrize("amp", [1e-3, 1e-2], ids=["stick-slip", "slip"])
+def test_y25_2dof_orbit_closes_under_the_independent_solve_ivp_path(amp):
+    """From the orbit's section, one period of the ``solve_ivp`` path (DOP853, no closed
+    form) returns to the section: measured 2.0e-13 (stick-slip) and 1.4e-10 (pure slip,
+    the integrator's rtol 1e-12 over the period) of the scaled state."""
+    from hbfric.timedomain.mdof.ivp import simulate_structure_ivp
+
+    S = y25_2dof()
+    tr = Track.harmonic(amp, 6.0)
+    sol = steady_state_structure(S, tr)
+    d = sol.detail
+    seg = d.trajectory.segments[0]
+    r = simulate_structure_ivp(S, tr, d.t_section + d.period, t0=d.t_section, x0=seg.x0, v0=seg.v0)
+    U = float(np.max(np.abs(seg.x0)))
+    err = max(np.max(np.abs(r.final_x - seg.x0)) / U, np.max(np.abs(r.final_v - seg.v0)) / (U * tr.primary.omega))
+    assert err < 1e-9
