@@ -12,7 +12,9 @@ Layout (each module imports only those before it):
   :class:`hbfric.solution.PeriodicSolution`;
 - :mod:`~hbfric.timedomain.ivp`: the independent ``solve_ivp`` phase integrator
   (:func:`simulate_ivp`, :func:`steady_state_ivp`), the cross-check of the closed form;
-  imported on first use (it needs ``scipy.integrate``, which the closed form does not).
+  imported on first use (it needs ``scipy.integrate``, which the closed form does not);
+- :mod:`~hbfric.timedomain.mdof`: the same for multi-DOF structures with several
+  friction contacts (closed-form modes, switching, monodromy, shooting, ``solve_ivp``).
 """
 
 from .closed_form import SolverOptions, initial_phase, simulate
