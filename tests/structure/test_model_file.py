@@ -151,7 +151,7 @@ def test_rigid_body_with_pitch_on_two_wheelsets(tmp_path):
     assert np.array_equal(s.damping, [[3e3, -3e3], [-3e3, 3e3]])  # at x = -1: d = (1, -1)
     # uncoupled bounce and pitch: sqrt(2k/m), sqrt(2 k a^2 / J)
     f = s.natural_frequencies_hz
-    assert f == pytest.approx(sorted([math.sqrt(2 * k / m), math.sqrt(2 * k * a * a / J)]), rel=1e-14)
+    assert 2 * math.pi * f == pytest.approx(sorted([math.sqrt(2 * k / m), math.sqrt(2 * k * a * a / J)]), rel=1e-14)
     # the rear wheelset meets the track (x_front - x_rear) / v = 2 m / 25 m/s later
     assert [w.delay_s for w in s.wheels] == [0.0, 0.08]
     assert [i.delay_s for i in s.inputs] == [0.0, 0.08]
