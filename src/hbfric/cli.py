@@ -29,6 +29,7 @@ from .io import (check_figure_path, check_path_text, check_writable, ensure_dir,
                  write_csv)
 from .model import (LOCK_ZONE_RANGE, MAX_A, MAX_FRICTION_COEFFICIENT, OMEGA0_RANGE, OMEGA_RANGE, PARAMETER_RANGE,
                     Oscillator, Track, preset, preset_names)
+from .structure.presets import structure_preset_names
 from .validation import DLFT_MAX_HARMONICS, MAX_HARMONICS
 
 # Each command imports the solvers, the study files and the figures it uses inside its
@@ -108,8 +109,12 @@ def _add_model_options(p, track=True):
         f"{MAX_FRICTION_COEFFICIENT:g}, 0 <= c < 2 sqrt(k M); omega0 = sqrt(k/M) in "
         f"[{OMEGA0_RANGE[0]:g}, {OMEGA0_RANGE[1]:g}] rad/s, z_l = mu_s N/k in "
         f"[{LOCK_ZONE_RANGE[0]:g}, {LOCK_ZONE_RANGE[1]:g}] m.")
-    g.add_argument("--preset", default="y25-empty", metavar="NAME",
-                   help=f"built-in model: {', '.join(preset_names())} (default %(default)s)")
+    g.add_argument("--preset", default=None, metavar="NAME",
+                   help=f"built-in model: {', '.join(preset_names())} (one mass, default y25-empty), or the "
+                        f"multi-DOF {', '.join(n for n in structure_preset_names() if n not in preset_names())}")
+    g.add_argument("--model", type=_path("--model"), default=None, metavar="FILE.toml",
+                   help="a multi-DOF structure from a TOML model file (named masses, bodies, springs, dampers, "
+                        "friction contacts, wheelsets; see the README, 'Your own structure: model files')")
     g.add_argument("--M", type=_float("--M"), metavar="KG", help="suspended mass (kg)")
     g.add_argument("--m", type=_float("--m"), metavar="KG_WHEEL", help="wheel (unsprung) mass (kg)")
     g.add_argument("--k", type=_float("--k"), metavar="N_PER_M", help="suspension stiffness (N/m)")
@@ -139,8 +144,43 @@ _CLI_NAMES = {"mu_s": "--mu-s", "mu_k": "--mu-k", "freq_hz": "--freq", "amp_m": 
               "workers": "--workers", "duration": "--duration", "u0": "--u0", "v0": "--v0", "dt": "--dt"}
 
 
+def structure_from_args(args):
+    """The multi-DOF :class:`~hbfric.structure.Structure` named by ``--model FILE.toml`` or
+    by a multi-DOF ``--preset`` (``y25-2dof``); ``None`` for the one-mass model (the
+    one-mass presets, ``y25-empty`` by default, keep the one-mass solvers)."""
+    path = getattr(args, "model", None)
+    name = getattr(args, "preset", None)
+    if path is None and (name is None or name in preset_names()):
+        return None
+    if path is not None:
+        if name is not None:
+            raise ValidationError("--preset", name, "cannot be combined with --model (the file is the model)")
+        from .structure.model_file import load_model
+
+        try:
+            s = load_model(path)
+        except ValidationError as exc:
+            if exc.field == "model file":
+                raise ValidationError("--model", exc.value, exc.rule) from None
+            raise ValidationError(f"--model {exc.field}", exc.value, exc.rule) from None
+        given = f"--model {path}"
+    else:
+        if name not in structure_preset_names():
+            raise ValidationError("--preset", name, f"unknown preset; known: "
+                                  f"{', '.join(sorted(set(preset_names()) | set(structure_preset_names())))}")
+        from .structure import structure_preset
+
+        s = structure_preset(name)
+        given = f"--preset {name}"
+    _refuse(args, _MODEL_FLAGS, f"sets a parameter of the one-mass model; {given} is a multi-DOF structure "
+                                "(change it in a model file)")
+    return s
+
+
 def model_from_args(args) -> Oscillator:
-    base = preset(args.preset)
+    if getattr(args, "model", None) is not None:
+        raise ValidationError("--model", args.model, "is not available for this command")
+    base = preset(args.preset or "y25-empty")
     changes = {k: getattr(args, k) for k in _MODEL_FLAGS if getattr(args, k, None) is not None}
     if "mu_k" in changes and "mu_s" not in changes and changes["mu_k"] > base.mu_s:
         raise ValidationError("--mu-k", changes["mu_k"], f"must be <= mu_s = {base.mu_s:g} (the preset's static "
@@ -150,7 +190,7 @@ def model_from_args(args) -> Oscillator:
                                                         "coefficient; give --mu-k too)")
     if not changes:
         return base
-    changes["name"] = f"{args.preset}+overrides ({', '.join(f'{_MODEL_FLAGS[k][2:]}={v:g}' for k, v in changes.items())})"
+    changes["name"] = f"{args.preset or 'y25-empty'}+overrides ({', '.join(f'{_MODEL_FLAGS[k][2:]}={v:g}' for k, v in changes.items())})"
     try:
         return base.with_(**changes)
     except ValidationError as exc:
@@ -245,6 +285,261 @@ class _Progress:
             sys.stderr.write("\n")
 
 
+# -- multi-DOF structures ----------------------------------------------------------
+#: The N-DOF solver of each command: (module, function). A command whose solver is not
+#: part of this installation says so in one line and exits 2.
+_MDOF_SOLVERS = {
+    "simulate": ("hbfric.timedomain.mdof.switching", "simulate_structure"),
+    "steady": ("hbfric.timedomain.mdof.shooting", "steady_state_structure"),
+    "hb": ("hbfric.harmonic_balance.mdof.events", "solve_structure_hb"),
+    "dlft": ("hbfric.harmonic_balance.mdof.dlft", "solve_structure_dlft"),
+}
+
+
+def _mdof_solver(command: str, given: str):
+    """The N-DOF solver of ``command``, or a ValidationError (exit 2) saying it is not
+    available for multi-DOF models."""
+    import importlib
+
+    module, attr = _MDOF_SOLVERS.get(command, (None, None))
+    fn = None
+    if module is not None:
+        try:
+            fn = getattr(importlib.import_module(module), attr, None)
+        except ImportError:
+            fn = None
+    if fn is None:
+        raise ValidationError(_model_flag(given), given.split(" ", 1)[1],
+                              f"'{command}' is not available for multi-DOF models in this version")
+    return fn
+
+
+def _model_flag(given: str) -> str:
+    return given.split(" ", 1)[0]
+
+
+def _given(args) -> str:
+    """How the user named the structure: ``--model PATH`` or ``--preset NAME``."""
+    return f"--model {args.model}" if getattr(args, "model", None) is not None else f"--preset {args.preset}"
+
+
+def _check_structure_excitation(s, freq_hz, amp_m=None, freq_name="--freq", amp_name="--amp"):
+    """A periodic steady state of structure ``s`` is solved for ``f / f1`` in
+    :data:`OMEGA_RANGE` (``f1`` its lowest natural frequency with every contact slipping
+    freely) and ``A <= MAX_A`` (``A`` of its first contact)."""
+    if not freq_hz > 0:
+        raise ValidationError(freq_name, freq_hz, "must be > 0 Hz")
+    f1 = float(s.natural_frequencies_hz[0])
+    lo, hi = OMEGA_RANGE
+    if not lo <= freq_hz / f1 <= hi:
+        raise ValidationError(freq_name, freq_hz, f"gives f/f1 = {freq_hz / f1:.3g} (f1 = {f1:.4g} Hz, the lowest "
+                              f"natural frequency); a periodic steady state is solved for f/f1 in [{lo:g}, {hi:g}], "
+                              f"i.e. {lo * f1:.4g} to {hi * f1:.4g} Hz")
+    if amp_m is not None:
+        if not amp_m >= 0:
+            raise ValidationError(amp_name, amp_m, "must be >= 0 m")
+        a = s.amplitude_ratio(amp_m, freq_hz)
+        if a > MAX_A:
+            raise ValidationError(amp_name, amp_m, f"gives A = {a:.4g}; A must be <= {MAX_A:g} "
+                                  f"(eta0 <= {s.amplitude_for_ratio(MAX_A, freq_hz):.4g} m at {freq_hz:g} Hz)")
+
+
+def _structure_unloading(sol, out) -> None:
+    """``wheel_unloading`` of the primary wheel in ``out``, and a warning for every wheel
+    of a balanced solution whose ``dQ/Q0 >= 1``."""
+    _wheel_unloading(out)
+    if sol.response is None or not (out.get("success") or out.get("status") == "inconsistent"):
+        return
+    for w in sol.response.wheels[1:]:
+        if math.isfinite(w.dq_over_q0) and w.dq_over_q0 >= 1.0:
+            print(f"hbfric: warning: wheel {w.name!r}: dQ/Q0 = {w.dq_over_q0:.3g} >= 1: the wheel unloads "
+                  "completely, where the model's permanent wheel-rail contact no longer holds", file=sys.stderr)
+
+
+def _print_structure_solution(sol, out, keys):
+    for k in keys:
+        print(f"{k:28s} {out.get(k)}")
+    if sol.response is not None:
+        for k, v in sol.response.row().items():
+            print(f"{k:28s} {v}")
+
+
+def _structure_period_plot(args, s, sol, track):
+    from .plotting import save, structure_period_figure
+
+    save(structure_period_figure(sol, title=f"{s.name}: {args.freq:g} Hz, η0 = {args.amp * 1e6:.1f} µm, "
+                                            f"A = {sol.A:.3f} ({sol.method})"), args.plot, "--plot")
+
+
+def _simulate_structure(args, s) -> int:
+    """``simulate`` of a multi-DOF structure, from rest."""
+    simulate_structure = _mdof_solver("simulate", _given(args))
+    _check_outputs(args, ("csv", "plot", "json"))
+    track = track_from_args(args)
+    if args.u0 or args.v0:
+        raise ValidationError("--u0" if args.u0 else "--v0", args.u0 or args.v0,
+                              "is the one-mass model's initial state; a multi-DOF structure starts at rest")
+    if args.dt is not None and not args.csv:
+        raise ValidationError("--dt", args.dt, "sets the step of the --csv time history: give --csv too")
+    if args.dt is not None and not args.dt > 0:
+        raise ValidationError("--dt", args.dt, "must be > 0 s")
+    if not args.duration > 0:
+        raise ValidationError("--duration", args.duration, "must be > 0 s")
+    f_max = max([float(s.natural_frequencies_hz[-1])] + [c.freq_hz for c in track.components])
+    if args.duration * f_max > MAX_CYCLES:
+        raise ValidationError("--duration", args.duration,
+                              f"spans {args.duration * f_max:.3g} cycles of the fastest motion ({f_max:.4g} Hz); at "
+                              f"most {MAX_CYCLES:g}")
+    n_samples = (args.duration / args.dt + 1) if args.dt else max(2001, args.duration * 2000 + 1)
+    if args.csv and n_samples > MAX_SAMPLES:
+        raise ValidationError("--dt" if args.dt else "--duration", args.dt or args.duration,
+                              f"the --csv time history would have {n_samples:.3g} samples; at most {MAX_SAMPLES:.0e}")
+    traj = simulate_structure(s, track, args.duration)
+    by_contact = {c: Counter() for c in s.contact_names}
+    for ev in traj.events:
+        by_contact[s.contact_names[int(ev[1])]][str(ev[2])] += 1
+    x_end, v_end = np.asarray(traj.evaluate(np.array([args.duration]))["x"]).reshape(-1), None
+    ev_end = traj.evaluate(np.array([args.duration]))
+    from .structure.signals import as_samples
+
+    x_end = as_samples(ev_end["x"], 1, s.n_dofs, "x")[0]
+    v_end = as_samples(ev_end["v"], 1, s.n_dofs, "v")[0]
+    summary = {
+        "n_events": len(traj.events),
+        "events_by_contact": {c: dict(k) for c, k in by_contact.items()},
+        "final_state": {d: {"x_m": float(x_end[i]), "v_m_s": float(v_end[i])} for i, d in enumerate(s.dofs)},
+        "duration_s": args.duration,
+        "model": s.as_dict(),
+        "track": track.as_list(),
+    }
+    _finite_summary({f"x_m[{d}]": float(x_end[i]) for i, d in enumerate(s.dofs)}, [f"x_m[{d}]" for d in s.dofs],
+                    "time history")
+    if args.csv or args.plot:
+        n = int(n_samples) if args.csv else 4001
+        t = np.arange(n) * args.dt if args.dt else np.linspace(0.0, args.duration, n)
+        cols = _structure_columns(s, track, t, traj.evaluate(t))
+        if args.csv:
+            write_csv(args.csv, cols)
+        if args.plot:
+            from .plotting import save, structure_time_history_figure
+
+            save(structure_time_history_figure(s, cols, title=f"hbfric simulate: {s.name}"), args.plot, "--plot")
+    if args.json:
+        _emit_json(args.json, summary)
+    else:
+        print(f"{summary['n_events']} events; " + "; ".join(
+            f"{d}: x(t_end) = {v['x_m']:.6e} m" for d, v in summary["final_state"].items()))
+    return 0
+
+
+def _structure_columns(s, track, t, ev) -> dict:
+    """The named CSV columns of a structure's time history: ``t_s``, per DOF
+    ``x_m[dof]``, ``v_m_s[dof]``, ``acc_m_s2[dof]`` (absolute), per contact ``g_m[c]``,
+    ``f_N[c]``, ``phase[c]``, per wheel ``dQ_N[wheel]``, and ``eta_m``."""
+    from .solution import Phase
+    from .structure.signals import absolute_acceleration, as_samples, wheel_loads
+
+    nt, n, m = t.size, s.n_dofs, s.n_contacts
+    x = as_samples(ev["x"], nt, n, "x")
+    v = as_samples(ev["v"], nt, n, "v")
+    acc = absolute_acceleration(s, track, t, ev["a"])
+    g = as_samples(ev["g"], nt, m, "g")
+    f = as_samples(ev["f"], nt, m, "f")
+    mode = np.asarray(ev["mode"]).reshape(nt, m) if np.asarray(ev["mode"]).size == nt * m else None
+    unit = {d: ("rad" if d.endswith(".pitch") else "m") for d in s.dofs}
+    cols = {"t_s": t, "eta_m": track.displacement(t)}
+    for i, d in enumerate(s.dofs):
+        cols[f"x_{unit[d]}[{d}]"] = x[:, i]
+        cols[f"v_{unit[d]}_s[{d}]"] = v[:, i]
+        cols[f"acc_{unit[d]}_s2[{d}]"] = acc[:, i]
+    for j, c in enumerate(s.contact_names):
+        cols[f"g_m[{c}]"] = g[:, j]
+        cols[f"f_N[{c}]"] = f[:, j]
+        if mode is not None:
+            cols[f"phase[{c}]"] = [Phase(int(p)).name.lower() for p in mode[:, j]]
+    if s.wheels:
+        dq = wheel_loads(s, track, t, x, v, f)
+        for l, w in enumerate(s.wheels):
+            cols[f"dQ_N[{w.name}]"] = dq[:, l]
+    return cols
+
+
+def _steady_structure(args, s) -> int:
+    steady_state_structure = _mdof_solver("steady", _given(args))
+    _check_outputs(args, ("plot", "json"))
+    if args.freq is None or args.amp is None:
+        raise ValidationError("--freq/--amp", None, "a steady state needs both --freq (Hz) and --amp (m)")
+    if args.starts > 1:
+        raise ValidationError("--starts", args.starts, "the attractor search is not available for multi-DOF models "
+                                                       "in this version (the steady state from rest is)")
+    track = _periodic_track_from_args(args)
+    _check_structure_excitation(s, args.freq, args.amp)
+    sol = _call_solver(steady_state_structure, s, track, harmonics=args.harmonics)
+    return _report_structure_solution(args, s, sol, track, "steady state")
+
+
+def _hb_structure(args, s) -> int:
+    _check_outputs(args, ("plot", "json"))
+    if args.freq is None or args.amp is None:
+        raise ValidationError("--freq/--amp", None, "harmonic balance needs both --freq (Hz) and --amp (m)")
+    if args.method == "dlft" and args.harmonics > DLFT_MAX_HARMONICS:
+        raise ValidationError("--harmonics", args.harmonics, f"must be <= {DLFT_MAX_HARMONICS} with --method dlft")
+    if args.method == "dlft" and args.no_tail:
+        raise ValidationError("--no-tail", True, "is an option of the event balance (--method events)")
+    solver = _mdof_solver("hb" if args.method == "events" else "dlft", _given(args))
+    track = _periodic_track_from_args(args)
+    _check_structure_excitation(s, args.freq, args.amp)
+    kw = {"harmonics": args.harmonics}
+    if args.method == "events":
+        kw["tail"] = not args.no_tail
+    sol = _call_solver(solver, s, track, **kw)
+    return _report_structure_solution(args, s, sol, track, "harmonic balance")
+
+
+def _call_solver(fn, s, track, **kw):
+    """``fn(s, track, options)`` with the solver's own options class when it declares one
+    (``fn.Options``), else ``fn(s, track, **kw)``."""
+    opts_cls = getattr(fn, "Options", None)
+    if opts_cls is not None:
+        return fn(s, track, opts_cls(**kw))
+    return fn(s, track, **kw)
+
+
+def _report_structure_solution(args, s, sol, track, what) -> int:
+    from .solution import Status
+
+    out = sol.summary()
+    out["model"] = s.as_dict()
+    out["track"] = track.as_list()
+    balanced = sol.status in (Status.CONVERGED, Status.INCONSISTENT)
+    if balanced:
+        _finite_summary(out, _RESULT_KEYS, what)
+    _structure_unloading(sol, out)
+    if args.plot and balanced:
+        _structure_period_plot(args, s, sol, track)
+    if args.json:
+        _emit_json(args.json, out)
+    else:
+        _print_structure_solution(sol, out, ("A", "topology", "period_multiple", "max_abs_multiplier", "stable",
+                                             "residual", "iterations", "status"))
+    if not balanced:
+        print(f"hbfric: error: {what} not converged: {sol.message}", file=sys.stderr)
+        return EXIT_SOLVE
+    if not sol.consistent:
+        print(f"hbfric: warning: the solution violates its topology: {'; '.join(sol.violations)}", file=sys.stderr)
+    if out.get("stable") is False:
+        print(f"hbfric: warning: this periodic orbit is unstable (max |Floquet multiplier| "
+              f"{out.get('max_abs_multiplier'):.4g} > 1): the motion does not settle on it", file=sys.stderr)
+    return 0
+
+
+def _unavailable_for_structure(args, command) -> None:
+    """Raise the one-line refusal of a command that has no multi-DOF form."""
+    given = _given(args)
+    raise ValidationError(_model_flag(given), given.split(" ", 1)[1],
+                          f"'{command}' is not available for multi-DOF models in this version")
+
+
 # -- simulate -------------------------------------------------------------------
 #: Largest CSV time history ``simulate`` writes (samples; ~200 bytes each as text).
 MAX_SAMPLES = 10_000_000
@@ -256,7 +551,9 @@ MAX_INITIAL = 1e6
 
 
 def cmd_simulate(args) -> int:
-
+    s = structure_from_args(args)
+    if s is not None:
+        return _simulate_structure(args, s)
     from .timedomain import PHASE_NAMES, simulate
 
     _check_outputs(args, ("csv", "plot", "json"))
@@ -323,6 +620,9 @@ _RESULT_KEYS = ("A", "rms_acc_m_s2", "peak_acc_m_s2", "rms_dq_N", "peak_dq_N", "
 
 
 def cmd_steady(args) -> int:
+    s = structure_from_args(args)
+    if s is not None:
+        return _steady_structure(args, s)
     from .timedomain import SteadyOptions, steady_state
 
     _check_outputs(args, ("plot", "json"))
@@ -373,6 +673,9 @@ def cmd_steady(args) -> int:
 
 # -- hb -----------------------------------------------------------------------------
 def cmd_hb(args) -> int:
+    s = structure_from_args(args)
+    if s is not None:
+        return _hb_structure(args, s)
     _check_outputs(args, ("plot", "json"))
     if args.freq is None or args.amp is None:
         raise ValidationError("--freq/--amp", None, "harmonic balance needs both --freq (Hz) and --amp (m)")
@@ -472,8 +775,11 @@ def _study_from_args(args):
                                   "cannot be combined with --study (the study file holds the branches)")
         _refuse(args, {**_MODEL_FLAGS, "freq": "--freq", "amp": "--amp", "csv": "--csv", "out": "--out"},
                 "cannot be combined with --study (put it in the study file)")
-        if args.preset != "y25-empty":
+        if args.preset is not None:
             raise ValidationError("--preset", args.preset, "cannot be combined with --study (put it in [model])")
+        if args.model is not None:
+            raise ValidationError("--model", args.model, "cannot be combined with --study (a study file holds a "
+                                                         "one-mass model)")
         if args.harmonics is not None or args.no_tail:
             raise ValidationError("--harmonics" if args.harmonics is not None else "--no-tail",
                                   args.harmonics if args.harmonics is not None else True,
@@ -540,6 +846,8 @@ def _branch_title(study):
 
 
 def cmd_continue(args) -> int:
+    if structure_from_args(args) is not None:
+        _unavailable_for_structure(args, "continue")
     from .continuation import save_branch
     from .io.study import branch_file_stem, run_branch
 
@@ -712,7 +1020,8 @@ def _model_from_branch(br, path):
 
 
 def cmd_crosscheck(args) -> int:
-
+    if structure_from_args(args) is not None:
+        _unavailable_for_structure(args, "crosscheck")
     from .continuation import load_branch
     from .crosscheck import crosscheck_branch
 
@@ -769,7 +1078,8 @@ MAX_MAP_POINTS = 1_000_000
 
 
 def cmd_map(args) -> int:
-
+    if structure_from_args(args) is not None:
+        _unavailable_for_structure(args, "map")
     from .crosscheck import METHODS, stick_slip_map
 
     _refuse(args, _TRACK_FLAGS, "is not used by 'map' (it runs over --freq-from..--freq-to and --A-from..--A-to)")
@@ -825,6 +1135,8 @@ def cmd_map(args) -> int:
 
 # -- paper ------------------------------------------------------------------------
 def cmd_paper(args) -> int:
+    if structure_from_args(args) is not None:
+        _unavailable_for_structure(args, "paper")  # the seed paper's figures are of its one-mass model
     from .paper import make_figures
 
     _refuse(args, _TRACK_FLAGS, "is not used by 'paper' (the figures use the paper's own tracks)")

@@ -257,7 +257,7 @@ def test_errors_name_file_table_and_key(tmp_path, text, field, rule):
 
 
 def test_unreadable_and_invalid_toml(tmp_path):
-    with pytest.raises(ValidationError, match="cannot read the model file"):
+    with pytest.raises(ValidationError, match="cannot read it"):
         load_model(tmp_path / "missing.toml")
     with pytest.raises(ValidationError, match="is not valid TOML"):
         load_model(_write(tmp_path, "[[mass]\nname = 1\n"))

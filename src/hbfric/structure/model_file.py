@@ -207,13 +207,13 @@ def load_model(path) -> Structure:
     try:
         raw = p.read_bytes()
     except OSError as exc:
-        raise ValidationError(str(path), None, f"cannot read the model file: {exc.strerror or exc}") from None
+        raise ValidationError("model file", str(path), f"cannot read it: {exc.strerror or exc}") from None
     try:
         data = tomllib.loads(raw.decode("utf-8"))
     except UnicodeDecodeError:
-        raise ValidationError(str(path), None, "is not a UTF-8 text file (a TOML model file is)") from None
+        raise ValidationError("model file", str(path), "is not a UTF-8 text file (a TOML model file is)") from None
     except tomllib.TOMLDecodeError as exc:
-        raise ValidationError(str(path), None, f"is not valid TOML: {exc}") from None
+        raise ValidationError("model file", str(path), f"is not valid TOML: {exc}") from None
     return parse_model(data, source=str(path), default_name=p.stem)
 
 
