@@ -474,7 +474,9 @@ def _steady_structure(args, s) -> int:
                                                        "in this version (the steady state from rest is)")
     track = _periodic_track_from_args(args)
     _check_structure_excitation(s, args.freq, args.amp)
-    sol = _call_solver(steady_state_structure, s, track, harmonics=args.harmonics)
+    from .timedomain import SteadyOptions
+
+    sol = steady_state_structure(s, track, SteadyOptions(n_harmonics=args.harmonics))
     return _report_structure_solution(args, s, sol, track, "steady state")
 
 
@@ -489,20 +491,15 @@ def _hb_structure(args, s) -> int:
     solver = _mdof_solver("hb" if args.method == "events" else "dlft", _given(args))
     track = _periodic_track_from_args(args)
     _check_structure_excitation(s, args.freq, args.amp)
-    kw = {"harmonics": args.harmonics}
     if args.method == "events":
-        kw["tail"] = not args.no_tail
-    sol = _call_solver(solver, s, track, **kw)
+        from .harmonic_balance import HBOptions
+
+        sol = solver(s, track, HBOptions(harmonics=args.harmonics, tail=not args.no_tail))
+    else:
+        from .harmonic_balance import DLFTOptions
+
+        sol = solver(s, track, DLFTOptions(harmonics=args.harmonics))
     return _report_structure_solution(args, s, sol, track, "harmonic balance")
-
-
-def _call_solver(fn, s, track, **kw):
-    """``fn(s, track, options)`` with the solver's own options class when it declares one
-    (``fn.Options``), else ``fn(s, track, **kw)``."""
-    opts_cls = getattr(fn, "Options", None)
-    if opts_cls is not None:
-        return fn(s, track, opts_cls(**kw))
-    return fn(s, track, **kw)
 
 
 def _report_structure_solution(args, s, sol, track, what) -> int:

@@ -1087,3 +1087,364 @@ def map_figure(smap, title=None):
                  f"{model_label(model) + ': ' if model else ''}stick-slip map and validity of the approximations",
                  fontsize=11)
     return fig
+
+
+# ----------------------------------------------------------------------------------
+# multi-DOF structures
+# ----------------------------------------------------------------------------------
+#: One colour per friction contact (its stick phases, its force), in contact order.
+CONTACT_COLOURS = ("tab:orange", "tab:green", "tab:purple", "tab:brown", "tab:pink", "tab:olive", "tab:cyan")
+#: Most DOF panels a structure figure draws by default.
+MAX_DOF_PANELS = 6
+
+
+def _contact_colour(j: int) -> str:
+    return CONTACT_COLOURS[j % len(CONTACT_COLOURS)]
+
+
+def _dof_unit(name: str) -> str:
+    """``"rad"`` for a pitch DOF (``<body>.pitch`` of a model file), else ``"m"``."""
+    return "rad" if str(name).endswith(".pitch") else "m"
+
+
+def _default_dofs(structure) -> list:
+    """The DOFs of interest: all of them up to :data:`MAX_DOF_PANELS`, else the primary
+    DOF and those the contacts act on."""
+    n = structure.n_dofs
+    if n <= MAX_DOF_PANELS:
+        return list(range(n))
+    touched = [i for i in range(n) if np.any(np.asarray(structure.W)[i] != 0)]
+    out = [structure.primary_dof] + [i for i in touched if i != structure.primary_dof]
+    return out[:MAX_DOF_PANELS]
+
+
+def _dof_indices(structure, dofs) -> list:
+    if dofs is None:
+        return _default_dofs(structure)
+    out = []
+    for d in dofs:
+        if isinstance(d, str):
+            if d not in structure.dofs:
+                raise ValidationError("dofs", d, f"unknown DOF; known: {', '.join(structure.dofs)}")
+            out.append(structure.dofs.index(d))
+        else:
+            out.append(int(d))
+    return out
+
+
+def structure_orbit(sol, t):
+    """The orbit of an N-DOF periodic solution at times ``t`` (s), per DOF and contact.
+
+    ``x`` and ``f`` come from the solver's own ``detail.evaluate`` when it gives them
+    (the exact trajectory of a shooting solution, the DLFT's sampled contact forces),
+    else from the harmonics in ``sol.response``; the acceleration from ``detail`` when it
+    gives one, else from the equation of motion ``M x'' = p(t) - C x' - K x - W f``
+    (assembled matrices), which keeps the jumps of the friction force that a truncated
+    series of ``x''`` would smear. Returns ``dict(x, acc, f)``: ``x`` (len(t), n) in m
+    (rad), ``acc`` the absolute acceleration ``x'' + r eta''`` (len(t), n), ``f`` (len(t), m) in N.
+    """
+    from . import fourier
+    from .structure.signals import absolute_acceleration, as_samples
+
+    s, resp = sol.model, sol.response
+    t = np.atleast_1d(np.asarray(t, dtype=float))
+    nt, n, m = t.size, s.n_dofs, s.n_contacts
+    w = sol.omega_base
+    ev = {}
+    if sol.detail is not None and hasattr(sol.detail, "evaluate"):
+        try:
+            ev = sol.detail.evaluate(t)
+        except Exception:  # noqa: BLE001 - a detail without a usable evaluate: the harmonics serve
+            ev = {}
+
+    def get(key, width):
+        try:
+            return as_samples(ev[key], nt, width, key)
+        except (KeyError, ValueError, TypeError):
+            return None
+
+    def series(harmonics, derivative=0):  # (len(t), k) from k series of the convention of hbfric.fourier
+        return np.column_stack([fourier.evaluate(h, w, t, derivative) for h in harmonics])
+
+    X = [d.x_harmonics for d in resp.dofs]
+    x = get("x", n)
+    if x is None:
+        x = series(X)
+    f = get("f", m)
+    if f is None:
+        f = series([c.f_harmonics for c in resp.contacts])
+    a = get("a", n)
+    if a is None:
+        v = get("v", n)
+        if v is None:
+            v = series(X, 1)
+        fo = s.forcing(sol.track)
+        p = fo.signal(fo.omegas, fo.P, t)
+        rhs = p - v @ np.asarray(s.damping).T - x @ np.asarray(s.stiffness).T - f @ np.asarray(s.W).T
+        a = np.linalg.solve(np.asarray(s.M), rhs.T).T
+    return {"x": x, "acc": absolute_acceleration(s, sol.track, t, a), "f": f}
+
+
+def _shade_contact_sticks(axes, sol, t0, t1, legend_ax=None):
+    """Shade each contact's stick intervals (phases -> times over ``[t0, t1]``), one
+    colour per contact, on every axis of ``axes``; legend entries on ``legend_ax``."""
+    from matplotlib.patches import Patch
+
+    w = sol.omega_base
+    handles = []
+    for j, c in enumerate(sol.response.contacts):
+        col = _contact_colour(j)
+        spans = []
+        for a, b in np.asarray(c.stick_intervals, float).reshape(-1, 2):
+            for k in range(-1, 2):  # an interval that wraps past the period shows at both ends
+                lo, hi = (a + k * TWO_PI_) / w, (b + k * TWO_PI_) / w
+                if hi > t0 and lo < t1:
+                    spans.append((max(lo, t0), min(hi, t1)))
+        if c.topology.locked:
+            spans = [(t0, t1)]
+        for ax in axes:
+            for lo, hi in spans:
+                ax.axvspan(lo, hi, color=col, alpha=0.18, lw=0, zorder=0)
+        label = f"stick: {c.name}" + (" (locked)" if c.topology.locked else "" if spans else " (never)")
+        handles.append(Patch(facecolor=col, alpha=0.35, label=label))
+    return handles
+
+
+TWO_PI_ = 2.0 * math.pi
+
+
+def structure_period_figure(sol, dofs=None, quantity="acc", exact=None, title=None, n_samples=2000):
+    """One orbit period of an N-DOF periodic solution: one panel per DOF of interest
+    (absolute acceleration ``x'' + r eta''`` in m/s², or displacement in mm; rad/s² and
+    mrad for a pitch DOF) and one of the contact forces (kN), each contact's stick
+    phases shaded in its own colour in every panel.
+
+    Parameters
+    ----------
+    sol : PeriodicSolution
+        With ``response`` (any N-DOF solver).
+    dofs : sequence of str or int, optional
+        The DOFs to draw (default: all, or the primary and the contacted ones beyond
+        :data:`MAX_DOF_PANELS`).
+    quantity : {"acc", "x"}
+    exact : PeriodicSolution, optional
+        A reference orbit of the same structure and track (e.g. the exact shooting
+        solution under a harmonic balance), drawn thin black underneath.
+    """
+    plt = _plt()
+    from matplotlib.lines import Line2D
+
+    if getattr(sol, "response", None) is None:
+        raise ValidationError("sol", type(sol).__name__, "must be a multi-DOF solution (with a response)")
+    if quantity not in ("acc", "x"):
+        raise ValidationError("quantity", quantity, "must be 'acc' or 'x'")
+    s = sol.model
+    idx = _dof_indices(s, dofs)
+    T = sol.period
+    t = np.linspace(0.0, T, n_samples)
+    orb = structure_orbit(sol, t)
+    ref = structure_orbit(exact, t) if exact is not None else None
+    key = "acc" if quantity == "acc" else "x"
+    fig, axes = plt.subplots(len(idx) + 1, 1, figsize=(8.5, 1.9 * (len(idx) + 1) + 0.8), sharex=True,
+                             constrained_layout=True)
+    axes = np.atleast_1d(axes)
+    label = _solution_label(sol)
+    for ax, i in zip(axes, idx):
+        name = s.dofs[i]
+        rot = _dof_unit(name) == "rad"
+        if quantity == "acc":
+            scale, unit, sym = 1.0, "rad/s²" if rot else "m/s²", r"\ddot{\theta}" if rot else r"\ddot{z}"
+        else:
+            scale, unit, sym = 1e3, "mrad" if rot else "mm", r"\theta" if rot else "z"
+        if ref is not None:
+            ax.plot(t, ref[key][:, i] * scale, color="k", lw=2.4, alpha=0.35, label=_solution_label(exact))
+        ax.plot(t, orb[key][:, i] * scale, color="tab:blue", lw=1.2, label=label)
+        ax.set_ylabel(f"{name}\n${sym}$ ({unit})")
+        ax.axhline(0.0, color="0.6", lw=0.5)
+    axf = axes[-1]
+    for j, c in enumerate(s.contacts):
+        col = _contact_colour(j)
+        if ref is not None:
+            axf.plot(t, ref["f"][:, j] * 1e-3, color="k", lw=2.4, alpha=0.35)
+        axf.plot(t, orb["f"][:, j] * 1e-3, color=col, lw=1.3)
+        for sgn in (1, -1):
+            axf.axhline(sgn * c.static_friction * 1e-3, color=col, lw=0.8, ls=":")
+    axf.set_ylabel("contact force\n$f$ (kN)")
+    axf.set_xlabel(f"{LABEL_TIME} over one period ({T * 1e3:.4g} ms)")
+    axf.set_xlim(0.0, T)
+    handles = _shade_contact_sticks(axes, sol, 0.0, T)
+    lines = [Line2D([], [], color="tab:blue", lw=1.2, label=label)]
+    if ref is not None:
+        lines.append(Line2D([], [], color="k", lw=2.4, alpha=0.35, label=_solution_label(exact)))
+    lines.append(Line2D([], [], color="0.3", lw=0.8, ls=":", label=r"$\pm\mu_s N$ of each contact"))
+    fig.legend(handles=lines + handles, loc="outside lower center", ncol=min(4, len(lines) + len(handles)),
+               fontsize=8, frameon=False)
+    fig.suptitle(title or f"{s.name}: one period at {sol.freq_hz:g} Hz, η0 = {sol.amp_m * 1e6:.4g} µm "
+                          f"(A = {sol.A:.3f})", fontsize=10)
+    return fig
+
+
+def _solution_label(sol) -> str:
+    if sol is None:
+        return ""
+    if str(sol.method) in ("events", "dlft"):
+        return _hb_label(sol)
+    return f"exact ({sol.method})"
+
+
+def structure_time_history_figure(structure, columns, dofs=None, title=None):
+    """A time history of a structure (the named columns of ``hbfric simulate --model``:
+    ``t_s``, ``acc_m_s2[dof]``, ``f_N[contact]``, ``phase[contact]``): one panel per DOF
+    of interest (absolute acceleration), one of the contact forces, stick phases of each
+    contact shaded in its colour."""
+    plt = _plt()
+    from matplotlib.patches import Patch
+
+    idx = _dof_indices(structure, dofs)
+    t = np.asarray(columns["t_s"], float)
+    fig, axes = plt.subplots(len(idx) + 1, 1, figsize=(8.5, 1.9 * (len(idx) + 1) + 0.8), sharex=True,
+                             constrained_layout=True)
+    axes = np.atleast_1d(axes)
+    for ax, i in zip(axes, idx):
+        name = structure.dofs[i]
+        u = _dof_unit(name)
+        ax.plot(t, np.asarray(columns[f"acc_{u}_s2[{name}]"], float), color="tab:blue", lw=0.9)
+        ax.set_ylabel(f"{name}\n" + (r"$\ddot{\theta}$ (rad/s²)" if u == "rad" else r"$\ddot{z}$ (m/s²)"))
+    axf = axes[-1]
+    handles = []
+    for j, c in enumerate(structure.contacts):
+        col = _contact_colour(j)
+        axf.plot(t, np.asarray(columns[f"f_N[{c.name}]"], float) * 1e-3, color=col, lw=0.9)
+        ph = columns.get(f"phase[{c.name}]")
+        if ph is not None:
+            st = np.array([p == "stick" for p in ph])
+            edges = np.flatnonzero(np.diff(np.r_[0, st.astype(int), 0]))
+            for a, b in zip(edges[::2], edges[1::2]):
+                for ax in axes:
+                    ax.axvspan(t[a], t[min(b, len(t) - 1)], color=col, alpha=0.18, lw=0, zorder=0)
+        handles.append(Patch(facecolor=col, alpha=0.35, label=f"stick: {c.name}"))
+    axf.set_ylabel("contact force\n$f$ (kN)")
+    axf.set_xlabel(LABEL_TIME)
+    axf.set_xlim(t[0], t[-1])
+    fig.legend(handles=handles, loc="outside lower center", ncol=min(4, len(handles)), fontsize=8, frameon=False)
+    fig.suptitle(title or f"{structure.name}: time history", fontsize=10)
+    return fig
+
+
+def _columns_of(branch, x):
+    """The columns of a branch (``.columns``) or of a sequence of N-DOF solutions
+    (their ``row()``), as arrays by name."""
+    if hasattr(branch, "columns"):
+        return {k: np.asarray(v) for k, v in branch.columns.items()}
+    rows = [sol.row() for sol in branch]
+    keys = list(rows[0]) if rows else []
+    return {k: np.asarray([r.get(k) for r in rows], dtype=object if k.startswith("topology") or k == "stable"
+                          else float) for k in keys}
+
+
+_QUANTITY_LABELS = {
+    "rms_acc_m_s2": ("rms acc.", "m/s²", "rad/s²"),
+    "peak_acc_m_s2": ("peak acc.", "m/s²", "rad/s²"),
+    "x1_amplitude": ("first-harmonic amplitude", "mm", "mrad"),
+    "peak_x": ("peak displacement", "mm", "mrad"),
+}
+
+
+def structure_response_figure(branches, labels=None, x="A", quantity="rms_acc_m_s2", dofs=None, exact=None,
+                              title=None):
+    """Response curves of an N-DOF structure: one panel per DOF of interest
+    (``quantity[dof]`` against ``x``) and one of each contact's stick fraction;
+    where a contact sticks (0 < stick fraction) its colour shades the parameter range in
+    every panel. Stable parts solid, unstable dashed, stability not computed dotted.
+
+    Parameters
+    ----------
+    branches : sequence
+        Each a branch with named columns (``rms_acc_m_s2[carbody]``, ...,
+        ``stick_fraction[lenoir]``, ``stable``) or a sequence of N-DOF
+        :class:`~hbfric.solution.PeriodicSolution` (a sweep).
+    x : {"A", "freq_hz", "amp_m"}
+    quantity : {"rms_acc_m_s2", "peak_acc_m_s2", "x1_amplitude", "peak_x"}
+    exact : sequence of PeriodicSolution, optional
+        Reference solutions (e.g. exact shooting at some points), drawn as black circles.
+    """
+    plt = _plt()
+    from matplotlib.lines import Line2D
+    from matplotlib.patches import Patch
+
+    if x not in ("A", "freq_hz", "amp_m"):
+        raise ValidationError("x", x, "must be 'A', 'freq_hz' or 'amp_m'")
+    if quantity not in _QUANTITY_LABELS:
+        raise ValidationError("quantity", quantity, f"must be one of {', '.join(_QUANTITY_LABELS)}")
+    cols = [_columns_of(b, x) for b in branches]
+    labels = list(labels) if labels is not None else [f"branch {i + 1}" for i in range(len(cols))]
+    dof_names = [k[len(quantity) + 1:-1] for k in cols[0] if k.startswith(f"{quantity}[")]
+    contact_names = [k[len("stick_fraction["):-1] for k in cols[0] if k.startswith("stick_fraction[")]
+    if dofs is not None:
+        for d in dofs:
+            if d not in dof_names:
+                raise ValidationError("dofs", d, f"unknown DOF; known: {', '.join(dof_names)}")
+        dof_names = list(dofs)
+    elif len(dof_names) > MAX_DOF_PANELS:
+        dof_names = dof_names[:MAX_DOF_PANELS]
+    if not dof_names:
+        raise ValidationError("branches", quantity, "have no per-DOF columns (not an N-DOF branch)")
+    fig, axes = plt.subplots(len(dof_names) + 1, 1, figsize=(8.5, 2.0 * (len(dof_names) + 1) + 0.9), sharex=True,
+                             constrained_layout=True)
+    axes = np.atleast_1d(axes)
+    what, unit_m, unit_r = _QUANTITY_LABELS[quantity]
+    scale_disp = 1e3 if quantity in ("x1_amplitude", "peak_x") else 1.0
+    seen_styles = set()
+    for bi, (c, lab) in enumerate(zip(cols, labels)):
+        xv = np.asarray(c[x], float)
+        stable = c.get("stable")
+        st = ["unknown" if v is None else ("stable" if bool(v) else "unstable")
+              for v in (stable if stable is not None else [None] * len(xv))]
+        colour = f"C{bi % 10}" if bi else "tab:blue"
+        for ax, d in zip(axes, dof_names):
+            y = np.asarray(c[f"{quantity}[{d}]"], float) * scale_disp
+            for a, b in _runs(st):
+                j0 = a - 1 if a > 0 else a
+                ls = {"stable": "-", "unstable": UNSTABLE_STYLE, "unknown": ":"}[st[a]]
+                seen_styles.add(st[a])
+                ax.plot(xv[j0:b], y[j0:b], color=colour, lw=1.6, ls=ls)
+            ax.plot(xv, y, ls="none", marker=".", ms=3, color=colour)
+        for j, cn in enumerate(contact_names):
+            sf = np.asarray(c[f"stick_fraction[{cn}]"], float)
+            axes[-1].plot(xv, sf, color=_contact_colour(j), lw=1.4, marker=".", ms=3)
+            sticks = sf > 0
+            edges = np.flatnonzero(np.diff(np.r_[0, sticks.astype(int), 0]))
+            for a, b in zip(edges[::2], edges[1::2]):
+                lo = 0.5 * (xv[a - 1] + xv[a]) if a > 0 else xv[a]
+                hi = 0.5 * (xv[b - 1] + xv[b]) if b < len(xv) else xv[b - 1]
+                for ax in axes:
+                    ax.axvspan(lo, hi, color=_contact_colour(j), alpha=0.12, lw=0, zorder=0)
+    if exact:
+        for ax, d in zip(axes, dof_names):
+            xs = [getattr(e, x) for e in exact]
+            ys = [getattr(e.response.dof(d), {"rms_acc_m_s2": "rms_acc", "peak_acc_m_s2": "peak_acc"}.get(
+                quantity, quantity)) * scale_disp for e in exact]
+            ax.plot(xs, ys, ls="none", marker="o", mfc="none", mec="k", ms=6, mew=1.0)
+        for j, cn in enumerate(contact_names):
+            axes[-1].plot([getattr(e, x) for e in exact], [e.response.contact(cn).stick_fraction for e in exact],
+                          ls="none", marker="o", mfc="none", mec="k", ms=6, mew=1.0)
+    for ax, d in zip(axes, dof_names):
+        ax.set_ylabel(f"{d}\n{what} ({unit_r if _dof_unit(d) == 'rad' else unit_m})")
+        ax.set_ylim(bottom=0.0)
+    axes[-1].set_ylabel("stick fraction\nper contact (–)")
+    axes[-1].set_ylim(-0.03, 1.03)
+    axes[-1].set_xlabel({"A": LABEL_A, "freq_hz": LABEL_FREQ, "amp_m": r"track amplitude $\eta_0$ (m)"}[x])
+    handles = [Line2D([], [], color=(f"C{i % 10}" if i else "tab:blue"), lw=1.6, label=lab)
+               for i, lab in enumerate(labels)] if len(labels) > 1 else []
+    style_names = {"stable": ("-", "stable"), "unstable": (UNSTABLE_STYLE, "unstable"),
+                   "unknown": (":", "stability not computed")}
+    handles += [Line2D([], [], color="0.3", lw=1.6, ls=style_names[k][0], label=style_names[k][1])
+                for k in ("stable", "unstable", "unknown") if k in seen_styles]
+    if exact:
+        handles.append(Line2D([], [], ls="none", marker="o", mfc="none", mec="k", label=_solution_label(exact[0])))
+    handles += [Patch(facecolor=_contact_colour(j), alpha=0.3, label=f"{cn} sticks (line: its stick fraction)")
+                for j, cn in enumerate(contact_names)]
+    fig.legend(handles=handles, loc="outside lower center", ncol=min(3, len(handles)), fontsize=8, frameon=False)
+    if title:
+        fig.suptitle(title, fontsize=10)
+    return fig
