@@ -391,3 +391,102 @@ def test_continue_imports_only_what_it_uses(tmp_path):
     assert res.stdout.strip().splitlines()[-1] == "[]"
     side = json.loads(out.with_name("b.csv.json").read_text())
     assert side["versions"]["scipy"] and side["versions"]["matplotlib"]
+
+
+# ----------------------------------------------------------------------------------
+# multi-DOF structures: --model FILE.toml and --preset y25-2dof
+# ----------------------------------------------------------------------------------
+from pathlib import Path as _Path
+
+MODELS = _Path(__file__).resolve().parents[1] / "examples" / "models"
+Y25_2DOF = str(MODELS / "y25-2dof.toml")
+
+
+def _has_solver(command):
+    import importlib
+
+    from hbfric import cli
+
+    module, attr = cli._MDOF_SOLVERS[command]
+    try:
+        return hasattr(importlib.import_module(module), attr)
+    except ImportError:
+        return False
+
+
+_COMMAND_ARGS = {
+    "simulate": ["--duration", "0.5"],
+    "steady": ["--freq", "6", "--amp", "1e-3"],
+    "hb": ["--freq", "6", "--amp", "1e-3"],
+    "continue": ["--freq", "6", "--A-from", "0", "--A-to", "2"],
+    "crosscheck": [],
+    "map": [],
+    "paper": [],
+}
+
+
+@pytest.mark.parametrize("command", list(_COMMAND_ARGS))
+@pytest.mark.parametrize("model", [["--preset", "y25-2dof"], ["--model", Y25_2DOF]])
+def test_every_command_takes_a_structure_or_says_it_cannot(capsys, command, model, tmp_path, monkeypatch):
+    """Every command accepts --model / --preset y25-2dof; where its multi-DOF solver is
+    not part of this version it says so in one line and exits 2 (no traceback)."""
+    solver = {"hb": "hb"}.get(command, command)
+    if solver in ("simulate", "steady", "hb") and _has_solver(solver):
+        pytest.skip(f"'{command}' has its multi-DOF solver (tested below)")
+    monkeypatch.chdir(tmp_path)
+    code, out, err = run(capsys, command, *model, *_COMMAND_ARGS[command])
+    assert code == 2, err
+    assert err.count("\n") == 1 and "not available for multi-DOF models" in err and model[0] in err
+    assert "Traceback" not in err
+
+
+@pytest.mark.parametrize("argv, needle", [
+    (["hb", "--model", "missing.toml", "--freq", "6", "--amp", "1e-3"], "--model = 'missing.toml': cannot read it"),
+    (["hb", "--preset", "y25-2dof", "--model", Y25_2DOF, "--freq", "6", "--amp", "1e-3"],
+     "--preset = 'y25-2dof': cannot be combined with --model"),
+    (["hb", "--preset", "y25-2dof", "--mu-s", "0.3", "--freq", "6", "--amp", "1e-3"],
+     "--mu-s = 0.3: sets a parameter of the one-mass model"),
+    (["hb", "--preset", "y25-3dof", "--freq", "6", "--amp", "1e-3"], "unknown preset; known: y25-2dof, y25-empty"),
+    (["hb", "--preset", "y25-2dof", "--freq", "6", "--amp", "1e-3", "--method", "dlft", "--harmonics", "60"],
+     "--harmonics"),
+    (["hb", "--preset", "y25-2dof", "--freq", "1e-4", "--amp", "1e-3", "--method", "dlft"], "--freq = 0.0001"),
+    (["hb", "--preset", "y25-2dof", "--freq", "6", "--amp", "2", "--method", "dlft"], "--amp = 2.0: gives A"),
+    (["continue", "--model", Y25_2DOF, "--study", "s.toml"], "--model"),
+])
+def test_structure_usage_errors_are_one_line(capsys, argv, needle):
+    code, _, err = run(capsys, *argv)
+    assert code == 2 and needle in err and err.count("\n") == 1, err
+
+
+def test_model_file_errors_name_the_key(capsys, tmp_path):
+    bad = tmp_path / "bad.toml"
+    bad.write_text(_Path(Y25_2DOF).read_text().replace("k = 830e3", "k = -830e3"))
+    code, _, err = run(capsys, "hb", "--model", str(bad), "--freq", "6", "--amp", "1e-3")
+    assert code == 2 and err.startswith(f"hbfric: error: --model {bad}: spring[1].k = -830000.0: must be >= 0"), err
+    bad.write_text("[[mass]\n")
+    code, _, err = run(capsys, "steady", "--model", str(bad), "--freq", "6", "--amp", "1e-3")
+    assert code == 2 and "is not valid TOML" in err and err.count("\n") == 1
+
+
+def test_hb_dlft_structure_outputs_are_named(capsys, tmp_path):
+    """The JSON of a structure names every DOF, contact and wheel by the model's names
+    and carries the model (Structure.as_dict); the file and the preset give one answer."""
+    code, out, err = run(capsys, "hb", "--preset", "y25-2dof", "--method", "dlft", "--harmonics", "15",
+                         "--freq", "6", "--amp", "1e-3", "--json", "-", "--plot", str(tmp_path / "p.png"))
+    assert code == 0, err
+    d = json.loads(out)
+    assert set(d["structure"]["dofs"]) == {"carbody", "frame"}
+    assert set(d["structure"]["contacts"]) == {"lenoir"} and set(d["structure"]["wheels"]) == {"wheelset"}
+    assert d["structure"]["dofs"]["carbody"]["rms_acc_m_s2"] == d["rms_acc_m_s2"]  # the primary DOF
+    assert d["model"]["dofs"] == ["carbody", "frame"] and d["model"]["contacts"][0]["name"] == "lenoir"
+    assert (tmp_path / "p.png").stat().st_size > 10_000
+    code, out2, err = run(capsys, "hb", "--model", Y25_2DOF, "--method", "dlft", "--harmonics", "15",
+                          "--freq", "6", "--amp", "1e-3", "--json", "-")
+    assert code == 0, err
+    d2 = json.loads(out2)
+    for k in ("rms_acc_m_s2", "rms_dq_N", "stick_fraction"):
+        assert d2[k] == pytest.approx(d[k], rel=1e-12), k
+    # the text output: one line per named quantity
+    code, text, _ = run(capsys, "hb", "--model", Y25_2DOF, "--method", "dlft", "--harmonics", "15",
+                        "--freq", "6", "--amp", "1e-3")
+    assert "rms_acc_m_s2[carbody]" in text and "stick_fraction[lenoir]" in text and "dq_over_q0[wheelset]" in text

@@ -333,3 +333,77 @@ def test_response_figure_hatches_where_the_wheel_unloads():
     fig = response_figure([br], ["6 Hz"])
     labels = [t.get_text() for leg in fig.legends for t in leg.get_texts()]
     assert any("wheel unloads" in t for t in labels)
+
+
+# ----------------------------------------------------------------------------------
+# multi-DOF structures
+# ----------------------------------------------------------------------------------
+@pytest.fixture(scope="module")
+def two_dof_dlft():
+    from hbfric.harmonic_balance import DLFTOptions
+    from hbfric.harmonic_balance.mdof.dlft import solve_structure_dlft
+    from hbfric.structure import y25_2dof
+
+    return solve_structure_dlft(y25_2dof(), Track.harmonic(1e-3, 6.0), DLFTOptions(harmonics=25))
+
+
+def test_structure_orbit_acceleration_is_the_balanced_series(two_dof_dlft):
+    """Without the solver's detail the acceleration comes from the equation of motion on
+    the harmonics of x and f; for a balanced solution (x_n = H(n w)(P_n - W f_n)) that is
+    the series of the solution's own acc_harmonics, up to rounding (an independent path:
+    the reconstruction never reads acc_harmonics)."""
+    import dataclasses
+
+    from hbfric import fourier
+    from hbfric.plotting import structure_orbit
+
+    sol = dataclasses.replace(two_dof_dlft, detail=None)
+    t = np.linspace(0.0, sol.period, 301)
+    orb = structure_orbit(sol, t)
+    for i, d in enumerate(sol.response.dofs):
+        ref = fourier.evaluate(d.acc_harmonics, sol.omega_base, t)
+        # rounding of K x (8e6 N/m times 1e-3 m) against M x'' (a few N): ~1e-9 relative
+        assert np.max(np.abs(orb["acc"][:, i] - ref)) <= 1e-8 * np.max(np.abs(ref)), d.name
+
+
+def test_structure_period_figure_panels_units_and_sticks(two_dof_dlft, tmp_path):
+    from hbfric.plotting import CONTACT_COLOURS, structure_period_figure
+
+    fig = structure_period_figure(two_dof_dlft)
+    axes = fig.axes
+    assert len(axes) == 3  # carbody, frame, contact forces
+    assert "carbody" in axes[0].get_ylabel() and "(m/s²)" in axes[0].get_ylabel()
+    assert "frame" in axes[1].get_ylabel() and "(kN)" in axes[2].get_ylabel()
+    assert "(s)" in axes[2].get_xlabel()
+    # the contact's two stick intervals shaded in its colour on every panel
+    from matplotlib.colors import to_rgba
+
+    for ax in axes:
+        spans = [p for p in ax.patches if np.allclose(p.get_facecolor()[:3], to_rgba(CONTACT_COLOURS[0])[:3])]
+        assert len(spans) == 2
+    labels = [t.get_text() for t in fig.legends[0].get_texts()]
+    assert "stick: lenoir" in labels
+    assert save(fig, tmp_path / "p.png").stat().st_size > 10_000
+    fig2 = structure_period_figure(two_dof_dlft, dofs=["frame"], quantity="x")
+    assert len(fig2.axes) == 2 and "(mm)" in fig2.axes[0].get_ylabel()
+    with pytest.raises(ValidationError, match="unknown DOF"):
+        structure_period_figure(two_dof_dlft, dofs=["bogie"])
+
+
+def test_structure_response_figure_from_a_sweep(two_dof_dlft, tmp_path):
+    from hbfric.harmonic_balance import DLFTOptions
+    from hbfric.harmonic_balance.mdof.dlft import solve_structure_dlft
+    from hbfric.plotting import structure_response_figure
+
+    s = two_dof_dlft.model
+    sweep = [solve_structure_dlft(s, Track.harmonic(s.amplitude_for_ratio(A, 6.0), 6.0), DLFTOptions(harmonics=15))
+             for A in (0.5, 1.2, 2.0, 3.0)]
+    fig = structure_response_figure([sweep], ["6 Hz"], x="A")
+    assert len(fig.axes) == 3
+    assert "(m/s²)" in fig.axes[0].get_ylabel() and "stick fraction" in fig.axes[2].get_ylabel()
+    labels = [t.get_text() for t in fig.legends[0].get_texts()]
+    # the DLFT computes no stability: drawn dotted and said so
+    assert "stability not computed" in labels
+    # A = 0.5 locked, then stick-slip
+    assert {"stick fraction: lenoir", "lenoir: locked", "lenoir: stick-slip"} <= set(labels)
+    assert save(fig, tmp_path / "r.png").stat().st_size > 10_000

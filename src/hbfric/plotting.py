@@ -1094,6 +1094,8 @@ def map_figure(smap, title=None):
 # ----------------------------------------------------------------------------------
 #: One colour per friction contact (its stick phases, its force), in contact order.
 CONTACT_COLOURS = ("tab:orange", "tab:green", "tab:purple", "tab:brown", "tab:pink", "tab:olive", "tab:cyan")
+#: Shading of a parameter range where a contact sticks part of the period / is locked.
+STICK_SLIP_ALPHA, LOCKED_ALPHA = 0.12, 0.35
 #: Most DOF panels a structure figure draws by default.
 MAX_DOF_PANELS = 6
 
@@ -1337,9 +1339,12 @@ def _columns_of(branch, x):
     if hasattr(branch, "columns"):
         return {k: np.asarray(v) for k, v in branch.columns.items()}
     rows = [sol.row() for sol in branch]
-    keys = list(rows[0]) if rows else []
-    return {k: np.asarray([r.get(k) for r in rows], dtype=object if k.startswith("topology") or k == "stable"
-                          else float) for k in keys}
+    out = {}
+    for k in (list(rows[0]) if rows else []):
+        vals = [r.get(k) for r in rows]
+        numeric = all(isinstance(v, (int, float)) and not isinstance(v, bool) for v in vals)
+        out[k] = np.asarray(vals, dtype=float if numeric else object)
+    return out
 
 
 _QUANTITY_LABELS = {
@@ -1394,7 +1399,7 @@ def structure_response_figure(branches, labels=None, x="A", quantity="rms_acc_m_
     axes = np.atleast_1d(axes)
     what, unit_m, unit_r = _QUANTITY_LABELS[quantity]
     scale_disp = 1e3 if quantity in ("x1_amplitude", "peak_x") else 1.0
-    seen_styles = set()
+    seen_styles, shaded = set(), set()
     for bi, (c, lab) in enumerate(zip(cols, labels)):
         xv = np.asarray(c[x], float)
         stable = c.get("stable")
@@ -1412,13 +1417,15 @@ def structure_response_figure(branches, labels=None, x="A", quantity="rms_acc_m_
         for j, cn in enumerate(contact_names):
             sf = np.asarray(c[f"stick_fraction[{cn}]"], float)
             axes[-1].plot(xv, sf, color=_contact_colour(j), lw=1.4, marker=".", ms=3)
-            sticks = sf > 0
-            edges = np.flatnonzero(np.diff(np.r_[0, sticks.astype(int), 0]))
-            for a, b in zip(edges[::2], edges[1::2]):
-                lo = 0.5 * (xv[a - 1] + xv[a]) if a > 0 else xv[a]
-                hi = 0.5 * (xv[b - 1] + xv[b]) if b < len(xv) else xv[b - 1]
-                for ax in axes:
-                    ax.axvspan(lo, hi, color=_contact_colour(j), alpha=0.12, lw=0, zorder=0)
+            # light where the contact sticks part of the period, dark where it is locked
+            for sticks, alpha in ((sf > 0) & (sf < 1.0 - 1e-12), STICK_SLIP_ALPHA), (sf >= 1.0 - 1e-12, LOCKED_ALPHA):
+                edges = np.flatnonzero(np.diff(np.r_[0, sticks.astype(int), 0]))
+                for a, b in zip(edges[::2], edges[1::2]):
+                    lo = 0.5 * (xv[a - 1] + xv[a]) if a > 0 else xv[a]
+                    hi = 0.5 * (xv[b - 1] + xv[b]) if b < len(xv) else xv[b - 1]
+                    shaded.add((j, alpha))
+                    for ax in axes:
+                        ax.axvspan(lo, hi, color=_contact_colour(j), alpha=alpha, lw=0, zorder=0)
     if exact:
         for ax, d in zip(axes, dof_names):
             xs = [getattr(e, x) for e in exact]
@@ -1442,8 +1449,11 @@ def structure_response_figure(branches, labels=None, x="A", quantity="rms_acc_m_
                 for k in ("stable", "unstable", "unknown") if k in seen_styles]
     if exact:
         handles.append(Line2D([], [], ls="none", marker="o", mfc="none", mec="k", label=_solution_label(exact[0])))
-    handles += [Patch(facecolor=_contact_colour(j), alpha=0.3, label=f"{cn} sticks (line: its stick fraction)")
-                for j, cn in enumerate(contact_names)]
+    for j, cn in enumerate(contact_names):
+        handles.append(Line2D([], [], color=_contact_colour(j), lw=1.4, label=f"stick fraction: {cn}"))
+        for alpha, what in ((STICK_SLIP_ALPHA, "stick-slip"), (LOCKED_ALPHA, "locked")):
+            if (j, alpha) in shaded:
+                handles.append(Patch(facecolor=_contact_colour(j), alpha=alpha, label=f"{cn}: {what}"))
     fig.legend(handles=handles, loc="outside lower center", ncol=min(3, len(handles)), fontsize=8, frameon=False)
     if title:
         fig.suptitle(title, fontsize=10)
