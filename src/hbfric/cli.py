@@ -492,9 +492,9 @@ def _hb_structure(args, s) -> int:
     track = _periodic_track_from_args(args)
     _check_structure_excitation(s, args.freq, args.amp)
     if args.method == "events":
-        from .harmonic_balance import HBOptions
+        from .harmonic_balance.mdof.events import StructureEventsOptions
 
-        sol = solver(s, track, HBOptions(harmonics=args.harmonics, tail=not args.no_tail))
+        sol = solver(s, track, StructureEventsOptions(harmonics=args.harmonics, tail=not args.no_tail))
     else:
         from .harmonic_balance import DLFTOptions
 
