@@ -474,9 +474,9 @@ def _steady_structure(args, s) -> int:
                                                        "in this version (the steady state from rest is)")
     track = _periodic_track_from_args(args)
     _check_structure_excitation(s, args.freq, args.amp)
-    from .timedomain import SteadyOptions
+    from .timedomain.mdof.shooting import StructureSteadyOptions
 
-    sol = steady_state_structure(s, track, SteadyOptions(n_harmonics=args.harmonics))
+    sol = steady_state_structure(s, track, StructureSteadyOptions(n_harmonics=args.harmonics))
     return _report_structure_solution(args, s, sol, track, "steady state")
 
 
