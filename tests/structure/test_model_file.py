@@ -268,3 +268,27 @@ def test_parse_model_from_data():
                      "spring": [{"between": ["z", "w"], "k": 4.0}],
                      "friction": [{"between": ["z", "w"], "mu_s": 0.1, "mu_k": 0.1, "N": 1.0}]}, default_name="d")
     assert s.name == "d" and s.natural_frequencies_hz == pytest.approx([1.0 / math.pi], rel=1e-15)
+
+
+@pytest.mark.parametrize("amp_m", [566e-6, 2e-3])  # stick-slip(2), pure slip
+def test_y25_empty_files_solve_to_the_presets_results(amp_m):
+    """Both y25-empty files through a multi-DOF solver (the DLFT) give the preset's
+    results: the matrix file bit for bit (it is the preset), the absolute-coordinate file
+    to 1e-12 (its linear part equals the preset's to rounding, test above)."""
+    from hbfric.harmonic_balance import DLFTOptions
+    from hbfric.harmonic_balance.mdof.dlft import solve_structure_dlft
+
+    track = Track.harmonic(amp_m, 6.0)
+    opts = DLFTOptions(harmonics=15)
+    ref = solve_structure_dlft(Structure.from_oscillator(preset("y25-empty")), track, opts)
+    mat = solve_structure_dlft(load_model(EXAMPLES / "y25-empty-matrices.toml"), track, opts)
+    ab = solve_structure_dlft(load_model(EXAMPLES / "y25-empty.toml"), track, opts)
+    assert ref.success and mat.success and ab.success
+    assert np.array_equal(mat.u_harmonics, ref.u_harmonics) and mat.rms_acc == ref.rms_acc
+    assert ab.topology == ref.topology and ab.stick_fraction == pytest.approx(ref.stick_fraction, abs=1e-12)
+    for key in ("rms_acc", "peak_acc", "rms_dq", "peak_dq"):
+        assert getattr(ab, key) == pytest.approx(getattr(ref, key), rel=1e-12), key
+    # g = z - eta of the absolute file is the preset's u; f is its F
+    scale = 0.204 * 9126.0
+    assert np.max(np.abs(ab.u_harmonics - ref.u_harmonics)) <= 1e-12 * np.max(np.abs(ref.u_harmonics))
+    assert np.max(np.abs(ab.F_harmonics - ref.F_harmonics)) <= 1e-12 * scale
