@@ -1,6 +1,10 @@
-"""The exact time domain of multi-DOF structures with several friction contacts.
+"""The exact event-driven time domain of multi-DOF structures with friction contacts.
 
-- :mod:`.ivp`: the independent ``solve_ivp`` path (:func:`~.ivp.simulate_structure_ivp`),
-  the cross-check of the closed-form phases; imported on first use (it needs
-  ``scipy.integrate``).
+- :mod:`.phases`: the linear system of one mode (a :class:`~hbfric.solution.Phase` per
+  contact) in closed form (:class:`PhaseSystem`, :class:`PhaseFlow`), its constraint
+  forces, transition matrix and event functions.
 """
+
+from .phases import ContactEvent, PhaseFlow, PhaseSystem, Series, phase_system, stick_limit
+
+__all__ = ["ContactEvent", "PhaseFlow", "PhaseSystem", "Series", "phase_system", "stick_limit"]
