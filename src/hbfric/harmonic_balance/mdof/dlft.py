@@ -46,7 +46,10 @@ its rest position, ``f = G_n^{-1} g_lin,n``, stays within ``mu_s_j N_j`` at ever
 contact over the period, nothing ever slips: that linear response is returned directly
 (``g = 0``, the state reached from rest). A contact that never slips while others do is
 left to the balance; its mean position is then not determined by the periodic balance
-(any stuck position is a solution), and the solver keeps the guess's value.
+(any stuck position balances it: the zeroth-harmonic row of that contact vanishes
+identically). The residual pins it to the rest position, ``R_0j + x_0j`` while contact
+``j`` is stuck in every sample cell (which leaves every balance with a slipping contact
+unchanged), so the Jacobian stays regular and the answer is the one reached from rest.
 
 Output. Per DOF the harmonics of ``x_i`` and of its absolute acceleration
 ``x_i'' + r_i eta''`` (rms and peak from the samples, with the sampled friction force,
@@ -168,7 +171,13 @@ def _compiled(H: int, N: int, m: int, passes: int, velocity: bool, subsample: bo
         mism = ca.MX(0.0)
     lq = lam + frac * (alt - lam)  # m x N
     Lam = ca.reshape(ca.mtimes(ca.DM(D), lq.T), nz, 1)
-    R = Lz + Lam - Gam
+    # a contact stuck in every cell: its balance does not depend on its mean position
+    # (any stuck position balances); pin that mean to the rest position (zero)
+    pins = []
+    for j in range(m):
+        allstuck = ca.mmin(stw[j, :]) >= 1.0 - 1e-12
+        pins.append(ca.vertcat(allstuck * z[j * nh], ca.MX.zeros(nh - 1, 1)))
+    R = Lz + Lam - Gam + ca.vertcat(*pins)
     J = ca.jacobian(R, z)
     fun = ca.Function("dlft_m_rj", [z, Gam, P], [R, J])
     res = ca.Function("dlft_m_r", [z, Gam, P], [R])
