@@ -403,15 +403,14 @@ Y25_2DOF = str(MODELS / "y25-2dof.toml")
 
 
 def _has_solver(command):
-    import importlib
-
     from hbfric import cli
+    from hbfric.errors import ValidationError
 
-    module, attr = cli._MDOF_SOLVERS[command]
     try:
-        return hasattr(importlib.import_module(module), attr)
-    except ImportError:
+        cli._mdof_solver(command, "--preset y25-2dof")
+    except ValidationError:
         return False
+    return True
 
 
 _COMMAND_ARGS = {

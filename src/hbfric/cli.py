@@ -294,6 +294,8 @@ _MDOF_SOLVERS = {
     "hb": ("hbfric.harmonic_balance.mdof.events", "solve_structure_hb"),
     "dlft": ("hbfric.harmonic_balance.mdof.dlft", "solve_structure_dlft"),
 }
+#: What a solver runs on besides its own module (shooting simulates periods).
+_MDOF_NEEDS = {"steady": ("simulate",)}
 
 
 def _mdof_solver(command: str, given: str):
@@ -301,13 +303,18 @@ def _mdof_solver(command: str, given: str):
     available for multi-DOF models."""
     import importlib
 
-    module, attr = _MDOF_SOLVERS.get(command, (None, None))
-    fn = None
-    if module is not None:
+    def find(cmd):
+        module, attr = _MDOF_SOLVERS.get(cmd, (None, None))
+        if module is None:
+            return None
         try:
-            fn = getattr(importlib.import_module(module), attr, None)
+            return getattr(importlib.import_module(module), attr, None)
         except ImportError:
-            fn = None
+            return None
+
+    fn = find(command)
+    if fn is not None and not all(find(dep) is not None for dep in _MDOF_NEEDS.get(command, ())):
+        fn = None
     if fn is None:
         raise ValidationError(_model_flag(given), given.split(" ", 1)[1],
                               f"'{command}' is not available for multi-DOF models in this version")
@@ -446,7 +453,9 @@ def _structure_columns(s, track, t, ev) -> dict:
     g = as_samples(ev["g"], nt, m, "g")
     f = as_samples(ev["f"], nt, m, "f")
     mode = np.asarray(ev["mode"]).reshape(nt, m) if np.asarray(ev["mode"]).size == nt * m else None
-    unit = {d: ("rad" if d.endswith(".pitch") else "m") for d in s.dofs}
+    from .structure.signals import dof_unit
+
+    unit = {d: dof_unit(d) for d in s.dofs}
     cols = {"t_s": t, "eta_m": track.displacement(t)}
     for i, d in enumerate(s.dofs):
         cols[f"x_{unit[d]}[{d}]"] = x[:, i]
@@ -520,7 +529,8 @@ def _report_structure_solution(args, s, sol, track, what) -> int:
         _print_structure_solution(sol, out, ("A", "topology", "period_multiple", "max_abs_multiplier", "stable",
                                              "residual", "iterations", "status"))
     if not balanced:
-        print(f"hbfric: error: {what} not converged: {sol.message}", file=sys.stderr)
+        why = sol.message[len("not converged: "):] if sol.message.startswith("not converged: ") else sol.message
+        print(f"hbfric: error: {what} not converged: {why}", file=sys.stderr)
         return EXIT_SOLVE
     if not sol.consistent:
         print(f"hbfric: warning: the solution violates its topology: {'; '.join(sol.violations)}", file=sys.stderr)

@@ -1105,8 +1105,9 @@ def _contact_colour(j: int) -> str:
 
 
 def _dof_unit(name: str) -> str:
-    """``"rad"`` for a pitch DOF (``<body>.pitch`` of a model file), else ``"m"``."""
-    return "rad" if str(name).endswith(".pitch") else "m"
+    from .structure.signals import dof_unit
+
+    return dof_unit(name)
 
 
 def _default_dofs(structure) -> list:
@@ -1189,12 +1190,16 @@ def structure_orbit(sol, t):
 
 def _shade_contact_sticks(axes, sol, t0, t1, legend_ax=None):
     """Shade each contact's stick intervals (phases -> times over ``[t0, t1]``), one
-    colour per contact, on every axis of ``axes``; legend entries on ``legend_ax``."""
+    colour per contact, on every axis of ``axes``: with several contacts each has its
+    own horizontal band of the panel (contact ``j`` of ``m`` the ``j``-th ``1/m`` from
+    the top), so overlapping sticks stay apart. Returns the legend handles."""
     from matplotlib.patches import Patch
 
     w = sol.omega_base
     handles = []
+    m = len(sol.response.contacts)
     for j, c in enumerate(sol.response.contacts):
+        band = (1.0 - (j + 1) / m, 1.0 - j / m)
         col = _contact_colour(j)
         spans = []
         for a, b in np.asarray(c.stick_intervals, float).reshape(-1, 2):
@@ -1206,7 +1211,7 @@ def _shade_contact_sticks(axes, sol, t0, t1, legend_ax=None):
             spans = [(t0, t1)]
         for ax in axes:
             for lo, hi in spans:
-                ax.axvspan(lo, hi, color=col, alpha=0.18, lw=0, zorder=0)
+                ax.axvspan(lo, hi, ymin=band[0], ymax=band[1], color=col, alpha=0.22, lw=0, zorder=0)
         label = f"stick: {c.name}" + (" (locked)" if c.topology.locked else "" if spans else " (never)")
         handles.append(Patch(facecolor=col, alpha=0.35, label=label))
     return handles
@@ -1318,12 +1323,14 @@ def structure_time_history_figure(structure, columns, dofs=None, title=None):
         col = _contact_colour(j)
         axf.plot(t, np.asarray(columns[f"f_N[{c.name}]"], float) * 1e-3, color=col, lw=0.9)
         ph = columns.get(f"phase[{c.name}]")
+        m = structure.n_contacts
         if ph is not None:
             st = np.array([p == "stick" for p in ph])
             edges = np.flatnonzero(np.diff(np.r_[0, st.astype(int), 0]))
             for a, b in zip(edges[::2], edges[1::2]):
-                for ax in axes:
-                    ax.axvspan(t[a], t[min(b, len(t) - 1)], color=col, alpha=0.18, lw=0, zorder=0)
+                for ax in axes:  # contact j's band of the panel, as in structure_period_figure
+                    ax.axvspan(t[a], t[min(b, len(t) - 1)], ymin=1.0 - (j + 1) / m, ymax=1.0 - j / m, color=col,
+                               alpha=0.22, lw=0, zorder=0)
         handles.append(Patch(facecolor=col, alpha=0.35, label=f"stick: {c.name}"))
     axf.set_ylabel("contact force\n$f$ (kN)")
     axf.set_xlabel(LABEL_TIME)

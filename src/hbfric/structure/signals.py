@@ -19,7 +19,16 @@ import numpy as np
 from ..model import Track
 from .system import Structure
 
-__all__ = ["absolute_acceleration", "as_samples", "contact_slip", "wheel_loads"]
+__all__ = ["ROTATION_SUFFIXES", "absolute_acceleration", "as_samples", "contact_slip", "dof_unit", "wheel_loads"]
+
+#: DOF-name endings that mark a rotation (rad): ``<body>.pitch`` of a model file, ...
+ROTATION_SUFFIXES = ("pitch", "roll", "yaw", "theta")
+
+
+def dof_unit(name: str) -> str:
+    """``"rad"`` for a rotation DOF (its name ends in one of :data:`ROTATION_SUFFIXES`),
+    else ``"m"``."""
+    return "rad" if str(name).lower().endswith(ROTATION_SUFFIXES) else "m"
 
 
 def as_samples(values, n_times: int, width: int, what: str = "signal") -> np.ndarray:
