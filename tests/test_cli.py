@@ -489,3 +489,18 @@ def test_hb_dlft_structure_outputs_are_named(capsys, tmp_path):
     code, text, _ = run(capsys, "hb", "--model", Y25_2DOF, "--method", "dlft", "--harmonics", "15",
                         "--freq", "6", "--amp", "1e-3")
     assert "rms_acc_m_s2[carbody]" in text and "stick_fraction[lenoir]" in text and "dq_over_q0[wheelset]" in text
+
+
+@pytest.mark.slow
+def test_hb_events_structure_json_and_figure(capsys, tmp_path):
+    """The event balance on y25-2dof through the command line: named results, its
+    Floquet verdict, and the period figure (about 10 s: the time-domain guess)."""
+    if not _has_solver("hb"):
+        pytest.skip("no multi-DOF event balance in this version")
+    code, out, err = run(capsys, "hb", "--model", Y25_2DOF, "--freq", "6", "--amp", "1e-3", "--json", "-",
+                         "--plot", str(tmp_path / "p.png"))
+    assert code == 0, err
+    d = json.loads(out)
+    assert d["method"] == "events" and d["structure"]["contacts"]["lenoir"]["topology"].startswith("stick-slip")
+    assert d["stable"] in (True, False) and d["model"]["name"] == "y25-2dof"
+    assert (tmp_path / "p.png").stat().st_size > 10_000
