@@ -504,3 +504,42 @@ def test_hb_events_structure_json_and_figure(capsys, tmp_path):
     assert d["method"] == "events" and d["structure"]["contacts"]["lenoir"]["topology"].startswith("stick-slip")
     assert d["stable"] in (True, False) and d["model"]["name"] == "y25-2dof"
     assert (tmp_path / "p.png").stat().st_size > 10_000
+
+
+def test_simulate_structure_columns_match_the_one_mass_history(capsys, tmp_path, monkeypatch):
+    """``simulate --model`` of the y25-empty matrix file (the preset in relative
+    coordinates) against the one-mass ``simulate``: the named columns (x, absolute
+    acceleration, friction force, dQ from hbfric.structure.signals, the phases) equal the
+    one-mass history's. The independent solve_ivp path stands in for the switching
+    solver where this version has none (it reaches the closed form to ~1e-12)."""
+    import csv
+
+    import numpy as np
+
+    from hbfric import cli
+
+    if not _has_solver("simulate"):
+        monkeypatch.setitem(cli._MDOF_SOLVERS, "simulate", ("hbfric.timedomain.mdof.ivp", "simulate_structure_ivp"))
+    a_csv, b_csv = tmp_path / "n.csv", tmp_path / "one.csv"
+    track = ["--freq", "6", "--amp", "566e-6", "--duration", "0.5"]
+    code, out, err = run(capsys, "simulate", "--model", str(MODELS / "y25-empty-matrices.toml"), *track,
+                         "--csv", str(a_csv), "--plot", str(tmp_path / "n.png"), "--json", str(tmp_path / "n.json"))
+    assert code == 0, err
+    d = json.loads((tmp_path / "n.json").read_text())
+    assert d["events_by_contact"]["suspension"] and set(d["final_state"]) == {"u"}
+    assert (tmp_path / "n.png").stat().st_size > 10_000
+    assert run(capsys, "simulate", *track, "--csv", str(b_csv))[0] == 0
+    a = list(csv.DictReader(a_csv.open()))
+    b = {float(r["t_s"]): r for r in csv.DictReader(b_csv.open())}  # also holds the event instants
+    assert list(a[0]) == ["t_s", "eta_m", "x_m[u]", "v_m_s[u]", "acc_m_s2[u]", "g_m[suspension]",
+                          "f_N[suspension]", "phase[suspension]", "dQ_N[wheel]"]
+    rows = [(r, b[float(r["t_s"])]) for r in a]
+    assert len(rows) == 2001
+    # measured: 3e-13 (acceleration), 3e-13 (dQ, force) relative to the peaks
+    for ka, kb in (("x_m[u]", "u_m"), ("acc_m_s2[u]", "z_acc_m_s2"), ("dQ_N[wheel]", "dQ_N"),
+                   ("f_N[suspension]", "F_N"), ("g_m[suspension]", "u_m")):
+        x = np.array([float(r[ka]) for r, _ in rows])
+        y = np.array([float(q[kb]) for _, q in rows])
+        assert np.max(np.abs(x - y)) <= 1e-10 * np.max(np.abs(y)), ka
+    same = sum(r["phase[suspension]"] == q["phase"] for r, q in rows)
+    assert same >= len(rows) - 2  # a sample on an event instant may take either side

@@ -441,10 +441,11 @@ def _simulate_structure(args, s) -> int:
 
 def _structure_columns(s, track, t, ev) -> dict:
     """The named CSV columns of a structure's time history: ``t_s``, per DOF
-    ``x_m[dof]``, ``v_m_s[dof]``, ``acc_m_s2[dof]`` (absolute), per contact ``g_m[c]``,
-    ``f_N[c]``, ``phase[c]``, per wheel ``dQ_N[wheel]``, and ``eta_m``."""
-    from .solution import Phase
+    ``x_m[dof]``, ``v_m_s[dof]``, ``acc_m_s2[dof]`` (absolute; ``rad`` for a rotation), per
+    contact ``g_m[c]``, ``f_N[c]``, ``phase[c]`` (``stick``, ``slip+``, ``slip-`` as the
+    one-mass history), per wheel ``dQ_N[wheel]``, and ``eta_m``."""
     from .structure.signals import absolute_acceleration, as_samples, wheel_loads
+    from .timedomain import PHASE_NAMES
 
     nt, n, m = t.size, s.n_dofs, s.n_contacts
     x = as_samples(ev["x"], nt, n, "x")
@@ -465,7 +466,7 @@ def _structure_columns(s, track, t, ev) -> dict:
         cols[f"g_m[{c}]"] = g[:, j]
         cols[f"f_N[{c}]"] = f[:, j]
         if mode is not None:
-            cols[f"phase[{c}]"] = [Phase(int(p)).name.lower() for p in mode[:, j]]
+            cols[f"phase[{c}]"] = [PHASE_NAMES[int(p)] for p in mode[:, j]]
     if s.wheels:
         dq = wheel_loads(s, track, t, x, v, f)
         for l, w in enumerate(s.wheels):

@@ -1260,13 +1260,13 @@ def structure_period_figure(sol, dofs=None, quantity="acc", exact=None, title=No
         name = s.dofs[i]
         rot = _dof_unit(name) == "rad"
         if quantity == "acc":
-            scale, unit, sym = 1.0, "rad/s²" if rot else "m/s²", r"\ddot{\theta}" if rot else r"\ddot{z}"
+            scale, unit, what = 1.0, "rad/s²" if rot else "m/s²", "ang. acc." if rot else "abs. acc."
         else:
-            scale, unit, sym = 1e3, "mrad" if rot else "mm", r"\theta" if rot else "z"
+            scale, unit, what = 1e3, "mrad" if rot else "mm", "rotation" if rot else "displacement"
         if ref is not None:
             ax.plot(t, ref[key][:, i] * scale, color="k", lw=2.4, alpha=0.35, label=_solution_label(exact))
         ax.plot(t, orb[key][:, i] * scale, color="tab:blue", lw=1.2, label=label)
-        ax.set_ylabel(f"{name}\n${sym}$ ({unit})")
+        ax.set_ylabel(f"{name}\n{what} ({unit})")
         ax.axhline(0.0, color="0.6", lw=0.5)
     axf = axes[-1]
     for j, c in enumerate(s.contacts):
@@ -1316,7 +1316,7 @@ def structure_time_history_figure(structure, columns, dofs=None, title=None):
         name = structure.dofs[i]
         u = _dof_unit(name)
         ax.plot(t, np.asarray(columns[f"acc_{u}_s2[{name}]"], float), color="tab:blue", lw=0.9)
-        ax.set_ylabel(f"{name}\n" + (r"$\ddot{\theta}$ (rad/s²)" if u == "rad" else r"$\ddot{z}$ (m/s²)"))
+        ax.set_ylabel(f"{name}\n" + ("ang. acc. (rad/s²)" if u == "rad" else "abs. acc. (m/s²)"))
     axf = axes[-1]
     handles = []
     for j, c in enumerate(structure.contacts):
