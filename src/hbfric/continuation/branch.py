@@ -4,7 +4,8 @@ harmonics and Floquet multipliers, the special points, the stop reason) and
 
 The row of a point is derived once from its :class:`~hbfric.solution.PeriodicSolution`
 (:func:`row_of`): the columns of :data:`COLUMNS` are those of
-:meth:`PeriodicSolution.row` plus the topology's stick count and the step.
+:meth:`PeriodicSolution.row` plus the topology's stick count and the step; a multi-DOF
+structure's branch also has the named columns of its response (:func:`named_columns`).
 """
 
 from __future__ import annotations
@@ -17,7 +18,7 @@ import numpy as np
 from .. import stability
 from ..solution import EventKind, PeriodicSolution
 
-__all__ = ["BIFURCATION_KINDS", "Branch", "COLUMNS", "SpecialPoint", "row_of", "rest_row"]
+__all__ = ["BIFURCATION_KINDS", "Branch", "COLUMNS", "SpecialPoint", "named_columns", "row_of", "rest_row"]
 
 #: scalar columns of a branch, in CSV order
 COLUMNS = (
@@ -172,8 +173,29 @@ def row_of(sol: PeriodicSolution, step: float = 0.0) -> dict:
     row["_uh"] = np.asarray(sol.u_harmonics, complex)
     row["_violations"] = tuple(sol.violations)
     row["_solution"] = sol
+    if sol.response is not None:  # a structure's per-DOF, per-contact, per-wheel columns
+        row.update(sol.response.row())
     _stability(row, sol.floquet)
     return row
+
+
+def named_columns(rows) -> dict:
+    """The named columns of a structure's branch (``rms_acc_m_s2[carbody]``, ...: the
+    keys with a ``[name]`` of :meth:`StructureResponse.row`), in first-seen order; a row
+    without one (the rest state) holds NaN there (``""`` in a text column)."""
+    keys = []
+    for r in rows:
+        keys += [k for k in r if k.endswith("]") and "[" in k and k not in keys]
+    out = {}
+    for k in keys:
+        vals = [r.get(k) for r in rows]
+        if any(isinstance(v, str) for v in vals):
+            out[k] = np.array(["" if v is None else v for v in vals], dtype=object)
+        elif all(isinstance(v, bool) or v is None for v in vals):
+            out[k] = np.array([bool(v) for v in vals], dtype=bool)
+        else:
+            out[k] = np.array([math.nan if v is None else float(v) for v in vals])
+    return out
 
 
 def rest_row(freq_hz: float, harmonics: int, floquet, step: float = 0.0) -> dict:

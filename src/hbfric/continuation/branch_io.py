@@ -5,7 +5,9 @@ the file mechanics are the I/O module's.
 
 Columns: :data:`~hbfric.continuation.branch.COLUMNS`, the Floquet multipliers
 ``multiplier<i>_re/_im``, ``wheel_unloading``, the events ``events_rad`` and
-``event_kinds`` (``;``-separated), the harmonics of ``u`` ``u<n>_re_m/_im_m``. Every
+``event_kinds`` (``;``-separated), the harmonics of ``u`` ``u<n>_re_m/_im_m``, and for a
+multi-DOF structure the named columns ``<quantity>[<name>]`` of every DOF, contact and
+wheel (``rms_acc_m_s2[carbody]``, ``stick_fraction[lenoir]``, ...). Every
 switched branch goes beside its parent as ``<stem>_<name>.csv`` (+ ``.json``), listed in
 the parent's sidecar under ``"switched_branches"``.
 """
@@ -36,6 +38,7 @@ def branch_columns(branch: Branch) -> dict:
         cols[f"multiplier{i + 1}_re"] = lam[:, i].real
         cols[f"multiplier{i + 1}_im"] = lam[:, i].imag
     cols["wheel_unloading"] = np.asarray(cols["dq_over_q0"], float) >= 1.0
+    cols.update({k: v for k, v in branch.columns.items() if _named(k)})
     cols["events_rad"] = [";".join(repr(float(x)) for x in ev) for ev in branch.event_tau]
     cols["event_kinds"] = [";".join(k) for k in branch.event_kind]
     H = branch.u_harmonics.shape[1] - 1 if branch.u_harmonics.size else 0
@@ -43,6 +46,11 @@ def branch_columns(branch: Branch) -> dict:
         cols[f"u{m}_re_m"] = branch.u_harmonics[:, m].real
         cols[f"u{m}_im_m"] = branch.u_harmonics[:, m].imag
     return cols
+
+
+def _named(key: str) -> bool:
+    """A named column of a structure's branch, ``<quantity>[<name>]``."""
+    return key.endswith("]") and "[" in key
 
 
 def _sidecar(branch: Branch, csv_name: str, children: list) -> dict:
@@ -94,6 +102,14 @@ def branch_from_columns(rows: list, side: dict, children: tuple = ()) -> Branch:
             cols[k] = np.array([int(v) for v in vals])
         else:
             cols[k] = np.array([float(v) for v in vals])
+    for k in (k for k in rows[0] if _named(k)):
+        vals = [r[k] for r in rows]
+        if k.startswith("topology["):
+            cols[k] = np.array(vals, dtype=object)
+        elif all(v in ("True", "False") for v in vals):
+            cols[k] = np.array([v == "True" for v in vals], dtype=bool)
+        else:
+            cols[k] = np.array([float(v) if v != "" else math.nan for v in vals])
     nm = 0
     while f"multiplier{nm + 1}_re" in rows[0]:
         nm += 1

@@ -256,9 +256,10 @@ def continue_shooting(model: Oscillator, lens: ParameterLens, lam_from: float, l
                for yf in curve.folds]
     if curve.stop == "end of range":
         special.append(SpecialPoint("end", float(curve.lam[-1]), float(lens.A(curve.lam[-1])), "end of range"))
-    from .branch import COLUMNS
+    from .branch import COLUMNS, named_columns
 
     cols = {k: np.array([r[k] for r in rows], dtype=object if k == "topology" else None) for k in COLUMNS}
+    cols.update(named_columns(rows))
     cols["stable"] = np.array([bool(r["stable"]) for r in rows], dtype=bool)
     for r, it in zip(rows, curve.evaluations):
         r["iterations"] = it

@@ -418,11 +418,12 @@ def locate_fold(eng, prob, y, t, h):
 
 def branch_of(eng: Engine, stop, message, lam_range, t_start, switched=(), extra_meta=None) -> Branch:
     """The :class:`Branch` of what ``eng`` followed (rows to columns, the sidecar's meta)."""
-    from .branch import COLUMNS
+    from .branch import COLUMNS, named_columns
 
     lens, opts, model = eng.lens, eng.opts, eng.model
     mark_stability_jumps(eng)
     cols = {k: np.array([r[k] for r in eng.rows], dtype=object if k == "topology" else None) for k in COLUMNS}
+    cols.update(named_columns(eng.rows))
     cols["stable"] = np.array([bool(r["stable"]) for r in eng.rows], dtype=bool)
     opt_meta = opts.flat()
     if eng.hbo.harmonics != opts.hb.harmonics:
