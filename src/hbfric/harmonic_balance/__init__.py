@@ -8,6 +8,8 @@
 - :mod:`.describing` -- the single-harmonic describing function (the baseline);
 - :mod:`.nondim` -- the non-dimensional data every balance is written in;
 - :mod:`.guesses` -- topologies and event unknowns read off the exact time domain;
+- :mod:`.mdof` -- the balances of multi-DOF structures condensed onto their contacts
+  (:func:`solve_structure_dlft`, :class:`StructureDLFTBalance`);
 - :mod:`.problem` -- the balances as problems (residual, exact Jacobians in the unknowns
   and the parameters, Newton, the record of a point) for continuation.
 
@@ -27,6 +29,7 @@ from .describing import (
 from .dlft import DLFTDetail, DLFTOptions, DLFTSamples, default_epsilon, default_samples, solve_dlft
 from .events import HBDetail, HBOptions, NewtonResult, build_time, check_solution, n_unknowns, orbit_metrics, solve_hb
 from .guesses import guess_from_steady_state, guess_from_trajectory
+from .mdof import StructureDLFTBalance, solve_structure_dlft
 from .nondim import MAX_PERIOD_MULTIPLE, NonDim, nondimensional
 from .problem import DLFTBalance, EventBalance
 
@@ -42,6 +45,7 @@ __all__ = [
     "MAX_PERIOD_MULTIPLE",
     "NewtonResult",
     "NonDim",
+    "StructureDLFTBalance",
     "Topology",
     "build_time",
     "check_solution",
@@ -57,6 +61,7 @@ __all__ = [
     "orbit_metrics",
     "solve_dlft",
     "solve_hb",
+    "solve_structure_dlft",
     "stick_slip_branch",
     "stick_slip_components",
 ]
