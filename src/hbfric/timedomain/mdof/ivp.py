@@ -33,15 +33,21 @@ start of a stuck phase the velocity is projected (in the metric of ``M``) onto
 * breakaway of stuck contact ``j``: ``mu_s_j N_j - f_j = 0`` or ``mu_s_j N_j + f_j = 0``.
 
 **The mode after an event** (:func:`resolve_mode`): contacts with ``g_j' != 0`` keep
-slipping in ``sign(g_j')``; the *candidates* (the contact whose slip just ended and the
-stuck ones) get a stick set ``S`` and release directions ``sigma_R`` by
+slipping in ``sign(g_j')``; the *candidates* (the contact whose event fired, the stuck
+ones, and the slipping ones that stop at the same instant: ``|g_j'|`` within the event
+location's tolerance while decelerating) get a stick set ``S`` and release directions
+``sigma_R`` by
 complementarity: every ``j`` in ``S`` has ``|f_j| < mu_s_j N_j`` (or ``=`` with ``|f_j|``
 decreasing), every released ``j`` accelerates in its slip direction, ``sigma_j g_j'' >
-0`` (or ``g_j'' = 0`` with ``sigma_j g_j''' > 0``). Among the consistent choices the
-largest stick set wins (a contact sticks whenever it can, as in the 1-DOF rule); ties go
-to the smaller contact indices, then to the release directions of the forces the
-contacts would need to stay stuck together. An event that leaves a contact in its
-phase (none by construction) is not recorded. More than :data:`MAX_SAME_INSTANT`
+0`` (or ``g_j'' = 0`` with ``sigma_j g_j''' > 0``). The first consistent choice is
+taken in the order of the closed-form path's rule
+(:mod:`hbfric.timedomain.mdof.switching`): every stick set with the *natural*
+directions (those of the forces that would hold all candidates stuck), by decreasing
+size (a contact sticks whenever it can, as in the 1-DOF rule) and lexicographically
+within a size; then the same sets with the other sign vectors (lexicographic, ``+1``
+first). Contacts that stop at the same instant are decided together (the closed form
+separates them by zero-length segments; the events are the same). Only the contacts whose phase changes get
+an event (a grazing zero that changes nothing records none). More than :data:`MAX_SAME_INSTANT`
 events at one instant stop the run (``"zeno"``).
 
 Public: :func:`simulate_structure_ivp` -> :class:`IvpTrajectory` (segments with their
@@ -259,6 +265,44 @@ class _Model:
         self.gains = np.array([c.track_gain for c in structure.contacts])
         self.delays = np.array([c.delay_s for c in structure.contacts])
         self._modes = {}
+        self._trig_coefficients()
+
+    def _trig_coefficients(self):
+        """``p(t)``, ``s'(t)`` and ``s''(t)`` as ``A sin(theta(t)) + B cos(theta(t))``,
+        ``theta_k = w_k t + phi_k`` per track component (the inner loop of the
+        integration; :meth:`load` and :meth:`contact_input` are the direct sums).
+
+        With ``eta_k(t - d) = a_k sin(theta_k - w_k d)`` expanded by the angle-difference
+        formula: ``b k eta_k(t - d)`` adds ``b k a (cos(w d), -sin(w d))`` to the
+        (sin, cos) coefficients, ``b c eta_k'(t - d)`` adds ``b c a w (sin(w d), cos(w d))``,
+        ``-M r eta_k''(t)`` adds ``(M r a w^2, 0)``; ``e eta_k^(n)(t - d)`` likewise."""
+        comps = self.track.components
+        K = len(comps)
+        self.omega = np.array([c.omega for c in comps], float)
+        self.phi = np.array([c.phase_rad for c in comps], float)
+        self.p_sin, self.p_cos = np.zeros((self.n, K)), np.zeros((self.n, K))
+        self.s1_sin, self.s1_cos = np.zeros((self.m, K)), np.zeros((self.m, K))
+        self.s2_sin, self.s2_cos = np.zeros((self.m, K)), np.zeros((self.m, K))
+        for k, c in enumerate(comps):
+            a, w = c.amp_m, c.omega
+            for bk, bc, d in self.inputs:
+                cd, sd = math.cos(w * d), math.sin(w * d)
+                self.p_sin[:, k] += a * (bk * cd + bc * w * sd)
+                self.p_cos[:, k] += a * (-bk * sd + bc * w * cd)
+            if self.Mr is not None:
+                self.p_sin[:, k] += self.Mr * a * w * w
+            for j in range(self.m):
+                e, d = self.gains[j], self.delays[j]
+                cd, sd = math.cos(w * d), math.sin(w * d)
+                # eta' = a w cos(theta - w d), eta'' = -a w^2 sin(theta - w d)
+                self.s1_sin[j, k] = e * a * w * sd
+                self.s1_cos[j, k] = e * a * w * cd
+                self.s2_sin[j, k] = -e * a * w * w * cd
+                self.s2_cos[j, k] = e * a * w * w * sd
+
+    def trig(self, t: float):
+        th = self.omega * t + self.phi
+        return np.sin(th), np.cos(th)
 
     def eta(self, t, d: int):
         return self.track.displacement(t, d)
@@ -322,7 +366,16 @@ class _Mode:
         if ns:
             Minv_WS = np.linalg.solve(model.M, WS)
             self._proj = Minv_WS @ np.linalg.inv(WS.T @ Minv_WS)
-        self.n_rhs = 0
+        # the inner loop: x'' = Ax x + Av v + a0 + As sin(theta) + Ac cos(theta), and
+        # likewise the stuck forces (rows Fx, Fv, f0, Fs, Fc)
+        P11, P12 = self.P11, self.P12
+        self.Ax, self.Av, self.a0 = -P11 @ model.K, -P11 @ model.C, P11 @ self.q
+        self.As = P11 @ model.p_sin + P12 @ model.s2_sin[self.stuck]
+        self.Ac = P11 @ model.p_cos + P12 @ model.s2_cos[self.stuck]
+        P21, P22 = self.P21, self.P22
+        self.Fx, self.Fv, self.f0 = -P21 @ model.K, -P21 @ model.C, P21 @ self.q
+        self.Fs = P21 @ model.p_sin + P22 @ model.s2_sin[self.stuck]
+        self.Fc = P21 @ model.p_cos + P22 @ model.s2_cos[self.stuck]
 
     def rhs_force(self, t, x, v):
         md = self.model
@@ -370,8 +423,16 @@ class _Mode:
     def fun(self, t, y):
         n = self.model.n
         x, v = y[:n], y[n:]
-        a, _ = self.accel_force(t, x, v)
+        sn, cs = self.model.trig(t)
+        a = self.Ax @ x + self.Av @ v + self.a0 + self.As @ sn + self.Ac @ cs
         return np.concatenate([v, a])
+
+    def stuck_force(self, t, y, pos: int) -> float:
+        """The constraint force of the ``pos``-th stuck contact (N), inner-loop form."""
+        n = self.model.n
+        sn, cs = self.model.trig(t)
+        return float(self.Fx[pos] @ y[:n] + self.Fv[pos] @ y[n:] + self.f0[pos] + self.Fs[pos] @ sn
+                     + self.Fc[pos] @ cs)
 
 
 class _Singular(Exception):
@@ -397,7 +458,7 @@ def resolve_mode(n_contacts: int, moving: dict, candidates, evaluate, static_lim
     evaluate : callable
         ``evaluate(mode) -> (gdd, gddd, f, fdot)`` at the instant for a full mode:
         ``g''`` and ``g'''`` of every contact (m/s^2, m/s^3), its force and force rate
-        (N, N/s); may raise for a stick set with dependent directions (skipped).
+        (N, N/s).
     static_limit : array (m,)
         ``mu_s_j N_j`` (N).
     accel_scale : array (m,)
@@ -411,11 +472,19 @@ def resolve_mode(n_contacts: int, moving: dict, candidates, evaluate, static_lim
     Raises
     ------
     SolverError
-        ``"switching"`` when no choice is consistent.
+        ``"no_consistent_mode"`` when no choice is consistent; ``"dependent_contacts"``
+        when a stick set to be tried has linearly dependent directions.
     """
     cand = sorted(candidates)
     base = [moving.get(j, Phase.STICK) for j in range(n_contacts)]
+    try:
+        return _resolve(cand, base, evaluate, static_limit, accel_scale)
+    except _Singular as exc:
+        raise SolverError("dependent_contacts", f"the contacts {exc.stuck} would stick together with linearly "
+                          "dependent directions: their constraint forces are not unique (not supported)") from None
 
+
+def _resolve(cand, base, evaluate, static_limit, accel_scale):
     def stick_ok(j, f, fd):
         lim = static_limit[j]
         if abs(f[j]) < lim * (1.0 - BOUNDARY_REL):
@@ -428,32 +497,36 @@ def resolve_mode(n_contacts: int, moving: dict, candidates, evaluate, static_lim
             return True
         return abs(gdd[j]) <= tol and sigma * gddd[j] > 0.0
 
-    # preferred release directions: those of the forces that would hold all candidates
-    pref = {j: 1 for j in cand}
-    try:
-        _, _, f_all, _ = evaluate(tuple(base))
-        pref = {j: (1 if f_all[j] >= 0 else -1) for j in cand}
-    except _Singular:
-        pass
-    for size in range(len(cand), -1, -1):
-        for S in itertools.combinations(cand, size):
-            R = [j for j in cand if j not in S]
-            # release directions ordered by how many differ from the preferred ones
-            choices = sorted(itertools.product((1, -1), repeat=len(R)),
-                             key=lambda sg: sum(s != pref[j] for s, j in zip(sg, R)))
-            for signs in choices:
-                mode = list(base)
-                for j, s in zip(R, signs):
-                    mode[j] = Phase(s)
-                mode = tuple(mode)
-                try:
-                    gdd, gddd, f, fd = evaluate(mode)
-                except _Singular:
-                    break
-                if all(stick_ok(j, f, fd) for j in S) and \
-                        all(release_ok(j, s, gdd, gddd) for j, s in zip(R, signs)):
+    # the natural release directions: those of the forces that would hold every candidate
+    _, _, f_all, _ = evaluate(tuple(base))
+    natural = {j: (1 if f_all[j] >= 0 else -1) for j in cand}
+    sets = [S for size in range(len(cand), -1, -1) for S in itertools.combinations(cand, size)]
+
+    def consistent(S, R, signs):
+        mode = list(base)
+        for j, sg in zip(R, signs):
+            mode[j] = Phase(sg)
+        mode = tuple(mode)
+        gdd, gddd, f, fd = evaluate(mode)
+        if all(stick_ok(j, f, fd) for j in S) and all(release_ok(j, sg, gdd, gddd) for j, sg in zip(R, signs)):
+            return mode
+        return None
+
+    # first every stick set with the natural directions, then with the other ones
+    for S in sets:
+        R = [j for j in cand if j not in S]
+        mode = consistent(S, R, [natural[j] for j in R])
+        if mode is not None:
+            return mode
+    for S in sets:
+        R = [j for j in cand if j not in S]
+        nat = tuple(natural[j] for j in R)
+        for signs in itertools.product((1, -1), repeat=len(R)):
+            if signs != nat:
+                mode = consistent(S, R, signs)
+                if mode is not None:
                     return mode
-    raise SolverError("switching", f"no stick set of the contacts {cand} is consistent (complementarity)")
+    raise SolverError("no_consistent_mode", f"no stick set of the contacts {cand} is consistent (complementarity)")
 
 
 # ----------------------------------------------------------------------------------
@@ -501,8 +574,8 @@ def simulate_structure_ivp(structure: Structure, track: Track, t_end: float, *, 
     ValidationError
         A bad input (the message names it).
     SolverError
-        ``"integration"`` when ``solve_ivp`` fails, ``"switching"`` when no mode is
-        consistent, ``"singular"`` for stuck contacts with dependent directions,
+        ``"integration"`` when ``solve_ivp`` fails, ``"no_consistent_mode"`` when no mode is
+        consistent, ``"dependent_contacts"`` for stuck contacts with dependent directions,
         ``"zeno"``, ``"max_events"``.
     """
     opts = options or IvpOptions()
@@ -526,6 +599,7 @@ def simulate_structure_ivp(structure: Structure, track: Track, t_end: float, *, 
     Minv = np.linalg.inv(model.M)
     accel_scale = model.static * np.einsum("ij,jk,ki->i", model.WT, Minv, model.W)
     v_tol = 1e-12 * z * w_max  # |g'| below this at the start counts as at rest
+    v_same = 1e-10 * z * w_max  # |g'| below this at another's event: it stops too
 
     def evaluator(t, x, v):
         def evaluate(mode):
@@ -563,7 +637,7 @@ def simulate_structure_ivp(structure: Structure, track: Track, t_end: float, *, 
         try:
             mm = model.mode(mode)
         except _Singular as exc:
-            raise SolverError("singular", f"the stuck contacts {exc.stuck} have linearly dependent directions "
+            raise SolverError("dependent_contacts", f"the stuck contacts {exc.stuck} have linearly dependent directions "
                               f"at t = {t:.9g} s: their constraint forces are not unique") from None
         v = mm.project(t, v)
         evs, owners = _event_functions(mm, t)
@@ -584,9 +658,15 @@ def simulate_structure_ivp(structure: Structure, track: Track, t_end: float, *, 
         segments.append(IvpSegment(mode, t, t_ev, x, v))
         dense.append(sol.sol)
         x, v = y_ev[:n].copy(), y_ev[n:].copy()
-        trigger, kind = owners[i_ev]
-        # the contacts whose phase is decided now: the trigger and every stuck contact
-        moving = {j: mode[j] for j in range(m) if mode[j] != Phase.STICK and j != trigger}
+        trigger = owners[i_ev]
+        # the contacts whose phase is decided now: the trigger, every stuck contact and
+        # every slipping one that stops at the same instant (g' at the event location's
+        # tolerance, decelerating)
+        a_ev, _ = mm.accel_force(t_ev, x, v)
+        gd = model.WT @ v - model.contact_input(t_ev, 1)
+        gdd = model.WT @ a_ev - model.contact_input(t_ev, 2)
+        moving = {j: mode[j] for j in range(m) if mode[j] != Phase.STICK and j != trigger
+                  and not (abs(gd[j]) <= v_same and int(mode[j]) * gdd[j] <= 0.0)}
         new_mode = decide(t_ev, x, v, moving, [j for j in range(m) if j not in moving])
         for j in range(m):
             if new_mode[j] == mode[j]:
@@ -598,9 +678,6 @@ def simulate_structure_ivp(structure: Structure, track: Track, t_end: float, *, 
             else:
                 k = EventKind.REVERSAL
             events.append(IvpEvent(t_ev, j, k))
-        if new_mode == mode:
-            raise SolverError("switching", f"the {kind} event of contact {trigger} at t = {t_ev:.12g} s "
-                              "leaves every contact in its phase")
         same_instant = same_instant + 1 if t_ev - t <= 4.0 * np.finfo(float).eps * max(1.0, abs(t_ev)) else 0
         if same_instant > MAX_SAME_INSTANT:
             raise SolverError("zeno", f"{same_instant} phase changes at the same instant t = {t_ev:.17g} s: the "
@@ -620,7 +697,7 @@ def simulate_structure_ivp(structure: Structure, track: Track, t_end: float, *, 
 
 
 def _event_functions(mm: _Mode, start: float):
-    """The terminal event functions of a mode and, per function, ``(contact, kind)``.
+    """The terminal event functions of a mode and, per function, its contact.
 
     Each is held positive at the phase's first instant, where it starts on zero (a
     contact just released) or at rounding distance from it."""
@@ -629,33 +706,27 @@ def _event_functions(mm: _Mode, start: float):
     funcs, owners = [], []
     for j in mm.slipping:
         sigma = float(int(mm.mode[j]))
-        w = md.WT[j]
+        w, s1s, s1c = md.WT[j], md.s1_sin[j], md.s1_cos[j]
 
-        def g_slip(t, y, w=w, sigma=sigma, j=j):
+        def g_slip(t, y, w=w, sigma=sigma, s1s=s1s, s1c=s1c):
             if t <= start:
                 return 1.0
-            return sigma * (w @ y[n:] - md.contact_input(t, 1, (j,))[0])
+            sn, cs = md.trig(t)
+            return sigma * (w @ y[n:] - s1s @ sn - s1c @ cs)
 
         funcs.append(g_slip)
-        owners.append((j, "slip end"))
+        owners.append(j)
     for pos, j in enumerate(mm.stuck):
         lim = md.static[j]
-        row_f = mm.P21[pos]
-        row_s = mm.P22[pos]
 
-        def force(t, y, row_f=row_f, row_s=row_s):
-            x, v = y[:n], y[n:]
-            r = mm.rhs_force(t, x, v)
-            return row_f @ r + row_s @ md.contact_input(t, 2, mm.stuck)
+        def g_hi(t, y, pos=pos, lim=lim):
+            return 1.0 if t <= start else lim - mm.stuck_force(t, y, pos)
 
-        def g_hi(t, y, force=force, lim=lim):
-            return 1.0 if t <= start else lim - force(t, y)
-
-        def g_lo(t, y, force=force, lim=lim):
-            return 1.0 if t <= start else lim + force(t, y)
+        def g_lo(t, y, pos=pos, lim=lim):
+            return 1.0 if t <= start else lim + mm.stuck_force(t, y, pos)
 
         funcs += [g_hi, g_lo]
-        owners += [(j, "breakaway"), (j, "breakaway")]
+        owners += [j, j]
     for g in funcs:
         g.terminal, g.direction = True, -1
     return funcs, owners
