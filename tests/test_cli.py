@@ -413,6 +413,14 @@ def _has_solver(command):
     return True
 
 
+def _has_continuation():
+    try:
+        from hbfric.continuation.mdof import continue_structure_amplitude  # noqa: F401
+    except ImportError:
+        return False
+    return True
+
+
 _COMMAND_ARGS = {
     "simulate": ["--duration", "0.5"],
     "steady": ["--freq", "6", "--amp", "1e-3"],
@@ -429,9 +437,10 @@ _COMMAND_ARGS = {
 def test_every_command_takes_a_structure_or_says_it_cannot(capsys, command, model, tmp_path, monkeypatch):
     """Every command accepts --model / --preset y25-2dof; where its multi-DOF solver is
     not part of this version it says so in one line and exits 2 (no traceback)."""
-    solver = {"hb": "hb"}.get(command, command)
-    if solver in ("simulate", "steady", "hb") and _has_solver(solver):
+    if command in ("simulate", "steady", "hb") and _has_solver(command):
         pytest.skip(f"'{command}' has its multi-DOF solver (tested below)")
+    if command == "continue" and _has_continuation():
+        pytest.skip("'continue' has its multi-DOF continuation (tested below)")
     monkeypatch.chdir(tmp_path)
     code, out, err = run(capsys, command, *model, *_COMMAND_ARGS[command])
     assert code == 2, err
@@ -535,7 +544,8 @@ def test_simulate_structure_columns_match_the_one_mass_history(capsys, tmp_path,
                           "f_N[suspension]", "phase[suspension]", "dQ_N[wheel]"]
     rows = [(r, b[float(r["t_s"])]) for r in a]
     assert len(rows) == 2001
-    # measured: 3e-13 (acceleration), 3e-13 (dQ, force) relative to the peaks
+    # measured relative to the peaks: ~1e-15 (switching solver: the same closed forms),
+    # 3e-13 (the solve_ivp path at rtol 1e-12); the bound holds for either
     for ka, kb in (("x_m[u]", "u_m"), ("acc_m_s2[u]", "z_acc_m_s2"), ("dQ_N[wheel]", "dQ_N"),
                    ("f_N[suspension]", "F_N"), ("g_m[suspension]", "u_m")):
         x = np.array([float(r[ka]) for r, _ in rows])
@@ -543,3 +553,54 @@ def test_simulate_structure_columns_match_the_one_mass_history(capsys, tmp_path,
         assert np.max(np.abs(x - y)) <= 1e-10 * np.max(np.abs(y)), ka
     same = sum(r["phase[suspension]"] == q["phase"] for r, q in rows)
     assert same >= len(rows) - 2  # a sample on an event instant may take either side
+
+
+@pytest.mark.slow
+def test_continue_structure_writes_a_named_branch(capsys, tmp_path):
+    """``continue --preset y25-2dof``: the N-DOF DLFT branch over A, its CSV + sidecar
+    (the model as data) and the figure (about 8 s)."""
+    if not _has_continuation():
+        pytest.skip("no multi-DOF continuation in this version")
+    from hbfric.continuation import load_branch
+
+    csv_path = tmp_path / "b.csv"
+    code, out, err = run(capsys, "continue", "--preset", "y25-2dof", "--freq", "6", "--A-from", "1.2", "--A-to",
+                         "1.5", "--harmonics", "7", "--csv", str(csv_path), "--plot", str(tmp_path / "b.png"))
+    assert code == 0, err
+    assert "stop: end of range" in out
+    br = load_branch(csv_path)
+    assert br.meta["model"]["dofs"] == ["carbody", "frame"]
+    assert br["A"][0] == pytest.approx(1.2) and br["A"][-1] == pytest.approx(1.5)
+    assert (tmp_path / "b.png").stat().st_size > 10_000
+
+
+@pytest.mark.parametrize("argv, needle", [
+    (["continue", "--preset", "y25-2dof", "--freq", "6"], "needs a branch range"),
+    (["continue", "--preset", "y25-2dof", "--freq", "6", "--A-from", "0", "--A-to", "2"], "--A-from = 0.0"),
+    (["continue", "--preset", "y25-2dof", "--freq", "6", "--A-from", "1", "--A-to", "2", "--no-tail"], "--no-tail"),
+    (["continue", "--preset", "y25-2dof", "--freq", "6", "--A-from", "1", "--A-to", "2", "--harmonics", "80"],
+     "--harmonics = 80"),
+    (["continue", "--preset", "y25-2dof", "--amp", "1e-3", "--freq-from", "2"], "--freq-from/--freq-to"),
+])
+def test_continue_structure_usage_errors(capsys, argv, needle):
+    if not _has_continuation():
+        pytest.skip("no multi-DOF continuation in this version")
+    code, _, err = run(capsys, *argv)
+    assert code == 2 and needle in err and err.count("\n") == 1, err
+
+
+def test_steady_structure_json_is_named(capsys, tmp_path):
+    """``steady --model``: the exact steady state (shooting) of y25-2dof, its results
+    named by the model's names, the Floquet verdict, the period figure."""
+    if not _has_solver("steady"):
+        pytest.skip("no multi-DOF shooting in this version")
+    code, out, err = run(capsys, "steady", "--model", Y25_2DOF, "--freq", "6", "--amp", "1e-3", "--json", "-",
+                         "--plot", str(tmp_path / "s.png"))
+    assert code == 0, err
+    d = json.loads(out)
+    assert d["method"] == "shooting" and d["success"] is True and d["stable"] is True
+    assert set(d["structure"]["dofs"]) == {"carbody", "frame"}
+    assert d["structure"]["contacts"]["lenoir"]["topology"] == "stick-slip(2)"
+    assert d["model"]["name"] == "y25-2dof" and (tmp_path / "s.png").stat().st_size > 10_000
+    code, _, err = run(capsys, "steady", "--model", Y25_2DOF, "--freq", "6", "--amp", "1e-3", "--starts", "4")
+    assert code == 2 and "--starts" in err and err.count("\n") == 1

@@ -404,17 +404,15 @@ def _simulate_structure(args, s) -> int:
     traj = simulate_structure(s, track, args.duration)
     by_contact = {c: Counter() for c in s.contact_names}
     for ev in traj.events:
-        by_contact[s.contact_names[int(ev[1])]][str(ev[2])] += 1
-    x_end, v_end = np.asarray(traj.evaluate(np.array([args.duration]))["x"]).reshape(-1), None
-    ev_end = traj.evaluate(np.array([args.duration]))
-    from .structure.signals import as_samples
+        by_contact[s.contact_names[int(ev.contact)]][str(ev.kind)] += 1
+    x_end, v_end = np.asarray(traj.final_x, float), np.asarray(traj.final_v, float)
+    from .timedomain import PHASE_NAMES
 
-    x_end = as_samples(ev_end["x"], 1, s.n_dofs, "x")[0]
-    v_end = as_samples(ev_end["v"], 1, s.n_dofs, "v")[0]
     summary = {
         "n_events": len(traj.events),
         "events_by_contact": {c: dict(k) for c, k in by_contact.items()},
         "final_state": {d: {"x_m": float(x_end[i]), "v_m_s": float(v_end[i])} for i, d in enumerate(s.dofs)},
+        "final_phase": {c: PHASE_NAMES[int(p)] for c, p in zip(s.contact_names, traj.final_mode)},
         "duration_s": args.duration,
         "model": s.as_dict(),
         "track": track.as_list(),
@@ -538,6 +536,116 @@ def _report_structure_solution(args, s, sol, track, what) -> int:
     if out.get("stable") is False:
         print(f"hbfric: warning: this periodic orbit is unstable (max |Floquet multiplier| "
               f"{out.get('max_abs_multiplier'):.4g} > 1): the motion does not settle on it", file=sys.stderr)
+    return 0
+
+
+def _continue_structure(args, s) -> int:
+    """``continue`` of a multi-DOF structure: one branch over A (or the amplitude in m)
+    at --freq, or over the frequency at --amp, by the N-DOF DLFT continuation."""
+    given = _given(args)
+    try:
+        from .continuation.mdof import continue_structure_amplitude, continue_structure_frequency
+    except ImportError:
+        _unavailable_for_structure(args, "continue")
+    from .continuation import ContinuationOptions, save_branch
+    from .harmonic_balance import DLFTOptions
+    from .io.study import BranchSpec, branch_file_stem
+
+    _refuse(args, {"dither_freq": "--dither-freq", "dither_amp": "--dither-amp"},
+            "a response curve is computed for a single-harmonic track (use 'hbfric steady' for a dither)")
+    if args.study:
+        raise ValidationError(_model_flag(given), given.split(" ", 1)[1],
+                              "cannot be combined with --study (a study file holds a one-mass model)")
+    if args.no_tail:
+        raise ValidationError("--no-tail", True, "the multi-DOF continuation follows the DLFT, which has no tail")
+    H = 25 if args.harmonics is None else args.harmonics
+    if H > DLFT_MAX_HARMONICS:
+        raise ValidationError("--harmonics", H, f"must be <= {DLFT_MAX_HARMONICS} (the multi-DOF continuation "
+                                                "follows the DLFT)")
+    given_range = {d: getattr(args, d) for d in _BRANCH_FLAGS if getattr(args, d) is not None}
+    if not given_range:
+        raise ValidationError("--A-from/--A-to", None, f"a multi-DOF model ({given}) needs a branch range "
+                              "(--freq with --A-from/--A-to or --amp-from/--amp-to, or --amp with "
+                              "--freq-from/--freq-to); the default study is the one-mass model's")
+    if args.out is not None and args.csv:
+        raise ValidationError("--out", args.out, "is not used with --csv (a single branch is written to --csv)")
+    freq_flags = {k for k in given_range if k.startswith("freq")}
+    if freq_flags and set(given_range) - freq_flags:
+        k = sorted(set(given_range) - freq_flags)[0]
+        raise ValidationError(_BRANCH_FLAGS[k], given_range[k], "cannot be combined with --freq-from/--freq-to "
+                                                                "(a branch runs over one parameter)")
+    if freq_flags:
+        if args.freq is not None:
+            raise ValidationError("--freq", args.freq, "cannot be combined with --freq-from/--freq-to")
+        if args.amp is None or args.freq_from is None or args.freq_to is None:
+            raise ValidationError("--freq-from/--freq-to", None, "a frequency branch needs --amp, --freq-from and "
+                                                                 "--freq-to")
+        for flag, f in (("--freq-from", args.freq_from), ("--freq-to", args.freq_to)):
+            _check_structure_excitation(s, f, args.amp, freq_name=flag)
+        if not args.amp > 0:
+            raise ValidationError("--amp", args.amp, "must be > 0 m")
+        spec = BranchSpec("frequency", amp_m=args.amp, freq_from_hz=args.freq_from, freq_to_hz=args.freq_to)
+    else:
+        if args.freq is None:
+            raise ValidationError("--freq", None, "an amplitude branch needs --freq (Hz)")
+        if args.amp is not None:
+            raise ValidationError("--amp", args.amp, "cannot be combined with an amplitude range")
+        _check_structure_excitation(s, args.freq)
+        in_m = {"amp_from", "amp_to"} & set(given_range)
+        if in_m and {"A_from", "A_to"} & set(given_range):
+            k = sorted(in_m)[0]
+            raise ValidationError(_BRANCH_FLAGS[k], given_range[k], "cannot be combined with --A-from/--A-to")
+        if in_m:
+            if args.amp_from is None or args.amp_to is None:
+                raise ValidationError("--amp-from/--amp-to", None, "give both (m)")
+            for flag, v in (("--amp-from", args.amp_from), ("--amp-to", args.amp_to)):
+                _check_structure_excitation(s, args.freq, v, amp_name=flag)
+            a0, a1 = s.amplitude_ratio(args.amp_from, args.freq), s.amplitude_ratio(args.amp_to, args.freq)
+            flags = ("--amp-from", "--amp-to")
+        else:
+            if args.A_from is None or args.A_to is None:
+                raise ValidationError("--A-from/--A-to", None, "give both")
+            a0, a1 = args.A_from, args.A_to
+            flags = ("--A-from", "--A-to")
+        for flag, v in zip(flags, (a0, a1)):
+            if not 0 < v <= MAX_A:
+                raise ValidationError(flag, v, f"gives A = {v:.4g}; the multi-DOF continuation needs 0 < A <= "
+                                               f"{MAX_A:g}")
+        if a0 == a1:
+            raise ValidationError(flags[1], a1, "must differ from the start of the range")
+        spec = BranchSpec("amplitude", freq_hz=args.freq, A_from=a0, A_to=a1)
+    csv_path = Path(args.csv) if args.csv else Path(ensure_dir(args.out or "hbfric-out", "--out")) / \
+        f"{branch_file_stem(spec)}.csv"
+    _check_outputs(type("A", (), {"csv": str(csv_path), "plot": args.plot})(), ("csv", "plot"))
+    if args.plot_multipliers:
+        raise ValidationError("--plot-multipliers", args.plot_multipliers, "the multi-DOF DLFT continuation "
+                                                                             "computes no Floquet multipliers")
+    opts = ContinuationOptions.from_flat(harmonics=H)
+    dlft = DLFTOptions(harmonics=H)
+    prog = _BranchProgress(spec.label, sys.stderr.isatty())
+    if spec.kind == "amplitude":
+        br = continue_structure_amplitude(s, spec.freq_hz, spec.A_from, spec.A_to, opts, dlft=dlft, progress=prog)
+    else:
+        br = continue_structure_frequency(s, spec.amp_m, spec.freq_from_hz, spec.freq_to_hz, opts, dlft=dlft,
+                                          progress=prog)
+    prog.done(br)
+    _check_branch_finite(br, spec.label)
+    save_branch(br, csv_path)
+    print(f"{spec.label}: {len(br)} points, stop: {br.stop_reason}; {csv_path} (+ .json)")
+    for sp in br.special:
+        if sp.kind != "end":
+            where = f"A = {sp.A:.10g}" if br.parameter == "A" else f"{sp.parameter:.10g} Hz (A = {sp.A:.6g})"
+            print(f"    {sp.kind} at {where}: {sp.detail}")
+    _warn_branch_unloading(br, spec.label)
+    if args.plot:
+        from .plotting import save, structure_response_figure
+
+        save(structure_response_figure([br], [spec.label], x=br.parameter,
+                                       title=f"{s.name}: response curve (DLFT, H = {H})"), args.plot, "--plot")
+        print(f"figure: {args.plot}")
+    if br.stop_reason != "end of range":
+        print(f"hbfric: error: branch stopped early ({br.stop_reason}): {br.message}", file=sys.stderr)
+        return EXIT_SOLVE
     return 0
 
 
@@ -854,8 +962,9 @@ def _branch_title(study):
 
 
 def cmd_continue(args) -> int:
-    if structure_from_args(args) is not None:
-        _unavailable_for_structure(args, "continue")
+    s = structure_from_args(args)
+    if s is not None:
+        return _continue_structure(args, s)
     from .continuation import save_branch
     from .io.study import branch_file_stem, run_branch
 

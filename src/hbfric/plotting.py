@@ -1344,7 +1344,18 @@ def _columns_of(branch, x):
     """The columns of a branch (``.columns``) or of a sequence of N-DOF solutions
     (their ``row()``), as arrays by name."""
     if hasattr(branch, "columns"):
-        return {k: np.asarray(v) for k, v in branch.columns.items()}
+        cols = {k: np.asarray(v) for k, v in branch.columns.items()}
+        model = (getattr(branch, "meta", None) or {}).get("model")
+        if not any(k.endswith("]") for k in cols) and isinstance(model, dict) and model.get("dofs"):
+            # a branch without named columns: its primary members only (the primary DOF's
+            # acceleration, the first contact's stick fraction)
+            dof = model["dofs"][int(model.get("primary_dof", 0))]
+            for q in ("rms_acc_m_s2", "peak_acc_m_s2"):
+                if q in cols:
+                    cols[f"{q}[{dof}]"] = cols[q]
+            if model.get("contacts") and "stick_fraction" in cols:
+                cols[f"stick_fraction[{model['contacts'][0]['name']}]"] = cols["stick_fraction"]
+        return cols
     rows = [sol.row() for sol in branch]
     out = {}
     for k in (list(rows[0]) if rows else []):
@@ -1410,8 +1421,12 @@ def structure_response_figure(branches, labels=None, x="A", quantity="rms_acc_m_
     for bi, (c, lab) in enumerate(zip(cols, labels)):
         xv = np.asarray(c[x], float)
         stable = c.get("stable")
-        st = ["unknown" if v is None else ("stable" if bool(v) else "unstable")
-              for v in (stable if stable is not None else [None] * len(xv))]
+        stable = list(stable) if stable is not None else [None] * len(xv)
+        if "max_abs_multiplier" in c:  # a branch marks a point without Floquet analysis by NaN there
+            mam = [v for v in c["max_abs_multiplier"]]
+            stable = [None if (m is None or (isinstance(m, float) and math.isnan(m))) else v
+                      for v, m in zip(stable, mam)]
+        st = ["unknown" if v is None else ("stable" if bool(v) else "unstable") for v in stable]
         colour = f"C{bi % 10}" if bi else "tab:blue"
         for ax, d in zip(axes, dof_names):
             y = np.asarray(c[f"{quantity}[{d}]"], float) * scale_disp
