@@ -2,7 +2,7 @@
 a response curve over the track amplitude at one frequency, both masses and the stick
 phases of the contact, cross-checked point by point against the exact steady state.
 
-    python examples/two_dof.py                       # 6 Hz, A = 0.5 .. 4, figures into two-dof-out/
+    python examples/two_dof.py                       # 6 Hz, A = 0.75 .. 4, figures into two-dof-out/
     python examples/two_dof.py --freq 9 --points 25 --method dlft
     python examples/two_dof.py --model examples/models/y25-2dof.toml
 
@@ -10,8 +10,9 @@ Writes ``two_dof_response.png`` (rms acceleration of the carbody and of the fram
 contact's stick fraction; shaded where it sticks, darker where it is locked; the exact
 steady states as circles), ``two_dof_period.png`` (one period at a stick-slip point: both
 accelerations and the friction force, the harmonic balance over the exact orbit) and
-prints the cross-check table: the relative difference of each DOF's rms acceleration
-and the difference of the stick fraction against the exact shooting solution.
+prints the cross-check table against the exact shooting solution: per DOF the largest
+difference of the absolute acceleration over the period relative to its peak, and the
+difference of the stick fraction.
 """
 
 from __future__ import annotations
@@ -23,7 +24,8 @@ from pathlib import Path
 import numpy as np
 
 from hbfric import Track
-from hbfric.plotting import save, structure_period_figure, structure_response_figure
+from hbfric.errors import HbfricError
+from hbfric.plotting import save, structure_orbit, structure_period_figure, structure_response_figure
 from hbfric.structure import structure_preset
 from hbfric.structure.model_file import load_model
 
@@ -57,7 +59,7 @@ def main(argv=None):
     p = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     p.add_argument("--model", help="a TOML model file (default: the preset y25-2dof)")
     p.add_argument("--freq", type=float, default=6.0, help="excitation frequency, Hz (default 6)")
-    p.add_argument("--A-from", dest="A_from", type=float, default=0.5)
+    p.add_argument("--A-from", dest="A_from", type=float, default=0.75)
     p.add_argument("--A-to", dest="A_to", type=float, default=4.0)
     p.add_argument("--points", type=int, default=15, help="points of the sweep (default 15)")
     p.add_argument("--check-every", type=int, default=2, help="exact steady state at every k-th point (default 2)")
@@ -75,7 +77,14 @@ def main(argv=None):
     t0 = time.perf_counter()
     for i, A in enumerate(As):
         track = Track.harmonic(s.amplitude_for_ratio(A, args.freq), args.freq)
-        sol = hb(s, track)
+        try:
+            sol = hb(s, track)
+        except HbfricError as exc:  # e.g. a balance that needs events where every contact is locked
+            print(f"A = {A:.4g}: no {args.method} solution: {exc}")
+            continue
+        if not sol.success:
+            print(f"A = {A:.4g}: {args.method} not converged: {sol.message}")
+            continue
         sweep.append(sol)
         if exact is not None and i % args.check_every == 0:
             checks.append((sol, exact(s, track, args.harmonics)))
@@ -87,7 +96,10 @@ def main(argv=None):
               "the cross-check")
     else:
         names = list(s.dofs)
-        head = "  ".join(f"{'rms ' + n:>14s}" for n in names)
+        head = "  ".join(f"{'acc. ' + n:>14s}" for n in names)
+        print("the harmonic balance against the exact steady state: per DOF the largest difference of the "
+              "absolute acceleration over one period (sampled at 20001 instants) relative to its peak, and the "
+              "difference of the stick fraction")
         print(f"{'A':>6s}  {'topology':>14s}  {head}  {'stick fraction':>14s}")
         worst = {n: 0.0 for n in names}
         worst_sf = 0.0
@@ -95,7 +107,9 @@ def main(argv=None):
             if not (sol.success and ex.success):
                 print(f"{sol.A:6.3f}  not compared: {sol.status.name.lower()} / {ex.status.name.lower()}")
                 continue
-            rel = {n: abs(sol.response.dof(n).rms_acc / ex.response.dof(n).rms_acc - 1.0) for n in names}
+            t = np.linspace(0.0, ex.period, 20001)
+            a, b = structure_orbit(sol, t)["acc"], structure_orbit(ex, t)["acc"]
+            rel = {n: float(np.max(np.abs(a[:, i] - b[:, i])) / np.max(np.abs(b[:, i]))) for i, n in enumerate(names)}
             dsf = max(abs(c.stick_fraction - e.stick_fraction)
                       for c, e in zip(sol.response.contacts, ex.response.contacts))
             for n in names:
@@ -103,8 +117,8 @@ def main(argv=None):
             worst_sf = max(worst_sf, dsf)
             print(f"{sol.A:6.3f}  {ex.topology.label:>14s}  " + "  ".join(f"{rel[n]:14.2e}" for n in names)
                   + f"  {dsf:14.2e}")
-        print("worst: " + ", ".join(f"rms acc. of {n} {worst[n]:.2e}" for n in names)
-              + f", stick fraction {worst_sf:.2e} (relative / absolute, against the exact steady state)")
+        print("worst: " + ", ".join(f"acceleration of {n} {worst[n]:.2e}" for n in names)
+              + f", stick fraction {worst_sf:.2e}")
 
     fig = structure_response_figure(
         [sweep], [f"{args.freq:g} Hz"], x="A", exact=[e for _, e in checks] or None,
@@ -112,7 +126,7 @@ def main(argv=None):
               f"{'; circles: exact steady state' if checks else ''})")
     print(f"figure: {save(fig, out / 'two_dof_response.png')}")
     # one period at the stick-slip point nearest A = 1.5, the balance over the exact orbit
-    k = int(np.argmin(np.abs(As - 1.5)))
+    k = int(np.argmin([abs(x.A - 1.5) for x in sweep]))
     ref = exact(s, sweep[k].track, args.harmonics) if exact is not None else None
     fig = structure_period_figure(sweep[k], exact=ref)
     print(f"figure: {save(fig, out / 'two_dof_period.png')}")

@@ -372,9 +372,23 @@ def _print_structure_solution(sol, out, keys):
 
 
 def _structure_period_plot(args, s, sol, track):
+    """One period of ``sol``; a harmonic balance over the exact steady state (shooting)
+    when this version has it and it converges (as the one-mass ``hb --plot``)."""
     from .plotting import save, structure_period_figure
+    from .solution import Method
 
-    save(structure_period_figure(sol, title=f"{s.name}: {args.freq:g} Hz, η0 = {args.amp * 1e6:.1f} µm, "
+    exact = None
+    if sol.method is not Method.SHOOTING:
+        try:
+            steady = _mdof_solver("steady", _given(args))
+        except ValidationError:
+            steady = None
+        if steady is not None:
+            from .timedomain.mdof.shooting import StructureSteadyOptions
+
+            ref = steady(s, track, StructureSteadyOptions(n_harmonics=sol.n_harmonics))
+            exact = ref if ref.success and ref.period_multiple == sol.period_multiple else None
+    save(structure_period_figure(sol, exact=exact, title=f"{s.name}: {args.freq:g} Hz, η0 = {args.amp * 1e6:.1f} µm, "
                                             f"A = {sol.A:.3f} ({sol.method})"), args.plot, "--plot")
 
 

@@ -1140,8 +1140,9 @@ def structure_orbit(sol, t):
 
     ``x`` and ``f`` come from the solver's own ``detail.evaluate`` when it gives them
     (the exact trajectory of a shooting solution, the DLFT's sampled contact forces),
-    else from the harmonics in ``sol.response``; the acceleration from ``detail`` when it
-    gives one, else from the equation of motion ``M x'' = p(t) - C x' - K x - W f``
+    else from the harmonics in ``sol.response``; the acceleration ``x''`` from ``detail``
+    when it gives one (key ``a`` or ``xddot``; ``v`` or ``xdot`` for ``x'``), else from
+    the equation of motion ``M x'' = p(t) - C x' - K x - W f``
     (assembled matrices), which keeps the jumps of the friction force that a truncated
     series of ``x''`` would smear. Returns ``dict(x, acc, f)``: ``x`` (len(t), n) in m
     (rad), ``acc`` the absolute acceleration ``x'' + r eta''`` (len(t), n), ``f`` (len(t), m) in N.
@@ -1160,25 +1161,27 @@ def structure_orbit(sol, t):
         except Exception:  # noqa: BLE001 - a detail without a usable evaluate: the harmonics serve
             ev = {}
 
-    def get(key, width):
-        try:
-            return as_samples(ev[key], nt, width, key)
-        except (KeyError, ValueError, TypeError):
-            return None
+    def get(keys, width):  # the first of the solvers' names for a signal that fits
+        for key in keys:
+            try:
+                return as_samples(ev[key], nt, width, key)
+            except (KeyError, ValueError, TypeError):
+                continue
+        return None
 
     def series(harmonics, derivative=0):  # (len(t), k) from k series of the convention of hbfric.fourier
         return np.column_stack([fourier.evaluate(h, w, t, derivative) for h in harmonics])
 
     X = [d.x_harmonics for d in resp.dofs]
-    x = get("x", n)
+    x = get(("x",), n)
     if x is None:
         x = series(X)
-    f = get("f", m)
+    f = get(("f",), m)
     if f is None:
         f = series([c.f_harmonics for c in resp.contacts])
-    a = get("a", n)
+    a = get(("a", "xddot"), n)
     if a is None:
-        v = get("v", n)
+        v = get(("v", "xdot"), n)
         if v is None:
             v = series(X, 1)
         fo = s.forcing(sol.track)
