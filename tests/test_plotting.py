@@ -407,3 +407,19 @@ def test_structure_response_figure_from_a_sweep(two_dof_dlft, tmp_path):
     # A = 0.5 locked, then stick-slip
     assert {"stick fraction: lenoir", "lenoir: locked", "lenoir: stick-slip"} <= set(labels)
     assert save(fig, tmp_path / "r.png").stat().st_size > 10_000
+
+
+def test_structure_orbit_reads_the_exact_trajectory():
+    """With a shooting solution the orbit is the solver's exact trajectory (keys
+    ``xdot``/``xddot``), not a series: the absolute acceleration equals the detail's own
+    ``acc`` (an independent output of the solver), jumps included."""
+    pytest.importorskip("hbfric.timedomain.mdof.switching")
+    from hbfric.plotting import structure_orbit
+    from hbfric.structure import y25_2dof
+    from hbfric.timedomain.mdof.shooting import StructureSteadyOptions, steady_state_structure
+
+    ex = steady_state_structure(y25_2dof(), Track.harmonic(1e-3, 6.0), StructureSteadyOptions(n_harmonics=25))
+    assert ex.success
+    t = np.linspace(0.0, ex.period, 2001)
+    ref = np.asarray(ex.detail.evaluate(t)["acc"]).T
+    assert np.array_equal(structure_orbit(ex, t)["acc"], ref)
