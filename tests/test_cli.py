@@ -604,3 +604,19 @@ def test_steady_structure_json_is_named(capsys, tmp_path):
     assert d["model"]["name"] == "y25-2dof" and (tmp_path / "s.png").stat().st_size > 10_000
     code, _, err = run(capsys, "steady", "--model", Y25_2DOF, "--freq", "6", "--amp", "1e-3", "--starts", "4")
     assert code == 2 and "--starts" in err and err.count("\n") == 1
+
+
+def test_crosscheck_refuses_a_structure_branch_file(capsys, tmp_path):
+    import numpy as np
+
+    from hbfric.continuation import Branch, save_branch
+    from hbfric.continuation.branch import COLUMNS, rest_row
+    from hbfric.structure import y25_2dof
+
+    rows = [rest_row(6.0, 3, None)]
+    cols = {k: np.array([r[k] for r in rows], dtype=object if k == "topology" else None) for k in COLUMNS}
+    br = Branch("A", cols, (np.zeros(0),), ((),), np.zeros((1, 4), complex), (), "end of range", "",
+                {"model": y25_2dof().as_dict()})
+    save_branch(br, tmp_path / "b.csv")
+    code, _, err = run(capsys, "crosscheck", "--branch", str(tmp_path / "b.csv"))
+    assert code == 2 and "multi-DOF structure 'y25-2dof'" in err and err.count("\n") == 1, err

@@ -1142,6 +1142,9 @@ def _model_from_branch(br, path):
         raise ValidationError("--branch", path, "sidecar has no model: not written by 'hbfric continue'")
     if not isinstance(m, dict):
         raise ValidationError("--branch", path, "sidecar 'model' must be a table of the model's parameters")
+    if "dofs" in m:
+        raise ValidationError("--branch", path, f"is a branch of the multi-DOF structure {m.get('name')!r}: "
+                                                "'crosscheck' is not available for multi-DOF models in this version")
     try:
         return Oscillator(**m)
     except TypeError as exc:
