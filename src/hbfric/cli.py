@@ -110,7 +110,7 @@ def _add_model_options(p, track=True):
         f"[{OMEGA0_RANGE[0]:g}, {OMEGA0_RANGE[1]:g}] rad/s, z_l = mu_s N/k in "
         f"[{LOCK_ZONE_RANGE[0]:g}, {LOCK_ZONE_RANGE[1]:g}] m.")
     g.add_argument("--preset", default=None, metavar="NAME",
-                   help=f"built-in model: {', '.join(preset_names())} (one mass, default y25-empty), or the "
+                   help=f"built-in model: {', '.join(preset_names())} (one mass; the default y25-empty), or the "
                         f"multi-DOF {', '.join(n for n in structure_preset_names() if n not in preset_names())}")
     g.add_argument("--model", type=_path("--model"), default=None, metavar="FILE.toml",
                    help="a multi-DOF structure from a TOML model file (named masses, bodies, springs, dampers, "
