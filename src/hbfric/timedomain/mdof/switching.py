@@ -10,7 +10,9 @@ across an event; the new mode is resolved by the rule below.
 
 **Mode resolution** at time ``t`` in the state ``(x, v)``. The *candidates* ``Z`` are
 the contacts at zero relative velocity: the stuck ones and the one whose slip stopped
-(at the initial state: every contact with ``|g_j'|`` at rounding level). A stuck
+and every other contact whose ``|g_j'|`` is at the rounding level of its closed form
+(``64 eps`` times the sum of the magnitudes of its terms; at the initial state: of
+``|w_j| |v| + |s_j'|``). A stuck
 contact whose force has just reached its limit while growing (a breakaway event, not a
 touch of the limit) may not stick again (as in the 1-DOF solver, it breaks away). Every other
 contact keeps slipping in ``sign(g_j')``. The velocity is first projected (a
@@ -65,6 +67,9 @@ __all__ = ["ContactSwitch", "Segment", "StructureTrajectory", "SwitchingOptions"
            "resolve_mode", "simulate_structure"]
 
 _EPS = float(np.finfo(float).eps)
+#: a relative velocity below this multiple of the rounding scale of its closed form (the
+#: sum of the magnitudes of its terms, times eps) is zero
+_ROUNDING_RATE = 64.0 * _EPS
 
 
 @dataclass(frozen=True)
@@ -220,6 +225,17 @@ class StructureTrajectory:
 # mode resolution
 # ----------------------------------------------------------------------------------
 _PINV: dict = {}
+_LIMITS: dict = {}
+
+
+def _limits(structure: Structure) -> np.ndarray:
+    """:func:`~hbfric.timedomain.mdof.phases.stick_limit`, once per structure."""
+    hit = _LIMITS.get(id(structure))
+    if hit is None or hit[0] is not structure:
+        if len(_LIMITS) > 4096:
+            _LIMITS.clear()
+        hit = _LIMITS[id(structure)] = (structure, stick_limit(structure))
+    return hit[1]
 
 
 def _track_rate(forcing: Forcing, t: float, cols) -> np.ndarray:
@@ -248,26 +264,48 @@ def _project_velocity(structure: Structure, forcing: Forcing, t: float, v: np.nd
     return v - hit[1] @ resid
 
 
-def _holds(flow: PhaseFlow, limits: np.ndarray) -> bool:
-    ps = flow.system
-    if not ps.stuck:
-        return True
-    f0 = flow.f_stuck(np.array(0.0), 0)
+def _consistent(ps, t: float, x, v, released, limits: np.ndarray, h: float) -> bool:
+    """Whether the mode of ``ps`` is a consistent choice at ``(t, x, v)`` (module
+    docstring), from the state-level forms (the Lagrange multipliers and accelerations of
+    :class:`~hbfric.timedomain.mdof.phases.PhaseSystem`); only a case on a boundary
+    (a force exactly at its limit, a relative acceleration at rounding level) is decided
+    on the mode's closed form (its derivatives at ``t``)."""
+    flow = None
+    fS = ps.constraint_force_of(t, x, v)
     for q, j in enumerate(ps.stuck):
-        a = abs(f0[q])
+        a = abs(fS[q])
         if a < limits[j]:
             continue
         if a > limits[j]:
             return False
-        if f0[q] * flow.f_stuck.scalar(0.0, 1, q) >= 0.0:  # at the limit and not decreasing
+        flow = flow or ps.start(t, x, v)
+        if fS[q] * flow.f_stuck.scalar(0.0, 1, q) >= 0.0:  # at the limit and not decreasing
             return False
-    return True
-
-
-def _moves_off(flow: PhaseFlow, released, h: float) -> bool:
+    if not released:
+        return True
+    # relative accelerations g'' = w^T x'' - s'' of the released contacts
+    rhs = ps.load(t) - ps._C @ v - ps._K @ x - ps._W_fL
+    if ps.stuck:
+        rhs = rhs - ps.WS @ fS
+    acc = ps._Mi @ rhs
+    fo = ps.forcing
+    if fo.omegas.size:
+        sdd = ((-(fo.omegas**2) * np.exp(1j * fo.omegas * float(t))) @ np.asarray(fo.S)).real
+    else:
+        sdd = np.zeros(ps.structure.n_contacts)
+    scale_vec = np.abs(ps._Mi) @ (np.abs(ps.load(t)) + np.abs(ps._C) @ np.abs(v) + np.abs(ps._K) @ np.abs(x)
+                                  + np.abs(ps._W) @ np.abs(ps.f_slip)
+                                  + (np.abs(ps.WS) @ np.abs(fS) if ps.stuck else 0.0))
     for j in released:
-        ev = _SlipStop(flow.g.component(j), int(flow.system.mode[j]))
-        if _start_offset(ev, h, h) is None:
+        w = ps._W[:, j]
+        q1 = int(ps.mode[j]) * (w @ acc - sdd[j])
+        tol = _ROUNDING_RATE * (np.abs(w) @ scale_vec + abs(sdd[j]))
+        if q1 > tol:
+            continue
+        if q1 < -tol:
+            return False
+        flow = flow or ps.start(t, x, v)
+        if _start_offset(_SlipStop(flow.g.component(j), int(ps.mode[j])), h, h) is None:
             return False
     return True
 
@@ -296,7 +334,7 @@ def resolve_mode(structure: Structure, forcing: Forcing, t: float, x, v, base_mo
     zero = tuple(sorted(set(int(j) for j in zero)))
     v = _project_velocity(structure, forcing, t, np.asarray(v, dtype=float), zero)
     base = list(Phase(int(p)) for p in base_mode)
-    limits = stick_limit(structure)
+    limits = _limits(structure)
     if not zero:
         ps = phase_system(structure, forcing, tuple(base))
         return ps.mode, ps.start(t, x, v), v
@@ -346,10 +384,9 @@ def resolve_mode(structure: Structure, forcing: Forcing, t: float, x, v, base_mo
                     except SolverError as err:
                         last_error = err
                         continue
-                    flow = ps.start(t, x, v)
                     h = 2.0 * math.pi / ps.w_max / opts.cells_per_period
-                    if _holds(flow, limits) and _moves_off(flow, released, h):
-                        return ps.mode, flow, v
+                    if _consistent(ps, t, x, v, released, limits, h):
+                        return ps.mode, ps.start(t, x, v), v
     raise SolverError(
         "no_consistent_mode",
         f"no stick set of the contacts {[structure.contacts[j].name for j in zero]} at zero relative velocity at "
@@ -456,7 +493,7 @@ def simulate_structure(structure: Structure, track: Track, t_end: float, *, t0: 
         state.append(arr)
     x, v = state
     forcing = forcing_of(structure, track)
-    limits = stick_limit(structure)
+    limits = _limits(structure)
     if mode0 is None:
         mode, flow, v = initial_mode(structure, forcing, t0, x, v, opts)
     else:
@@ -487,7 +524,12 @@ def simulate_structure(structure: Structure, track: Track, t_end: float, *, t0: 
         segments.append(Segment(mode, t, te, x, v, flow))
         x, v = flow.state(te)
         stuck = [j for j in range(len(mode)) if mode[j] == Phase.STICK]
-        zero = sorted(set(stuck) | {ev.contact})
+        # candidates: the stuck contacts, the one that stopped, and every other slipping
+        # contact at zero relative velocity up to the rounding of its closed form (two
+        # contacts stopping at one instant are resolved together)
+        gd = flow.contact_velocity(te)
+        tol = _ROUNDING_RATE * flow.g.bound(1, te - flow.t0)
+        zero = sorted(set(stuck) | {ev.contact} | {j for j in range(len(mode)) if abs(gd[j]) <= tol[j]})
         release = ()
         if ev.stuck:
             # |f_j| reached its limit: the contact breaks away, unless the limit was only
