@@ -21,9 +21,15 @@ two consecutive points, the change is located by bisection in ``lambda`` (pointw
 corrections, :data:`LOCATE_HALVINGS` halvings) and recorded as a ``"topology change"``
 special point naming the contact. ``monitors`` are the contacts' stick fractions.
 
-Stability: the N-DOF DLFT carries no Floquet analysis (no N-DOF monodromy along its
-orbit here), so every point has ``floquet = None`` (``stable`` False and
-``max_abs_multiplier`` NaN in the branch columns).
+Stability: every recorded point carries the Floquet multipliers of its orbit, the
+exact N-DOF monodromy along the DLFT's events
+(:func:`hbfric.harmonic_balance.mdof.dlft.floquet_of_structure_dlft`), when the
+installation has the N-DOF monodromy (:mod:`hbfric.timedomain.mdof.monodromy`); without
+it ``floquet`` is None (``stable`` False and ``max_abs_multiplier`` NaN in the branch
+columns). Stability changes along the branch are recorded as special points of the
+kinds the multiplier crossing suggests (``"fold"``-type real +1, ``"period-doubling"``
+real -1, ``"neimark-sacker"`` complex), at the first point past the crossing (not
+located).
 """
 
 from __future__ import annotations
@@ -113,8 +119,13 @@ class StructureDLFTProblem:
         return np.array([c.stick_fraction for c in sol.response.contacts])
 
     def floquet(self, z, lam):
-        """None: no N-DOF Floquet analysis of a DLFT orbit (module docstring)."""
-        return None
+        """The Floquet analysis of the DLFT orbit at ``(z, lambda)`` (module docstring;
+        None without the N-DOF monodromy)."""
+        t0 = time.perf_counter()
+        fl = self.record(z, lam).floquet
+        self.timers.stability += time.perf_counter() - t0
+        self.timers.stability_evals += 1
+        return fl
 
     def record(self, z, lam, iterations: int = 0, residual: float | None = None) -> PeriodicSolution:
         """The point as a :class:`PeriodicSolution` (every DOF, contact and wheel)."""
@@ -152,6 +163,23 @@ def _locate(prob: StructureDLFTProblem, ya, yb, la: tuple, j: int):
         else:
             b = ym
     return 0.5 * (a[n] + b[n])
+
+
+def _stability_change(sol: PeriodicSolution, lam: float, before) -> SpecialPoint:
+    """The special point of a stability change between the previous point (Floquet
+    analysis ``before``) and ``sol`` at ``lam``: the kind from the critical multiplier
+    (the largest one on the unstable side) -- real and positive a fold, real and negative
+    a period doubling, else Neimark-Sacker."""
+    fl = before if sol.floquet.stable else sol.floquet
+    crit = complex(fl.multipliers[0])
+    if abs(crit.imag) <= 1e-6 * abs(crit):
+        kind = "fold" if crit.real > 0 else "period-doubling"
+    else:
+        kind = "neimark-sacker"
+    return SpecialPoint(kind, float(lam), float(sol.A), f"{'gain' if sol.floquet.stable else 'loss'} of stability "
+                        f"(max |lambda| {before.max_abs:.6g} -> {sol.floquet.max_abs:.6g}; at the first point "
+                        "past it, not located)",
+                        multipliers=tuple((float(z.real), float(z.imag)) for z in fl.multipliers[:2]))
 
 
 def _unlock(prob: StructureDLFTProblem, lam: float, lam_to: float) -> float:
@@ -231,6 +259,10 @@ def continue_structure(structure: Structure, lens: ParameterLens, lam_from: floa
                     lam_c = _locate(prob, ys[-1], y, labels[-1], j)
                     special.append(SpecialPoint("topology change", float(lam_c), float(lens.A(lam_c)),
                                                 f"contact {names[j]!r}: {old} -> {new}"))
+        if rows and sol.floquet is not None and rows[-1]["_floquet"] is not None \
+                and bool(sol.floquet.stable) != bool(rows[-1]["_floquet"].stable) \
+                and not (sol.floquet.neutral or rows[-1]["_floquet"].neutral):
+            special.append(_stability_change(sol, y[-1], rows[-1]["_floquet"]))
         rows.append(row_of(sol))
         labels.append(lab)
         ys.append(np.array(y, float))

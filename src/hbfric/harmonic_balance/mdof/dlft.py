@@ -64,21 +64,23 @@ from __future__ import annotations
 import functools
 import math
 import time
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from types import SimpleNamespace
+from typing import NamedTuple
 
 import numpy as np
 
 from ... import fourier
 from ...errors import ValidationError
 from ...model import Track
-from ...solution import (TWO_PI, ContactResponse, DofResponse, Method, PeriodicSolution, Status, StructureResponse,
-                         WheelResponse)
+from ...solution import (TWO_PI, ContactResponse, DofResponse, EventKind, Method, PeriodicSolution, Phase, Status,
+                         StructureResponse, WheelResponse)
 from ...structure import Forcing, Receptance, Structure
 from .. import dlft as _dlft1
 from ..dlft import DLFTOptions, default_epsilon, default_samples
 
-__all__ = ["StructureDLFTDetail", "StructureSystem", "solve_structure_dlft", "holding_ratio"]
+__all__ = ["StructureDLFTDetail", "StructureSystem", "floquet_of_structure_dlft", "solve_structure_dlft",
+           "holding_ratio"]
 
 #: what :attr:`PeriodicSolution.residual` of the N-DOF DLFT measures
 RESIDUAL_NORM = ("max-norm of the harmonic balance R_n = L_n x_n - gamma_n + Lambda_n of every contact "
@@ -370,9 +372,9 @@ class StructureDLFTDetail:
         w = self.system.omega
         N = len(self.tau)
         cell = np.rint(((w * t) % TWO_PI) / (TWO_PI / N)).astype(int) % N
-        x = fourier.evaluate(self.x_harmonics, w, t)
-        gh = _contact_harmonics(self.z, self.system)
-        g = fourier.evaluate(gh, w, t)
+        ph = np.exp(1j * np.outer(t, np.arange(self.x_harmonics.shape[0]) * w))
+        x = np.real(ph @ self.x_harmonics)
+        g = np.real(ph @ _contact_harmonics(self.z, self.system))
         f = (self.force[:, cell] * self.system.force_scale[:, None]).T
         phase = np.where(self.stick[:, cell] > 0.5, 0, np.where(self.f[:, cell] >= 0, 1, -1)).T.astype(int)
         return {"t": t, "x": x, "g": g, "f": f, "phase": phase, "u": g[:, 0], "F": f[:, 0]}
@@ -493,7 +495,7 @@ def _check(structure, track, options):
 
 
 def solve_structure_dlft(structure: Structure, track: Track, options: DLFTOptions | None = None, *, guess=None,
-                         receptance: Receptance | None = None) -> PeriodicSolution:
+                         receptance: Receptance | None = None, stability: bool = True) -> PeriodicSolution:
     """Periodic steady state of a multi-DOF structure by the DLFT on its contacts.
 
     Solves ``R_n = L_n x_n - gamma_n + Lambda_n = 0``, ``n = 0..H``, for the harmonics
@@ -515,12 +517,16 @@ def solve_structure_dlft(structure: Structure, track: Track, options: DLFTOption
         linearisation (:func:`_equivalent_guess`).
     receptance : Receptance, optional
         The structure's receptances, when the caller holds them (built otherwise).
+    stability : bool
+        Compute the Floquet multipliers (:func:`floquet_of_structure_dlft`; their cost
+        grows with the DOF count: one matrix exponential of size 2n per phase).
 
     Returns
     -------
     PeriodicSolution
         ``method`` DLFT, ``response`` filled (every DOF, contact, wheel), ``detail`` a
-        :class:`StructureDLFTDetail`, ``floquet`` None (no N-DOF monodromy here).
+        :class:`StructureDLFTDetail`, ``floquet`` from the exact N-DOF monodromy along
+        the DLFT's events when asked for and available (else None).
         Non-convergence is a status (NOT_CONVERGED) with the residual reached; a
         correction that does not repeat over its last two sweeps is INCONSISTENT.
 
@@ -541,9 +547,10 @@ def solve_structure_dlft(structure: Structure, track: Track, options: DLFTOption
         gam = system.gamma_real()
         _, E, _, _ = _dlft1._bases(H, N)
         f = np.stack([E @ gam[j * nh:(j + 1) * nh] for j in range(m)])
-        return _finish(system, opts, z, f, f, np.zeros_like(f), np.ones_like(f), 0.0, _dlft1._Count(),
-                       Status.CONVERGED, True, "locked: the holding force never reaches mu_s N at any contact "
-                       "(every contact stuck at rest)", time.perf_counter() - t0, 0.0, locked=True)
+        sol = _finish(system, opts, z, f, f, np.zeros_like(f), np.ones_like(f), 0.0, _dlft1._Count(),
+                      Status.CONVERGED, True, "locked: the holding force never reaches mu_s N at any contact "
+                      "(every contact stuck at rest)", time.perf_counter() - t0, 0.0, locked=True)
+        return _with_floquet(sol) if stability else sol
     how = "user guess"
     if guess is None:
         gh0, how = _equivalent_guess(system)
@@ -590,7 +597,13 @@ def solve_structure_dlft(structure: Structure, track: Track, options: DLFTOption
     if ok and not periodic:
         why = "converged, but the stick/slip correction is not periodic (a contact that never slips?)"
     why = f"{why}; initial guess: {how}"
-    return _finish(system, opts, z, lam, alt, frac, stw, res, its, status, periodic, why, elapsed, bt)
+    sol = _finish(system, opts, z, lam, alt, frac, stw, res, its, status, periodic, why, elapsed, bt)
+    return _with_floquet(sol) if stability else sol
+
+
+def _with_floquet(sol: PeriodicSolution) -> PeriodicSolution:
+    fl = floquet_of_structure_dlft(sol)
+    return sol if fl is None else replace(sol, floquet=fl)
 
 
 class _cut:
@@ -745,3 +758,108 @@ def _finish(system: StructureSystem, opts, z, lam, alt, frac, stw, res, count, s
         residual=float(res), residual_norm=RESIDUAL_NORM, iterations=int(count.iterations),
         evaluations=int(count.evaluations), consistent=status is Status.CONVERGED, violations=tuple(violations),
         floquet=None, solve_time_s=float(elapsed), detail=detail, response=resp)
+
+
+# ----------------------------------------------------------------------------------
+# stability
+# ----------------------------------------------------------------------------------
+class _Piece(NamedTuple):
+    """One phase of the orbit for the monodromy: ``mode`` (a Phase per contact) on
+    ``[t0, t1]`` (s) from ``(x0, v0)``."""
+
+    mode: tuple
+    t0: float
+    t1: float
+    x0: np.ndarray
+    v0: np.ndarray
+
+
+def pieces_of_structure_dlft(sol: PeriodicSolution) -> list:
+    """The phases of the orbit a converged N-DOF DLFT solution describes, for the exact
+    monodromy: every contact's events (:attr:`ContactResponse.events`, the 1-DOF's
+    reading of its samples) merged in time; between two consecutive events each
+    contact is stuck (after a stick) or slips in the sign of its sampled force midway
+    to its next event (after a breakaway or a reversal); ``(x, x')`` at each phase's
+    start from the balanced series of every DOF. The list covers one period from the
+    middle of the first phase (so that every event lies strictly inside it); empty
+    when no contact has events (every contact locked)."""
+    d = sol.detail
+    w = d.system.omega
+    T = TWO_PI / w
+    N = len(d.tau)
+    per = []  # (phase of the event, contact, phase after)
+    for j, c in enumerate(sol.response.contacts):
+        ev = sorted(c.events, key=lambda e: e.phase)
+        for i, e in enumerate(ev):
+            if e.kind is EventKind.STICK:
+                after = Phase.STICK
+            else:
+                nxt = ev[(i + 1) % len(ev)].phase + (TWO_PI if i + 1 == len(ev) else 0.0)
+                mid = 0.5 * (e.phase + nxt) % TWO_PI
+                k = int(round(mid / (TWO_PI / N))) % N
+                after = Phase.SLIP_POSITIVE if d.f[j, k] >= 0 else Phase.SLIP_NEGATIVE
+            per.append((float(e.phase), j, after))
+    if not per:
+        return []
+    per.sort(key=lambda e: (e[0], e[1]))
+    m = sol.response.contacts.__len__()
+    # the phase of every contact just before the first event: after its last one
+    mode = [Phase.STICK] * m
+    for _, j, after in per:
+        mode[j] = after
+    times = sorted({p for p, _, _ in per})
+    modes = []
+    for tau in times:
+        for p, j, after in per:
+            if p == tau:
+                mode[j] = after
+        modes.append(tuple(mode))
+    bounds = times + [times[0] + TWO_PI]
+    mid0 = 0.5 * (bounds[0] + bounds[1])
+    spans = [(mid0, bounds[1], modes[0])]
+    spans += [(bounds[i], bounds[i + 1], modes[i]) for i in range(1, len(times))]
+    spans.append((bounds[-1], mid0 + TWO_PI, modes[0]))
+    t0s = np.array([a for a, _, _ in spans]) / w
+    nn = np.arange(d.x_harmonics.shape[0])
+    ph = np.exp(1j * np.outer(t0s, nn * w))
+    xs = np.real(ph @ d.x_harmonics)
+    vs = np.real(ph @ ((1j * nn * w)[:, None] * d.x_harmonics))
+    return [_Piece(md, a / w, b / w, xs[i], vs[i]) for i, (a, b, md) in enumerate(spans)]
+
+
+def floquet_of_structure_dlft(sol: PeriodicSolution):
+    """Floquet analysis of the orbit an N-DOF DLFT solution describes: its phases
+    (:func:`pieces_of_structure_dlft`) through the exact N-DOF monodromy (closed-form
+    transitions of each mode, saltation at every event;
+    :mod:`hbfric.timedomain.mdof.monodromy`), multipliers by decreasing modulus. Like the
+    1-DOF's :func:`~hbfric.harmonic_balance.dlft.floquet_of_dlft`, it carries the error
+    of the DLFT's event instants. Every contact locked: the neutral locked state.
+    ``None`` when the N-DOF monodromy is not available in this installation, or the
+    solution did not converge, or a grazing event has no saltation matrix.
+    """
+    try:
+        from ...stability import STABILITY_MARGIN, Floquet
+        from ...timedomain.mdof.monodromy import MonodromyBuilder
+    except ImportError:
+        return None
+    if sol.status not in (Status.CONVERGED, Status.INCONSISTENT) or sol.detail is None:
+        return None
+    st, tr = sol.model, sol.track
+    T = TWO_PI / tr.primary.omega
+    builder = MonodromyBuilder(st, Forcing.of(st, tr))
+    pieces = pieces_of_structure_dlft(sol)
+    if not pieces:
+        Mx = builder.mode((Phase.STICK,) * st.n_contacts).transition(T)
+        locked = True
+        t_start = 0.0
+    else:
+        Mx = builder.product(pieces, pieces[0].t0, pieces[0].t0 + T)
+        locked = False
+        t_start = pieces[0].t0
+    if not np.all(np.isfinite(Mx)):
+        return None
+    ev = np.linalg.eigvals(Mx)
+    ev = ev[np.argsort(-np.abs(ev), kind="stable")]
+    mx = float(np.max(np.abs(ev)))
+    del t_start
+    return Floquet(ev, Mx, T, mx, bool(locked or mx < 1.0 - STABILITY_MARGIN), bool(locked), None)

@@ -103,9 +103,11 @@ class StructureDLFTBalance:
         return z, float(res), bool(ok), why, count
 
     def solution(self, z, track: Track, *, residual: float = 0.0, iterations: int = 0, converged: bool = True,
-                 message: str = "converged", solve_time_s: float = 0.0) -> PeriodicSolution:
+                 message: str = "converged", solve_time_s: float = 0.0, stability: bool = True) -> PeriodicSolution:
         """The :class:`PeriodicSolution` of ``z`` under ``track`` (every DOF, contact and
-        wheel; status INCONSISTENT when the correction is not periodic)."""
+        wheel; status INCONSISTENT when the correction is not periodic), with the Floquet
+        multipliers of :func:`~.dlft.floquet_of_structure_dlft` when ``stability`` (and
+        the N-DOF monodromy is available)."""
         t0 = time.perf_counter()
         sy, G, P = self._args(track)
         z = np.asarray(z, float)
@@ -113,5 +115,6 @@ class StructureDLFTBalance:
         periodic = float(mism.ravel()[0]) <= 1e-9 * max(1.0, float(np.max(np.abs(z))))
         status = Status.CONVERGED if converged else Status.NOT_CONVERGED
         count = _dlft1._Count(int(iterations), int(iterations))
-        return _nd._finish(sy, self.options, z, lam, alt, frac, stw, residual, count, status, periodic, message,
-                           solve_time_s or time.perf_counter() - t0, 0.0)
+        sol = _nd._finish(sy, self.options, z, lam, alt, frac, stw, residual, count, status, periodic, message,
+                          solve_time_s or time.perf_counter() - t0, 0.0)
+        return _nd._with_floquet(sol) if stability else sol
