@@ -217,3 +217,43 @@ def test_bad_input_is_a_validation_error():
                              DLFTOptions(harmonics=2))
     with pytest.raises(ValidationError, match="guess"):
         solve_structure_dlft(st, tr, OPTS, guess=np.zeros(7))
+
+
+try:
+    import hbfric.timedomain.mdof.monodromy  # noqa: F401
+
+    HAVE_MONODROMY = True
+except ImportError:
+    HAVE_MONODROMY = False
+
+
+@pytest.mark.skipif(not HAVE_MONODROMY, reason="no N-DOF monodromy installed")
+def test_floquet_of_y25_empty_equals_the_1dof_in_pure_slip():
+    """The same events, the same exact monodromy (1-DOF closed form vs the N-DOF modes):
+    measured 1e-12. In stick-slip the two read the state at a breakaway differently (the
+    1-DOF takes the stuck deflection, the N-DOF the series there): measured 3.6e-3 at
+    566 um, 6 Hz, inside the DLFT's own error of its events."""
+    from hbfric.harmonic_balance.dlft import floquet_of_dlft
+
+    tr = hbfric.Track.harmonic(2e-3, 6.0)
+    a = solve_dlft(OSC, tr, OPTS)
+    b = solve_structure_dlft(structure_preset("y25-empty"), tr, OPTS)
+    fa = floquet_of_dlft(a)
+    assert b.floquet is not None and b.floquet.multipliers.shape == (2,)
+    assert np.max(np.abs(np.sort_complex(b.floquet.multipliers) - np.sort_complex(fa.multipliers))) < 1e-8
+    tr = hbfric.Track.harmonic(566e-6, 6.0)
+    a = solve_dlft(OSC, tr, OPTS)
+    b = solve_structure_dlft(structure_preset("y25-empty"), tr, OPTS)
+    assert abs(b.max_abs_multiplier - a.max_abs_multiplier) < 1e-2
+
+
+@pytest.mark.skipif(not HAVE_MONODROMY, reason="no N-DOF monodromy installed")
+def test_floquet_of_a_locked_structure_is_neutral():
+    sol = solve_structure_dlft(structure_preset("y25-2dof"), hbfric.Track.harmonic(2e-3, 3.0), OPTS)
+    assert sol.locked and sol.floquet.neutral and sol.stable
+    assert np.isclose(sol.max_abs_multiplier, 1.0, rtol=0, atol=1e-12)
+
+
+def test_without_stability_no_floquet():
+    sol = solve_structure_dlft(structure_preset("y25-2dof"), hbfric.Track.harmonic(2e-3, 3.0), OPTS, stability=False)
+    assert sol.floquet is None and sol.stable is None

@@ -193,6 +193,13 @@ def _compiled(H: int, N: int, m: int, passes: int, velocity: bool, subsample: bo
     return (fun, res, detail, full), time.perf_counter() - t0
 
 
+def _graph(H: int, N: int, m: int, passes: int, velocity: bool, subsample: bool):
+    """:func:`_compiled` and the seconds spent building it now (0 when cached)."""
+    misses = _compiled.cache_info().misses
+    funs, bt = _compiled(H, N, m, passes, velocity, subsample)
+    return funs, (bt if _compiled.cache_info().misses > misses else 0.0)
+
+
 # ----------------------------------------------------------------------------------
 # the linear part at one frequency
 # ----------------------------------------------------------------------------------
@@ -557,7 +564,7 @@ def solve_structure_dlft(structure: Structure, track: Track, options: DLFTOption
         z0 = _unknowns(gh0, system, H)
     else:
         z0 = _guess_vector(guess, system, H)
-    funs, bt = _compiled(H, N, m, int(opts.passes), velocity, bool(opts.subsample))
+    funs, bt = _graph(H, N, m, int(opts.passes), velocity, bool(opts.subsample))
     P = system.parameters(opts.epsilon)
     Gam = system.gamma_real()
     eps_rule = opts.epsilon == default_epsilon(H)
@@ -576,7 +583,7 @@ def solve_structure_dlft(structure: Structure, track: Track, options: DLFTOption
             sys_r = system if Hr == H else StructureSystem(structure, track, Hr, system.receptance)
             zg = _unknowns(_contact_harmonics(zr, _cut(system, Hr_prev)), sys_r, Hr)
             Nr = N if Hr == H else default_samples(Hr)
-            fr, btr = _compiled(Hr, Nr, m, int(opts.passes), velocity, bool(opts.subsample))
+            fr, btr = _graph(Hr, Nr, m, int(opts.passes), velocity, bool(opts.subsample))
             bt += btr
             Pr = sys_r.parameters(default_epsilon(Hr) if eps_rule else opts.epsilon)
             zs, rs, it_r, ok_r, _ = _solve_retry(fr, zg, sys_r.gamma_real(), Pr, opts.tol, opts.max_iter)

@@ -54,7 +54,7 @@ class StructureDLFTBalance:
             raise ValidationError("harmonics", self.options.harmonics,
                                   f"must be >= the highest excitation order {max(self.orders)}")
         o = self.options
-        self.funs, self.build_time_s = _nd._compiled(o.harmonics, o.n_samples, structure.n_contacts, int(o.passes),
+        self.funs, self.build_time_s = _nd._graph(o.harmonics, o.n_samples, structure.n_contacts, int(o.passes),
                                                      o.formulation == "velocity", bool(o.subsample))
         self._systems: OrderedDict = OrderedDict()
 
