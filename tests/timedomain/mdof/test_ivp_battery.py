@@ -12,16 +12,20 @@ damped-nonproportional      2 DOF, damping not proportional to M or K, contact o
 near-simultaneous           2 contacts whose changes are 2e-7 s apart (delayed input)
 delayed-inputs              pitch and bounce on two axles, the rear one delayed
 y25-2dof-stick-slip         the ``y25-2dof`` preset at 6 Hz, 566 um (stick-slip)
+decoupled-seeds             two uncoupled seeds: both contacts change at the same instants
+symmetric-pair              two coupled equal masses driven alike: the same, with coupling
 ==========================  =========================================================
 
-Two comparisons:
+Three comparisons:
 
 * **phase by phase**: every phase of the ``solve_ivp`` run restarted in closed form
   from the same initial state, mode and time: its end state and its first event
   (the certified search of the closed form) against the ``solve_ivp`` values; this
   checks the integration and the event location of each mode alone;
 * **whole runs**: the event sequences (time, contact, kind) and the states of the two
-  independent paths, each with its own switching.
+  independent paths, each with its own switching;
+* **the decision rule**: the two implementations of the complementarity rule on random
+  states (they must pick the same mode).
 
 Tolerance (the issue's target): event times to 1e-9 of the shortest period of the
 motion, states and forces to 1e-9 of their largest value on the span. With DOP853 at
@@ -38,8 +42,13 @@ import math
 import numpy as np
 import pytest
 
-from hbfric.solution import EventKind
+from hbfric.solution import EventKind, Phase
+from hbfric.structure import Forcing
+from hbfric.errors import SolverError
 from hbfric.timedomain.mdof.phases import phase_system
+from hbfric.timedomain.mdof.ivp import mode_at, simulate_structure_ivp
+from hbfric.timedomain.mdof.switching import resolve_mode as switching_resolve
+from hbfric.timedomain.mdof.switching import simulate_structure
 
 from .systems import CASES, ivp_run
 
@@ -63,8 +72,8 @@ def _phase_errors(case, traj):
     st, tr = case.structure, case.track
     forcing = st.forcing(tr)
     T = _period_min(st, tr)
-    xs = max(np.max(np.abs(s.x0)) for s in traj.segments)
-    vs = max(np.max(np.abs(s.v0)) for s in traj.segments)
+    grid = traj.evaluate(np.linspace(traj.t0, traj.t_end, 401))
+    xs, vs = np.max(np.abs(grid["x"])), np.max(np.abs(grid["v"]))
     e_t = e_x = e_v = e_f = 0.0
     n_checked = 0
     for i, seg in enumerate(traj.segments):
@@ -100,17 +109,14 @@ def test_each_phase_against_its_closed_form(name, ivp_runs):
     assert e_f < REL, f"force {e_f:.3g} of mu_s N"
 
 
-def _switching():
-    return pytest.importorskip("hbfric.timedomain.mdof.switching",
-                               reason="the closed-form switching path is not on this branch")
-
-
 def _run_errors(case, ivp, ref):
     """(event count difference, event time / shortest period, state / scale, force / mu_s N)."""
     st = case.structure
     T = _period_min(st, case.track)
-    ev_i = [(e.t, e.contact, EventKind(e.kind)) for e in ivp.events]
-    ev_r = [(float(e.t), int(e.contact), EventKind(e.kind)) for e in ref.events]
+    # events at one instant in contact order (the order in which a path resolves
+    # simultaneous changes carries no meaning)
+    ev_i = sorted((float(e.t), int(e.contact), EventKind(e.kind)) for e in ivp.events)
+    ev_r = sorted((float(e.t), int(e.contact), EventKind(e.kind)) for e in ref.events)
     same = [(a[1], a[2]) for a in ev_i] == [(b[1], b[2]) for b in ev_r]
     e_t = max((abs(a[0] - b[0]) for a, b in zip(ev_i, ev_r)), default=0.0) / T
     ts = np.linspace(case.t0 if hasattr(case, "t0") else 0.0, case.t_end, 401)
@@ -121,15 +127,71 @@ def _run_errors(case, ivp, ref):
     return same, len(ev_i), len(ev_r), e_t, e_x, e_v, e_f
 
 
-@pytest.mark.parametrize("name", sorted(CASES))
+#: whole-run comparisons the closed-form switching does not pass yet (strict: a fix
+#: shows as XPASS and fails, so the mark is removed with it)
+CLOSED_FORM_OPEN = {
+    "decoupled-seeds": "closed form: SolverError zeno at the simultaneous breakaway of the two "
+                       "uncoupled contacts at t = 0.787067 s",
+    "symmetric-pair": "closed form: an extra reversal event of contact 0 that changes no phase at each "
+                      "simultaneous reversal from t = 0.581230 s (35 events, 30 phase changes); states agree",
+}
+
+
+@pytest.mark.parametrize("name", [pytest.param(n, marks=pytest.mark.xfail(reason=CLOSED_FORM_OPEN[n], strict=True))
+                                  if n in CLOSED_FORM_OPEN else n for n in sorted(CASES)])
 def test_closed_form_and_solve_ivp_runs_agree(name, ivp_runs):
-    sw = _switching()
     case = CASES[name]
-    ref = sw.simulate_structure(case.structure, case.track, case.t_end, x0=case.x0, v0=case.v0)
+    ref = simulate_structure(case.structure, case.track, case.t_end, x0=case.x0, v0=case.v0)
     same, n_i, n_r, e_t, e_x, e_v, e_f = _run_errors(case, ivp_runs(name), ref)
     assert same, f"event sequences differ ({n_i} solve_ivp, {n_r} closed form)"
     assert n_i >= 10
     assert e_t < REL and e_x < REL and e_v < REL and e_f < REL, (e_t, e_x, e_v, e_f)
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("name", ["three-dof-two-contacts", "y25-2dof-stick-slip"])
+def test_long_runs_agree(name):
+    """Five seconds (~240 and ~120 events): the differences do not grow with the events
+    (measured 1e-12 as over one second)."""
+    case = CASES[name]._replace(t_end=5.0)
+    ivp = simulate_structure_ivp(case.structure, case.track, case.t_end, x0=case.x0, v0=case.v0)
+    ref = simulate_structure(case.structure, case.track, case.t_end, x0=case.x0, v0=case.v0)
+    same, n_i, n_r, e_t, e_x, e_v, e_f = _run_errors(case, ivp, ref)
+    assert same and n_i > 100
+    assert e_t < REL and e_x < REL and e_v < REL and e_f < REL, (e_t, e_x, e_v, e_f)
+
+
+@pytest.mark.parametrize("name", ["three-dof-two-contacts", "delayed-inputs", "near-simultaneous"])
+def test_the_two_decision_rules_agree_on_random_states(name):
+    """The mode entered from random states (candidates at g' = 0, the other contacts
+    slipping either way), by the ``solve_ivp`` path's rule
+    (:func:`~hbfric.timedomain.mdof.ivp.mode_at`) and by the closed form's
+    (:func:`~hbfric.timedomain.mdof.switching.resolve_mode`): the same on every state;
+    the states are scaled so that both stick sets and releases occur."""
+    case = CASES[name]
+    st, tr = case.structure, case.track
+    forcing = st.forcing(tr)
+    rng = np.random.default_rng(12)
+    m = st.n_contacts
+    z = float(np.max(st.static_friction)) / float(np.linalg.eigvalsh(st.stiffness)[0])
+    w = 2 * math.pi * st.natural_frequencies_hz[-1]
+    kinds = set()
+    for _ in range(120):
+        t = float(rng.uniform(0.0, 1.0))
+        x = rng.normal(size=st.n_dofs) * z
+        v = rng.normal(size=st.n_dofs) * z * w
+        zero = [j for j in range(m) if rng.random() < 0.7] or [0]
+        # put the candidates at zero relative velocity (least-squares correction)
+        WZ = st.W[:, zero]
+        sdot = Forcing.signal(forcing.omegas, forcing.S[:, zero], t, 1)
+        v = v - np.linalg.pinv(WZ.T) @ (WZ.T @ v - sdot)
+        moving = {j: Phase(1 if rng.random() < 0.5 else -1) for j in range(m) if j not in zero}
+        base = tuple(moving.get(j, Phase.STICK) for j in range(m))
+        mine = mode_at(st, tr, t, x, v, moving, zero)
+        theirs, _, _ = switching_resolve(st, forcing, t, x, v, base, zero)
+        assert mine == theirs, (t, x, v, zero)
+        kinds |= {"stick" if mine[j] == Phase.STICK else "release" for j in zero}
+    assert kinds == {"stick", "release"}
 
 
 if __name__ == "__main__":  # reprint the measured differences
@@ -144,14 +206,13 @@ if __name__ == "__main__":  # reprint the measured differences
         n, e_t, e_x, e_v, e_f = _phase_errors(case, tr)
         line = f"{name:26s} {len(tr.events):3d} events  ivp {t_ivp:5.2f} s  per phase: t {e_t:.1e} x {e_x:.1e} " \
                f"v {e_v:.1e} f {e_f:.1e}"
-        try:
-            from hbfric.timedomain.mdof.switching import simulate_structure
-        except ImportError:
-            print(line)
-            continue
         t = time.perf_counter()
-        ref = simulate_structure(case.structure, case.track, case.t_end, x0=case.x0, v0=case.v0)
+        try:
+            ref = simulate_structure(case.structure, case.track, case.t_end, x0=case.x0, v0=case.v0)
+        except SolverError as exc:
+            print(line + f" | closed form: {exc}")
+            continue
         t_cf = time.perf_counter() - t
         same, n_i, n_r, e_t, e_x, e_v, e_f = _run_errors(case, tr, ref)
-        print(line + f" | runs (closed form {t_cf:5.2f} s): same events {same} t {e_t:.1e} x {e_x:.1e} "
-              f"v {e_v:.1e} f {e_f:.1e}")
+        print(line + f" | runs (closed form {t_cf:5.2f} s): same events {same} ({n_i}/{n_r}) t {e_t:.1e} "
+              f"x {e_x:.1e} v {e_v:.1e} f {e_f:.1e}")
