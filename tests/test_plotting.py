@@ -402,8 +402,11 @@ def test_structure_response_figure_from_a_sweep(two_dof_dlft, tmp_path):
     assert len(fig.axes) == 3
     assert "(m/s²)" in fig.axes[0].get_ylabel() and "stick fraction" in fig.axes[2].get_ylabel()
     labels = [t.get_text() for t in fig.legends[0].get_texts()]
-    # the DLFT computes no stability: drawn dotted and said so
-    assert "stability not computed" in labels
+    # each point's line style from its own Floquet verdict (None: drawn dotted and said so)
+    verdicts = {x.stable for x in sweep}
+    names = {True: "stable", False: "unstable", None: "stability not computed"}
+    assert {names[v] for v in verdicts} <= set(labels)
+    assert not ({names[v] for v in {True, False, None} - verdicts} & set(labels))
     # A = 0.5 locked, then stick-slip
     assert {"stick fraction: lenoir", "lenoir: locked", "lenoir: stick-slip"} <= set(labels)
     assert save(fig, tmp_path / "r.png").stat().st_size > 10_000
