@@ -516,7 +516,15 @@ def _hb_structure(args, s) -> int:
     if args.method == "events":
         from .harmonic_balance.mdof.events import StructureEventsOptions
 
-        sol = solver(s, track, StructureEventsOptions(harmonics=args.harmonics, tail=not args.no_tail))
+        try:
+            sol = solver(s, track, StructureEventsOptions(harmonics=args.harmonics, tail=not args.no_tail))
+        except ValidationError as exc:
+            if exc.field != "guess" and not exc.field.startswith("events["):
+                raise
+            # the balance's own guess (read off the time domain) is not a user input: a
+            # failed solve, e.g. where every contact is locked and there is no event to balance
+            raise SolverError("no_guess", f"the event balance found no starting topology ({exc}); "
+                                          "try --method dlft") from None
     else:
         from .harmonic_balance import DLFTOptions
 
