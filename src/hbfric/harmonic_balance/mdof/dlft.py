@@ -36,7 +36,11 @@ sub-sample breakaway; two sweeps), then the DFT of the cell-averaged force. At
 convergence the penalty term has no harmonics up to ``H``, so ``eps`` is a convergence
 parameter, not a contact stiffness. The whole map is one casadi graph (the 1-DOF's SX
 step function, applied to each contact and folded over the samples), whose Jacobian in
-``x`` is exact: the derivative of the sampled, piecewise-smooth law. The nonlinear
+``x`` is exact: the derivative of the sampled, piecewise-smooth law. At velocity level
+it is assembled from the law's local derivatives (:class:`_BandedJacobian`: the force
+of a cell depends on the inputs of three samples), about 15x cheaper than forward AD
+of the whole graph and equal to it to rounding; at displacement level (the slider
+position carries derivatives through whole stick runs) casadi's AD is used. The nonlinear
 system is solved as the 1-DOF's (MINPACK's Powell hybrid with that Jacobian, a
 polishing Newton, a retry at ``4 eps``, the ladder of harmonic counts), so that a
 one-DOF structure (:meth:`Structure.from_oscillator`) reproduces :func:`solve_dlft`.
@@ -145,8 +149,11 @@ def _compiled(H: int, N: int, m: int, passes: int, velocity: bool, subsample: bo
     state = ca.vertcat(ca.DM.zeros(1, m), xs[:, 0].T, ca.fmin(ca.fmax(lus[:, 0].T, -1.0), 1.0), ca.DM.zeros(1, m))
     ends = []
     out = None
+    starts, stss = [], []
     for _ in range(passes):
+        starts.append(state)
         sts, out = step(state, pred, lus, r, eps)
+        stss.append(sts)
         state = sts[:, -m:]
         ends.append(state)
 
@@ -181,16 +188,136 @@ def _compiled(H: int, N: int, m: int, passes: int, velocity: bool, subsample: bo
         pins.append(ca.vertcat(allstuck * z[j * nh], ca.MX.zeros(nh - 1, 1)))
     R = Lz + Lam - Gam + ca.vertcat(*pins)
     J = ca.jacobian(R, z)
-    fun = ca.Function("dlft_m_rj", [z, Gam, P], [R, J])
+    ad = ca.Function("dlft_m_rj", [z, Gam, P], [R, J])
     res = ca.Function("dlft_m_r", [z, Gam, P], [R])
     detail = ca.Function("dlft_m_detail", [z, Gam, P], [lam, alt, frac, stw, mism])
+    fun = ad
+    if velocity and passes > 1:
+        # the local derivatives of the last sweep, sample by sample (module docstring,
+        # Jacobian): the state before each sample, the step's Jacobians there
+        dstep = _dstep(velocity).map(m * N)
+        before = ca.horzcat(starts[-1], stss[-1][:, :-m])
+        flat = lambda v: ca.reshape(v, 1, m * N)  # noqa: E731 -- (j, k) -> column k m + j
+        rr = ca.repmat(r.T, 1, N)
+        A, Bst, Cin = dstep(before, flat(pred), flat(lus), rr, eps)
+        # the sample before the first: the last of the previous sweep
+        d1 = _dstep(velocity).map(m)
+        prev_state = stss[-2][:, -2 * m:-m] if N > 1 else starts[-2]
+        _, _, Cin0 = d1(prev_state, pred[:, -1].T, lus[:, -1].T, r.T, eps)
+        allst = ca.vertcat(*[ca.mmin(stw[j, :]) >= 1.0 - 1e-12 for j in range(m)])
+        local = ca.Function("dlft_m_local", [z, Gam, P],
+                            [R, row(0), row(1), row(2), row(4), row(5), A, Bst, Cin, Cin0, allst])
+        fun = _BandedJacobian(local, H, N, m, subsample)
 
     @functools.cache
     def full():
         # R with its Jacobians in z and in the parameters, built on first use (continuation)
         return ca.Function("dlft_m_full", [z, Gam, P], [R, J, ca.jacobian(R, P), ca.jacobian(R, Gam)])
 
-    return (fun, res, detail, full), time.perf_counter() - t0
+    return (fun, res, detail, full, ad), time.perf_counter() - t0
+
+
+@functools.lru_cache(maxsize=2)
+def _dstep(velocity: bool):
+    """The local Jacobians of one sample of the 1-DOF step (SX): inputs as the step's,
+    outputs ``d out / d (p, lu)`` (7 x 2), ``d out / d state`` (7 x 4) and
+    ``d state' / d (p, lu)`` (4 x 2)."""
+    import casadi as ca
+
+    step = _dlft1._step_sx(velocity)
+    st = ca.SX.sym("state", 4)
+    pm = ca.SX.sym("p")
+    um = ca.SX.sym("lu")
+    r = ca.SX.sym("r")
+    eps = ca.SX.sym("eps")
+    s_new, out = step(st, pm, um, r, eps)
+    pu = ca.vertcat(pm, um)
+    return ca.Function("dlft_dstep", [st, pm, um, r, eps],
+                       [ca.jacobian(out, pu), ca.jacobian(out, st), ca.jacobian(s_new, pu)])
+
+
+class _BandedJacobian:
+    """``(z, Gam, P) -> (R, dR/dz)`` with the Jacobian assembled from the local
+    derivatives of the sampled law (velocity level).
+
+    At velocity level the corrected force of cell ``k`` depends on the prediction's
+    inputs ``(x', f_lin)`` at samples ``k - 1``, ``k`` and ``k + 1`` only: in stick the
+    force is the prediction itself, in slip a constant, the breakaway fraction reads the
+    last stuck force and the prediction, the stick-onset fraction the last slip margin
+    (the state carried between samples that enters the force: the previous force and
+    margin, each a function of the previous sample's inputs; the mode's derivative is
+    zero). So ``d lambda / d (x', f_lin)`` is a cyclic band of width 3 per contact, and::
+
+        dR/dz = L + D (B_p E D1 - B_u E L) (+ the pin of a contact stuck in every cell)
+
+    with ``B_p``, ``B_u`` the bands. It is the derivative casadi's forward AD of the
+    whole graph gives (asserted to rounding in the tests), at ``O(m N H)`` per band
+    instead of ``m (2 H + 1)`` sweeps of the graph.
+    """
+
+    def __init__(self, local, H: int, N: int, m: int, subsample: bool):
+        self.local, self.H, self.N, self.m, self.subsample = local, H, N, m, subsample
+        _, E, D, D1 = _dlft1._bases(H, N)
+        self.E, self.D, self.ED1 = E, D, E @ D1
+
+    def __call__(self, z, Gam, P):
+        H, N, m = self.H, self.N, self.m
+        nh = 2 * H + 1
+        nz = m * nh
+        R, lam, alt, frac, o4, o5, A, Bst, Cin, Cin0, allst = self.local(z, Gam, P)
+        R = np.asarray(R, float)
+        lam, alt, frac, o4, o5 = (np.asarray(v, float).reshape(m, N) for v in (lam, alt, frac, o4, o5))
+        # (o, k, j, i): output o at sample k of contact j, input i (0: x', 1: f_lin)
+        A = np.asarray(A, float).reshape(7, N, m, 2)
+        Bst = np.asarray(Bst, float).reshape(7, N, m, 4)
+        Cin = np.asarray(Cin, float).reshape(4, N, m, 2)
+        Cin0 = np.asarray(Cin0, float).reshape(4, m, 2)
+        Cprev = np.concatenate([Cin0[:, None], Cin[:, :-1]], axis=1)  # the state's inputs: sample k - 1
+        dcur = A  # w.r.t. the inputs of sample k
+        dprev = np.einsum("oksj,skji->okji", Bst.transpose(0, 1, 3, 2), Cprev.transpose(0, 1, 2, 3))
+        # lq_k = lam_k + frac'_k (alt'_k - lam_k); coefficients on samples k-1, k, k+1
+        lamT, altT, fracT = lam.T, alt.T, frac.T  # (k, j)
+        cprev = np.zeros((N, m, 2))
+        ccur = np.zeros((N, m, 2))
+        cnext = np.zeros((N, m, 2))
+        if self.subsample:
+            o4n, o5n = np.roll(o4.T, -1, axis=0), np.roll(o5.T, -1, axis=0)
+            has = o5n > 0
+            fp = np.where(has, o5n, fracT)
+            ap = np.where(has, o4n, altT)
+            w_lam = (1.0 - fp)[..., None]
+            cprev += w_lam * dprev[0]
+            ccur += w_lam * dcur[0]
+            own_alt = (~has)[..., None] * fracT[..., None]
+            own_frac = (~has)[..., None] * (altT - lamT)[..., None]
+            cprev += own_alt * dprev[1] + own_frac * dprev[2]
+            ccur += own_alt * dcur[1] + own_frac * dcur[2]
+            nxt_alt = has[..., None] * o5n[..., None]
+            nxt_frac = has[..., None] * (ap - lamT)[..., None]
+            d4p, d4c = np.roll(dprev[4], -1, axis=0), np.roll(dcur[4], -1, axis=0)
+            d5p, d5c = np.roll(dprev[5], -1, axis=0), np.roll(dcur[5], -1, axis=0)
+            ccur += nxt_alt * d4p + nxt_frac * d5p
+            cnext += nxt_alt * d4c + nxt_frac * d5c
+        else:
+            cprev += dprev[0]
+            ccur += dcur[0]
+        allst = np.asarray(allst, float).ravel()
+        Lm = np.asarray(P[1 + m:], float).reshape(nz, nz, order="F")
+        J = Lm.copy()
+        for j in range(m):
+            rows = slice(j * nh, (j + 1) * nh)
+            Ylu = -(self.E @ Lm[rows])  # d f_lin_j(tau_k) / dz, (N, nz)
+            dlq = np.zeros((N, nz))
+            blk = dlq[:, rows]
+            for c, off in ((cprev, -1), (ccur, 0), (cnext, 1)):
+                if not np.any(c[:, j]):
+                    continue
+                blk += c[:, j, 0:1] * np.roll(self.ED1, -off, axis=0)
+                dlq += c[:, j, 1:2] * np.roll(Ylu, -off, axis=0)
+            J[rows] += self.D @ dlq
+            if allst[j] > 0.5:
+                J[j * nh, j * nh] += 1.0
+        return R, J
 
 
 def _graph(H: int, N: int, m: int, passes: int, velocity: bool, subsample: bool):
