@@ -42,20 +42,28 @@ Usage::
 
 from __future__ import annotations
 
-import argparse
-import json
-import math
-import platform
-import statistics
-import sys
-import time
-from pathlib import Path
+import os
 
-import numpy as np
+# one BLAS thread: the small matrix products of a point lose to thread start-up, and on
+# a shared machine several BLAS threads per process oversubscribe the cores (measured
+# on 2 cores at load 5: the Jacobian assembly 10 ms single-threaded, 160 ms threaded)
+for _var in ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS"):
+    os.environ.setdefault(_var, "1")
 
-import hbfric
-from hbfric.harmonic_balance import DLFTOptions, solve_dlft, solve_structure_dlft
-from hbfric.structure import Receptance, structure_preset
+import argparse  # noqa: E402
+import json  # noqa: E402
+import math  # noqa: E402
+import platform  # noqa: E402
+import statistics  # noqa: E402
+import sys  # noqa: E402
+import time  # noqa: E402
+from pathlib import Path  # noqa: E402
+
+import numpy as np  # noqa: E402
+
+import hbfric  # noqa: E402
+from hbfric.harmonic_balance import DLFTOptions, solve_dlft, solve_structure_dlft  # noqa: E402
+from hbfric.structure import Receptance, structure_preset  # noqa: E402
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "tests" / "harmonic_balance" / "mdof"))
 from reference import exact_steady, time_domain  # noqa: E402

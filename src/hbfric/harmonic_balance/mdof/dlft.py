@@ -818,13 +818,16 @@ def _finish(system: StructureSystem, opts, z, lam, alt, frac, stw, res, count, s
     Cx = np.asarray(st.damping)
     Mch = np.linalg.cholesky(np.asarray(st.M))
 
-    def minv(b):
-        return np.linalg.solve(Mch.T, np.linalg.solve(Mch, b.T)).T
+    def minv(b):  # M^-1 b for the columns of b (n, k)
+        return np.linalg.solve(Mch.T, np.linalg.solve(Mch, b))
 
-    base = ps - vs @ Cx.T - xs @ Kx.T
-    acc_a = minv(base - fa_N @ Wm.T) + eta_dd[:, None] * r_in[None, :]
-    acc_b = minv(base - fb_N @ Wm.T) + eta_dd[:, None] * r_in[None, :]
-    acc_c = minv(base - fc_N @ Wm.T) + eta_dd[:, None] * r_in[None, :]
+    # x'' = M^-1 (p - C x' - K x) - (M^-1 W) f: one solve for the smooth part, the
+    # friction patterns through M^-1 W (n x m)
+    MiW = minv(Wm)
+    smooth = minv((ps - vs @ Cx.T - xs @ Kx.T).T).T + eta_dd[:, None] * r_in[None, :]
+    acc_a = smooth - fa_N @ MiW.T
+    acc_b = smooth - fb_N @ MiW.T
+    acc_c = smooth - fc_N @ MiW.T
     fine = _samples(xh, 8 * N)
     dofs = []
     for i, name in enumerate(st.dofs):
