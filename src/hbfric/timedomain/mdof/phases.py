@@ -50,8 +50,9 @@ whose constraint forces are not unique.
 
 - slip contact ``j`` (sign ``sigma_j``): ``q = sigma_j g_j'`` (a zero: the contact stops,
   a stick candidate);
-- stuck contact ``j``: ``q = L_j^2 - f_j^2`` with ``L_j = mu_s_j N_j (1 + 8 eps)`` (a zero:
-  ``|f_j|`` reaches the static limit, breakaway). The ``8 eps`` is the rounding of the
+- stuck contact ``j``: ``q = L_j - f_j`` and ``q = L_j + f_j`` with
+  ``L_j = mu_s_j N_j (1 + 8 eps)`` (a zero: ``|f_j|`` reaches the static limit,
+  breakaway; two smooth functions, so the bounds of ``f``'s derivatives are theirs). The ``8 eps`` is the rounding of the
   force's own sum, as in the 1-DOF solver (an excitation exactly at the limit holds).
 
 Their bounds of ``|q''|`` and ``|q'''|`` on ``[0, tau_max]`` come from the series: for
@@ -86,6 +87,7 @@ __all__ = [
     "PhaseSystem",
     "Series",
     "MAX_MODAL_CONDITION",
+    "forcing_of",
     "phase_system",
     "stick_limit",
 ]
@@ -107,23 +109,29 @@ def stick_limit(structure: Structure) -> np.ndarray:
     return structure.static_friction * (1.0 + 8.0 * _EPS)
 
 
+_PHI1_TAYLOR = np.array([1.0 / math.factorial(k + 1) for k in range(16)][::-1])  # highest power first
+
+
 def _phi1(z):
-    """``(e^z - 1)/z`` for complex arrays, accurate near 0 (value 1 at 0)."""
+    """``(e^z - 1)/z`` for complex arrays, accurate near 0 (value 1 at 0): ``e^z - 1``
+    from ``expm1`` of the real part, ``e^{a+ib} - 1 = expm1(a) cos b - 2 sin^2(b/2) +
+    i e^a sin b`` (error ``~ eps |z|``, no cancellation against the 1)."""
     z = np.asarray(z, dtype=complex)
     a, b = z.real, z.imag
-    s = np.sin(0.5 * b)
-    em1 = (np.expm1(a) * np.cos(b) - 2.0 * s * s) + 1j * (np.exp(a) * np.sin(b))
+    sb = np.sin(0.5 * b)
+    em1 = (np.expm1(a) * np.cos(b) - 2.0 * sb * sb) + 1j * (np.exp(a) * np.sin(b))
     small = np.abs(z) < 1e-8
     with np.errstate(invalid="ignore", divide="ignore"):
         return np.where(small, 1.0 + 0.5 * z, em1 / np.where(small, 1.0, z))
 
 
 def _phi1_scalar(z: complex) -> complex:
-    if abs(z) < 1e-8:
-        return 1.0 + 0.5 * z
-    a, b = z.real, z.imag
-    s = math.sin(0.5 * b)
-    return complex(math.expm1(a) * math.cos(b) - 2.0 * s * s, math.exp(a) * math.sin(b)) / z
+    if abs(z) <= 0.5:
+        acc = 0j
+        for c in _PHI1_TAYLOR:
+            acc = acc * z + c
+        return acc
+    return (cmath.exp(z) - 1.0) / z
 
 
 # ----------------------------------------------------------------------------------
@@ -145,11 +153,13 @@ class Series:
     lam, dl : ndarray complex (J,);  B : ndarray complex (J, d)
     """
 
-    __slots__ = ("s", "A", "lam", "dl", "B", "_sc")
+    __slots__ = ("s", "A", "lam", "dl", "B", "_sc", "_bexp", "_decay")
 
     def __init__(self, s, A, lam, dl, B):
         self.s, self.A, self.lam, self.dl, self.B = s, A, lam, dl, B
         self._sc = None
+        self._bexp = {}
+        self._decay = bool(np.all(s.real <= 0.0))
 
     @property
     def dim(self) -> int:
@@ -160,7 +170,12 @@ class Series:
         return Series(self.s, self.A @ L.T, self.lam, self.dl, self.B @ L.T)
 
     def component(self, j: int) -> "Series":
-        return Series(self.s, self.A[:, j : j + 1], self.lam, self.dl, self.B[:, j : j + 1])
+        """Component ``j`` as a 1-component series (kept, with its cached bounds)."""
+        key = ("component", j)
+        hit = self._bexp.get(key)
+        if hit is None:
+            hit = self._bexp[key] = Series(self.s, self.A[:, j : j + 1], self.lam, self.dl, self.B[:, j : j + 1])
+        return hit
 
     def __call__(self, tau, n: int = 0) -> np.ndarray:
         """``y^(n)`` at the local times ``tau`` (array of shape (N,) or scalar): shape
@@ -197,17 +212,34 @@ class Series:
 
     def bound(self, n: int, tau_max: float) -> np.ndarray:
         """Upper bound of ``|y^(n)(tau)|`` over ``0 <= tau <= tau_max``, per component."""
-        grow = np.maximum(1.0, np.exp(self.s.real * tau_max))
-        b = (np.abs(self.s) ** n * grow) @ np.abs(self.A)
+        # max(1, e^{Re s tau_max}), with tau_max = inf allowed (a bound over all times);
+        # without growing exponentials (the usual case) it does not depend on tau_max
+        if self._decay:
+            b = self._bexp.get(n)
+            if b is None:
+                b = self._bexp[n] = (np.abs(self.s) ** n) @ np.abs(self.A)
+        else:
+            grow = np.exp(np.maximum(self.s.real, 0.0) * tau_max) if math.isfinite(tau_max) else \
+                np.where(self.s.real > 0.0, np.inf, 1.0)
+            b = (np.abs(self.s) ** n * grow) @ np.abs(self.A)
         if self.B.shape[0]:
-            mu = self.lam + self.dl
-            amu, alam = np.abs(mu), np.abs(self.lam)
-            E = np.maximum(1.0, np.exp(np.maximum(mu.real, self.lam.real) * tau_max))
-            secular = amu**n * tau_max + n * np.maximum(amu, alam) ** max(n - 1, 0)
-            adl = np.abs(self.dl)
-            with np.errstate(divide="ignore", invalid="ignore"):
-                split = np.where(adl > 0, (amu**n + alam**n) / np.where(adl > 0, adl, 1.0), np.inf)
-            b = b + (np.minimum(secular, split) * E) @ np.abs(self.B)
+            key = ("secular", n)
+            parts = self._bexp.get(key)
+            if parts is None:
+                mu = self.lam + self.dl
+                amu, alam = np.abs(mu), np.abs(self.lam)
+                re = np.maximum(np.maximum(mu.real, self.lam.real), 0.0)
+                adl = np.abs(self.dl)
+                with np.errstate(divide="ignore", invalid="ignore"):
+                    split = np.where(adl > 0, (amu**n + alam**n) / np.where(adl > 0, adl, 1.0), np.inf)
+                parts = self._bexp[key] = (re, amu**n, n * np.maximum(amu, alam) ** max(n - 1, 0), split,
+                                           np.abs(self.B), bool(np.all(re == 0.0)))
+            re, c1, c0, split, absB, flat = parts
+            if flat:
+                E = 1.0
+            else:
+                E = np.exp(re * tau_max) if math.isfinite(tau_max) else np.where(re > 0.0, np.inf, 1.0)
+            b = b + (np.minimum(c1 * tau_max + c0, split) * E) @ absB
         return b
 
 
@@ -233,39 +265,40 @@ class _SlipStop(EventFunction):
     def bound2(self, tau_max):
         return float(self.g.bound(3, tau_max)[0])
 
+    def frequency_scale(self, tau_max):
+        b1 = float(self.g.bound(1, tau_max)[0])
+        return math.sqrt(float(self.g.bound(3, tau_max)[0]) / b1) if b1 > 0 else 0.0
+
     def bound3(self, tau_max):
         return float(self.g.bound(4, tau_max)[0])
 
 
 class _Breakaway(EventFunction):
-    """``q = L^2 - f_j^2`` of a stuck contact (``f`` its 1-component force series)."""
+    """``q = L - sigma f_j`` of a stuck contact for one sign ``sigma = +-1`` (``f`` its
+    1-component force series): a zero is ``sigma f_j`` reaching the static limit."""
 
-    def __init__(self, f: Series, limit: float):
-        self.f, self.L2 = f, limit * limit
+    def __init__(self, f: Series, limit: float, sigma: int):
+        self.f, self.L, self.sg = f, limit, float(sigma)
 
     def q_dq(self, tau):
         tau = np.asarray(tau, dtype=float)
-        f, df = self.f(tau, 0)[..., 0], self.f(tau, 1)[..., 0]
-        return self.L2 - f * f, -2.0 * f * df
+        return self.L - self.sg * self.f(tau, 0)[..., 0], -self.sg * self.f(tau, 1)[..., 0]
 
     def q_scalar(self, tau):
-        f = self.f.scalar(float(tau), 0)
-        return self.L2 - f * f
+        return self.L - self.sg * self.f.scalar(float(tau), 0)
 
     def taylor0(self):
-        f0, f1, f2, f3 = (self.f.scalar(0.0, k) for k in range(4))
-        return -2.0 * f0 * f1, -2.0 * (f1 * f1 + f0 * f2), None
-
-    def _b(self, tau_max):
-        return [float(self.f.bound(k, tau_max)[0]) for k in range(4)]
+        return -self.sg * self.f.scalar(0.0, 1), -self.sg * self.f.scalar(0.0, 2), None
 
     def bound2(self, tau_max):
-        b0, b1, b2, _ = self._b(tau_max)
-        return 2.0 * (b1 * b1 + b0 * b2)
+        return float(self.f.bound(2, tau_max)[0])
+
+    def frequency_scale(self, tau_max):
+        b0 = float(self.f.bound(0, tau_max)[0])
+        return math.sqrt(float(self.f.bound(2, tau_max)[0]) / b0) if b0 > 0 else 0.0
 
     def bound3(self, tau_max):
-        b0, b1, b2, b3 = self._b(tau_max)
-        return 2.0 * (3.0 * b1 * b2 + b0 * b3)
+        return float(self.f.bound(3, tau_max)[0])
 
 
 @dataclass(frozen=True)
@@ -299,6 +332,18 @@ def _mode_of(structure: Structure, mode) -> tuple:
     if len(mode) != structure.n_contacts:
         raise ValidationError("mode", mode, f"must have {structure.n_contacts} entries (one per contact)")
     return mode
+
+
+class _Affine:
+    """``u -> (D u + c)`` reshaped to ``c``'s shape (complex coefficients of a flow)."""
+
+    __slots__ = ("D", "c")
+
+    def __init__(self, D: np.ndarray, c: np.ndarray):
+        self.D, self.c = D, c
+
+    def eval(self, u: np.ndarray) -> np.ndarray:
+        return (self.D @ u).reshape(self.c.shape) + self.c
 
 
 class PhaseSystem:
@@ -427,7 +472,138 @@ class PhaseSystem:
             self.ws = 1.0
             self.eigenvalues = np.zeros(0, complex)
         self._eigen_exponents = self.eigenvalues
-        self._s = np.concatenate([self.eigenvalues, mu])
+        self._Mi = np.linalg.inv(M)
+        self._MiW = self._Mi @ WS
+        self._G = np.linalg.inv(WS.T @ self._MiW) if S else np.zeros((0, 0))
+        self._SS = SS
+        self._W_fL = W @ self.f_slip
+        # conjugate pairs of eigenvalues fold into one exponent: Re(a e^{lam t} +
+        # b e^{conj(lam) t}) = Re((a + conj(b)) e^{lam t}) (fewer terms, tighter bounds)
+        lam = self.eigenvalues
+        keep, partner = [], []
+        used = set()
+        for i in range(lam.size):
+            if i in used:
+                continue
+            if lam[i].imag > 0.0:
+                cands = [j for j in range(lam.size) if j not in used and j != i and lam[j].imag < 0.0]
+                j = min(cands, key=lambda j: abs(lam[j] - lam[i].conjugate())) if cands else -1
+                if j >= 0 and abs(lam[j] - lam[i].conjugate()) <= 1e-12 * abs(lam[i]):
+                    used.add(j)
+                else:
+                    j = -1
+            elif lam[i].imag < 0.0:
+                cands = [j for j in range(lam.size) if j not in used and j != i and lam[j].imag > 0.0
+                         and abs(lam[j] - lam[i].conjugate()) <= 1e-12 * abs(lam[i])]
+                if cands:
+                    continue  # folded into its partner
+                j = -1
+            else:
+                j = -1
+            used.add(i)
+            keep.append(i)
+            partner.append(j)
+        self._keep = np.array(keep, dtype=int)
+        self._partner = np.array(partner, dtype=int)
+        self._has_partner = self._partner >= 0
+        self._ne = len(keep)
+        row_of = {i: q for q, i in enumerate(keep)}
+        self._sec_row = np.array([row_of[int(i)] for i in self._sec[:, 0]], dtype=int) if r and self._sec.size \
+            else np.zeros(0, dtype=int)
+        self._s = np.concatenate([lam[self._keep], mu])
+        if r and self._sec.size:
+            self._sec_lam = lam[self._sec[:, 0]]
+            self._sec_dl = mu[self._sec[:, 1]] - self._sec_lam
+        else:
+            self._sec_lam = self._sec_dl = np.zeros(0, complex)
+            self._sec = np.zeros((0, 2), dtype=int)
+        self._maps = None
+
+    # ------------------------------------------------------------ coefficients
+    def _coefficients(self, x0: np.ndarray, v0: np.ndarray, ph: np.ndarray) -> tuple:
+        """The series coefficients of the flow from ``(x0, v0)`` with the forcing phases
+        ``ph = e^{i w_k t0}`` (module docstring): ``(A_x, B_x, g*, A_g, A_f, B_f)``.
+        Affine in ``(x0, v0, Re ph, Im ph)``; :meth:`_affine_maps` tabulates it."""
+        S = list(self.stuck)
+        nk = self.omegas.size
+        ne = 2 * self.r
+        n = self.n
+        s_t0 = (self._SP[:, S].T @ ph).real if nk else np.zeros(len(S))
+        g_star = self.WS.T @ x0 - s_t0
+        A = np.zeros((ne + nk + 1, n), complex)
+        # constraint motion R (s_S(t) + g*)
+        if S:
+            A[ne:ne + nk] += self._RS * ph[:, None]
+            A[ne + nk] += self.R @ g_star
+        B = np.zeros((0, n), complex)
+        if self.r:
+            # modal initial state: z0 = V^-1 (y0, y0'/ws)
+            sdot = (self._SP[:, S].T @ (1j * self.omegas * ph)).real if (S and nk) else np.zeros(len(S))
+            xs = x0 - self.R @ (s_t0 + g_star)
+            vs = v0 - self.R @ sdot
+            q0 = self._Pz_x @ xs + self._Pz_v @ vs
+            beta = np.empty((ne, nk + 1), complex)
+            beta[:, :nk] = (self._beta_k * ph[:, None]).T
+            beta[:, nk] = self._beta0_fixed + self._beta0_g @ g_star
+            bd = beta * self._dinv
+            cl = q0 - bd.sum(axis=1)
+            A[:ne] = cl[:, None] * self._TV.T
+            A[ne:] += bd.T @ self._TV.T
+            if self._sec.size:
+                ii, kk = self._sec[:, 0], self._sec[:, 1]
+                B = beta[ii, kk][:, None] * self._TV.T[ii]
+        if ne:
+            Ae = A[self._keep]
+            if np.any(self._has_partner):
+                Ae[self._has_partner] += A[self._partner[self._has_partner]].conj()
+            A = np.concatenate([Ae, A[ne:]])
+        # contacts: g = W^T x - s(t)
+        Ag = A @ self._W
+        ne = self._ne
+        if nk:
+            Ag[ne:ne + nk] -= self._SP * ph[:, None]
+        # constraint forces: -(R^T (M s^2 + C s + K)) A_l per exponent, + R^T (p - W_L f_L)
+        s = self._s
+        RT, M, C, K = self._RT, self._M, self._C, self._K
+        if RT.size:
+            Af = -np.einsum("ij,ljk,lk->li", RT, M[None] * (s**2)[:, None, None] + C[None] * s[:, None, None]
+                            + K[None], A)
+            if nk:
+                Af[ne:ne + nk] += self._RTP * ph[:, None]
+            Af[ne + nk] -= self._RT_WfL
+        else:
+            Af = np.zeros((s.size, 0), complex)
+        Bf = np.zeros((B.shape[0], RT.shape[0]), complex)
+        if B.shape[0] and RT.size:
+            lam, mu = self._sec_lam, self._sec_lam + self._sec_dl
+            for q in range(B.shape[0]):
+                Bf[q] = -RT @ ((M * mu[q] ** 2 + C * mu[q] + K) @ B[q])
+                # the secular term's e^{lam tau} part joins its exponent's row
+                Af[int(self._sec_row[q])] -= RT @ ((M * (mu[q] + lam[q]) + C) @ B[q])
+        return A, B, g_star.astype(complex), Ag, Af, Bf
+
+    def _affine_maps(self) -> tuple:
+        """:meth:`_coefficients` as affine maps of ``u = (x0, v0, Re ph, Im ph)``, built once
+        from its values at ``u = 0`` and at the unit vectors (it is affine), so that a
+        :meth:`start` is a few matrix-vector products."""
+        if self._maps is None:
+            n, nk = self.n, self.omegas.size
+            nu = 2 * n + 2 * nk
+
+            def call(u):
+                ph = u[2 * n:2 * n + nk] + 1j * u[2 * n + nk:]
+                return self._coefficients(u[:n], u[n:2 * n], ph)
+
+            base = call(np.zeros(nu))
+            cols = [[] for _ in base]
+            for i in range(nu):
+                e = np.zeros(nu)
+                e[i] = 1.0
+                for c, (val, b0) in zip(cols, zip(call(e), base)):
+                    c.append((val - b0).ravel())
+            self._maps = tuple(_Affine(np.array(c).T if c else np.zeros((b0.size, 0), complex), b0)
+                               for c, b0 in zip(cols, base))
+        return self._maps
 
     # ------------------------------------------------------------------ states
     def start(self, t0: float, x0, v0) -> "PhaseFlow":
@@ -440,38 +616,40 @@ class PhaseSystem:
         """
         return PhaseFlow(self, float(t0), np.asarray(x0, dtype=float), np.asarray(v0, dtype=float))
 
-    def load(self, t) -> np.ndarray:
-        """``p(t)`` (N), shape ``t.shape + (n,)``."""
-        return Forcing.signal(self.omegas, self.forcing.P, t)
+    def load(self, t: float) -> np.ndarray:
+        """``p(t)`` (N) at one time, shape ``(n,)``."""
+        if not self.omegas.size:
+            return np.zeros(self.n)
+        return (np.exp(1j * self.omegas * float(t)) @ self.forcing.P).real
 
     def acceleration_of(self, t: float, x, v) -> np.ndarray:
         """``x''`` of this mode at a state ``(x, v)`` consistent with the stuck contacts
         (m/s^2): ``M a = p - C v - K x - W_L f_L - W_S f_S`` with ``W_S^T a = s_S''(t)``."""
         f = self.constraint_force_of(t, x, v)
         rhs = self.load(t) - self._C @ v - self._K @ x - self._W @ self.f_slip - self.WS @ f
-        return np.linalg.solve(self._M, rhs)
+        return self._Mi @ rhs
 
     def constraint_force_of(self, t: float, x, v) -> np.ndarray:
         """Constraint forces of the stuck contacts at ``(x, v)`` (N, shape (|S|,)),
         ``f_S = G (W_S^T M^-1 (p - C v - K x - W_L f_L) - s_S''(t))``,
-        ``G = (W_S^T M^-1 W_S)^-1``."""
+        ``G = (W_S^T M^-1 W_S)^-1`` (the Lagrange-multiplier form; equal to the series
+        :attr:`PhaseFlow.f_stuck` on the mode's motion)."""
         if not self.stuck:
             return np.zeros(0)
-        Mi_W = np.linalg.solve(self._M, self.WS)
-        G = np.linalg.inv(self.WS.T @ Mi_W)
-        rhs = self.load(t) - self._C @ np.asarray(v) - self._K @ np.asarray(x) - self._W @ self.f_slip
-        sdd = Forcing.signal(self.omegas, np.asarray(self.forcing.S)[:, list(self.stuck)], t, 2) \
-            if self.omegas.size else np.zeros(len(self.stuck))
-        return G @ (Mi_W.T @ rhs - sdd)
+        rhs = self.load(t) - self._C @ np.asarray(v) - self._K @ np.asarray(x) - self._W_fL
+        if self.omegas.size:
+            e = np.exp(1j * self.omegas * float(t)) * (-(self.omegas**2))
+            sdd = (e @ self._SS).real
+        else:
+            sdd = np.zeros(len(self.stuck))
+        return self._G @ (self._MiW.T @ rhs - sdd)
 
     def constraint_force_jacobian(self) -> tuple:
         """``(d f_S / d x, d f_S / d v)`` of :meth:`constraint_force_of` (each |S| x n):
         ``-G W_S^T M^-1 K`` and ``-G W_S^T M^-1 C``."""
         if not self.stuck:
             return np.zeros((0, self.n)), np.zeros((0, self.n))
-        Mi_W = np.linalg.solve(self._M, self.WS)
-        G = np.linalg.inv(self.WS.T @ Mi_W)
-        return -G @ Mi_W.T @ self._K, -G @ Mi_W.T @ self._C
+        return -self._G @ self._MiW.T @ self._K, -self._G @ self._MiW.T @ self._C
 
 
 class PhaseFlow:
@@ -493,45 +671,12 @@ class PhaseFlow:
     def __init__(self, system: PhaseSystem, t0: float, x0: np.ndarray, v0: np.ndarray):
         self.system, self.t0, self.x0, self.v0 = system, t0, x0, v0
         ps = system
-        S = list(ps.stuck)
+        self._maps = maps = ps._affine_maps()
         ph = np.exp(1j * ps.omegas * t0)  # e^{i w_k t0}
-        s_t0 = (ps._SP[:, S].T @ ph).real if ps.omegas.size else np.zeros(len(S))
-        self.g_star = ps.WS.T @ x0 - s_t0
-        L = ps._s.size
-        nk = ps.omegas.size
-        A = np.zeros((L, ps.n), complex)
-        ne = 2 * ps.r
-        # constraint motion R (s_S(t) + g*)
-        if S:
-            A[ne:ne + nk] += ps._RS * ph[:, None]
-            A[ne + nk] += ps.R @ self.g_star
-        if ps.r:
-            # modal initial state: z0 = V^-1 (y0, y0'/ws)
-            sdot = (ps._SP[:, S].T @ (1j * ps.omegas * ph)).real if (S and nk) else np.zeros(len(S))
-            xs = x0 - ps.R @ (s_t0 + self.g_star)
-            vs = v0 - ps.R @ sdot
-            q0 = ps._Pz_x @ xs + ps._Pz_v @ vs
-            beta = np.empty((ne, nk + 1), complex)
-            beta[:, :nk] = (ps._beta_k * ph[:, None]).T
-            beta[:, nk] = ps._beta0_fixed + ps._beta0_g @ self.g_star
-            bd = beta * ps._dinv
-            cl = q0 - bd.sum(axis=1)
-            A[:ne] = cl[:, None] * ps._TV.T
-            A[ne:] += bd.T @ ps._TV.T
-            sec = ps._sec
-            if sec.size:
-                ii, kk = sec[:, 0], sec[:, 1]
-                lam = ps.eigenvalues[ii]
-                dl = ps._mu[kk] - lam
-                B = beta[ii, kk][:, None] * ps._TV.T[ii]
-            else:
-                lam = dl = np.zeros(0, complex)
-                B = np.zeros((0, ps.n), complex)
-            self._q0, self._beta = q0, beta
-        else:
-            lam = dl = np.zeros(0, complex)
-            B = np.zeros((0, ps.n), complex)
-        self.x = Series(ps._s, A, lam, dl, B)
+        self._u = u = np.concatenate([x0, v0, ph.real, ph.imag])
+        xA, xB, gs = (m.eval(u) for m in maps[:3])
+        self.g_star = gs.real
+        self.x = Series(ps._s, xA, ps._sec_lam, ps._sec_dl, xB)
         self._g = None
         self._f = None
 
@@ -541,14 +686,8 @@ class PhaseFlow:
         """Slip coordinates ``g = W^T x - s(t)`` of every contact (m)."""
         if self._g is None:
             ps = self.system
-            gs = self.x.map(ps._W.T)
-            nk = ps.omegas.size
-            if nk:
-                A = gs.A.copy()
-                ne = 2 * ps.r
-                A[ne:ne + nk] -= ps._SP * np.exp(1j * ps.omegas * self.t0)[:, None]
-                gs = Series(gs.s, A, gs.lam, gs.dl, gs.B)
-            self._g = gs
+            self._g = Series(ps._s, self._maps[3].eval(self._u), ps._sec_lam, ps._sec_dl,
+                             self.x.B @ ps._W)
         return self._g
 
     @property
@@ -557,26 +696,8 @@ class PhaseFlow:
         (N, one component per stuck contact in the order of ``system.stuck``)."""
         if self._f is None:
             ps = self.system
-            x = self.x
-            s = x.s
-            M, C, K, RT = ps._M, ps._C, ps._K, ps._RT
-            # -(R^T (M s^2 + C s + K)) A_l for each exponent
-            Af = -np.einsum("ij,ljk,lk->li", RT, M[None] * (s**2)[:, None, None] + C[None] * s[:, None, None]
-                            + K[None], x.A, optimize=False) if RT.size else np.zeros((s.size, 0), complex)
-            nk = ps.omegas.size
-            ne = 2 * ps.r
-            if RT.size:
-                if nk:
-                    Af[ne:ne + nk] += ps._RTP * np.exp(1j * ps.omegas * self.t0)[:, None]
-                Af[ne + nk] -= ps._RT_WfL
-            Bf = np.zeros((x.B.shape[0], RT.shape[0]), complex)
-            if x.B.shape[0] and RT.size:
-                mu = x.lam + x.dl
-                for q in range(x.B.shape[0]):
-                    Bf[q] = -RT @ ((M * mu[q] ** 2 + C * mu[q] + K) @ x.B[q])
-                    i = int(ps._sec[q, 0])  # the secular term's e^{lam tau} part joins eigen exponent i
-                    Af[i] -= RT @ ((M * (mu[q] + x.lam[q]) + C) @ x.B[q])
-            self._f = Series(s, Af, x.lam, x.dl, Bf)
+            self._f = Series(ps._s, self._maps[4].eval(self._u), ps._sec_lam, ps._sec_dl,
+                             self._maps[5].eval(self._u))
         return self._f
 
     # -------------------------------------------------------------- values
@@ -648,8 +769,8 @@ class PhaseFlow:
     # -------------------------------------------------------------- events
     def event_functions(self) -> list:
         """``[(contact index, stuck?, EventFunction)]`` of this mode (module docstring):
-        ``sigma_j g_j'`` for each slipping contact, ``L_j^2 - f_j^2`` for each stuck one;
-        local time ``tau = t - t0``."""
+        ``sigma_j g_j'`` for each slipping contact, ``L_j - f_j`` and ``L_j + f_j`` for each
+        stuck one; local time ``tau = t - t0``."""
         ps = self.system
         out = []
         for j in ps.slipping:
@@ -658,7 +779,11 @@ class PhaseFlow:
             lim = stick_limit(ps.structure)
             fs = self.f_stuck
             for q, j in enumerate(ps.stuck):
-                out.append((j, True, _Breakaway(fs.component(q), float(lim[j]))))
+                fj = fs.component(q)
+                # the side the force is on first (its limit is the one it can reach soonest)
+                first = 1 if fj.scalar(0.0, 0) >= 0.0 else -1
+                for sg in (first, -first):
+                    out.append((j, True, _Breakaway(fj, float(lim[j]), sg)))
         return out
 
     def next_event(self, t_end: float, cells_per_period: int = 12, chunk_cells: int = 16,
@@ -667,18 +792,28 @@ class PhaseFlow:
         :func:`hbfric.timedomain.roots.first_zero` on a grid of ``cells_per_period``
         cells per shortest period ``2 pi / w_max``).
 
-        ``started_at_boundary``: contacts whose event function is zero at ``t0`` (a slip
-        entered at ``g' = 0``, a stick entered at its static limit); their search starts
-        from the Taylor expansion at ``t0``. Ties (two contacts at the same instant) go to
-        the lower contact index.
+        ``started_at_boundary``: slipping contacts entered at ``g_j' = 0`` (their
+        ``q = sigma_j g_j'`` is zero at ``t0`` up to rounding); their search starts from
+        the Taylor expansion at ``t0``. A stuck contact starts from its Taylor expansion
+        when its ``q(0) = L_j -+ f_j(t0) <= 0`` (entered exactly at its limit). Any other
+        event function that is ``<= 0`` at ``t0`` ends the phase at once (a zero-length
+        phase: two contacts switching at one instant). Ties (two contacts at the same
+        instant) go to the lower contact index.
         """
         tau_max = float(t_end) - self.t0
         if not tau_max > 0:
             return None
-        h = 2.0 * math.pi / self.system.w_max / cells_per_period
+        w_max = self.system.w_max
         best = None
         for j, stuck, ev in self.event_functions():
-            tau = first_zero(ev, h, tau_max if best is None else best[0], j in started_at_boundary, chunk_cells)
+            # the grid follows the frequency content of this event function,
+            # sqrt(max|q''| / max|q|) from its bounds (between 1e-3 w_max and w_max): a
+            # mode that barely shows in q does not refine its grid (the certificate holds
+            # for any cell width)
+            w_eff = min(w_max, max(1e-3 * w_max, ev.frequency_scale(tau_max)))
+            h = 2.0 * math.pi / w_eff / cells_per_period
+            at0 = ev.q_scalar(0.0) <= 0.0 if stuck else j in started_at_boundary
+            tau = first_zero(ev, h, tau_max if best is None else best[0], at0, chunk_cells)
             if tau is not None and (best is None or tau < best[0]):
                 best = (tau, j, stuck)
         if best is None:
@@ -693,15 +828,35 @@ _CACHE: dict = {}
 _CACHE_LIMIT = 4096
 
 
+_FORCINGS: dict = {}
+
+
+def forcing_of(structure: Structure, track) -> Forcing:
+    """``structure.forcing(track)``, built once per (structure, track) and cached (both
+    immutable), so that :func:`phase_system` finds its systems again on every run."""
+    key = (id(structure), track)
+    hit = _FORCINGS.get(key)
+    if hit is not None and hit[0] is structure:
+        return hit[1]
+    if len(_FORCINGS) >= _CACHE_LIMIT:
+        _FORCINGS.clear()
+    fo = structure.forcing(track)
+    _FORCINGS[key] = (structure, fo)
+    return fo
+
+
 def phase_system(structure: Structure, forcing: Forcing, mode) -> PhaseSystem:
     """The :class:`PhaseSystem` of ``(structure, forcing, mode)``, built once and cached
     (keyed by the objects' identities and the mode; the structure and the forcing are
     immutable)."""
-    mode = _mode_of(structure, mode)
-    key = (id(structure), id(forcing), mode)
-    hit = _CACHE.get(key)
+    try:  # Phase is an IntEnum: a tuple of ints or of Phase finds the same entry
+        hit = _CACHE.get((id(structure), id(forcing), tuple(mode)))
+    except TypeError:
+        hit = None
     if hit is not None and hit.structure is structure and hit.forcing is forcing:
         return hit
+    mode = _mode_of(structure, mode)
+    key = (id(structure), id(forcing), mode)
     if len(_CACHE) >= _CACHE_LIMIT:
         _CACHE.clear()
     ps = PhaseSystem(structure, forcing, mode)
