@@ -24,12 +24,7 @@ from hbfric.harmonic_balance.mdof import holding_ratio
 from hbfric.structure import structure_preset
 
 Y2 = structure_preset("y25-2dof")
-try:
-    import hbfric.timedomain.mdof.monodromy  # noqa: F401
 
-    HAVE_MONODROMY = True
-except ImportError:
-    HAVE_MONODROMY = False
 DLFT = DLFTOptions(harmonics=15)
 OPTS = ContinuationOptions(max_parameter_step=0.1)
 
@@ -70,12 +65,10 @@ def test_amplitude_branch_records_the_contact_topology_change(amplitude_branch):
     hi = solve_structure_dlft(Y2, hbfric.Track.harmonic(amp * (A_c + 1e-3), 6.0), DLFT)
     assert lo.topology.label == "stick-slip(2)" and hi.topology.label == "slip"
     assert br.meta["contacts"] == ["lenoir"] and len(br.meta["contact_topology"]) == len(br)
-    # the stability columns: the exact N-DOF monodromy along the DLFT's events where the
-    # installation has it, else NaN
-    if HAVE_MONODROMY:
-        assert np.all(np.isfinite(br.columns["max_abs_multiplier"]))
-    else:
-        assert np.all(np.isnan(br.columns["max_abs_multiplier"]))
+    # the stability columns: the exact N-DOF monodromy along the DLFT's events; every
+    # point of this stretch is stable (measured max |lambda| 0.75 .. 0.90)
+    assert np.all(np.isfinite(br.columns["max_abs_multiplier"]))
+    assert np.all(br.columns["stable"])
 
 
 def test_frequency_branch_from_the_locked_state():

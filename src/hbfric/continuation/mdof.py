@@ -23,13 +23,11 @@ special point naming the contact. ``monitors`` are the contacts' stick fractions
 
 Stability: every recorded point carries the Floquet multipliers of its orbit, the
 exact N-DOF monodromy along the DLFT's events
-(:func:`hbfric.harmonic_balance.mdof.dlft.floquet_of_structure_dlft`), when the
-installation has the N-DOF monodromy (:mod:`hbfric.timedomain.mdof.monodromy`); without
-it ``floquet`` is None (``stable`` False and ``max_abs_multiplier`` NaN in the branch
-columns). Stability changes along the branch are recorded as special points of the
-kinds the multiplier crossing suggests (``"fold"``-type real +1, ``"period-doubling"``
-real -1, ``"neimark-sacker"`` complex), at the first point past the crossing (not
-located).
+(:func:`hbfric.harmonic_balance.mdof.dlft.floquet_of_structure_dlft`; they carry the
+error of the DLFT's event instants). Stability changes along the branch are recorded as
+special points of the kind the critical multiplier suggests (real positive ``"fold"``,
+real negative ``"period-doubling"``, complex ``"neimark-sacker"``) at the first point
+past the crossing (not located).
 """
 
 from __future__ import annotations
@@ -119,8 +117,7 @@ class StructureDLFTProblem:
         return np.array([c.stick_fraction for c in sol.response.contacts])
 
     def floquet(self, z, lam):
-        """The Floquet analysis of the DLFT orbit at ``(z, lambda)`` (module docstring;
-        None without the N-DOF monodromy)."""
+        """The Floquet analysis of the DLFT orbit at ``(z, lambda)`` (module docstring)."""
         t0 = time.perf_counter()
         fl = self.record(z, lam).floquet
         self.timers.stability += time.perf_counter() - t0

@@ -219,15 +219,9 @@ def test_bad_input_is_a_validation_error():
         solve_structure_dlft(st, tr, OPTS, guess=np.zeros(7))
 
 
-try:
-    import hbfric.timedomain.mdof.monodromy  # noqa: F401
-
-    HAVE_MONODROMY = True
-except ImportError:
-    HAVE_MONODROMY = False
 
 
-@pytest.mark.skipif(not HAVE_MONODROMY, reason="no N-DOF monodromy installed")
+
 def test_floquet_of_y25_empty_equals_the_1dof_in_pure_slip():
     """The same events, the same exact monodromy (1-DOF closed form vs the N-DOF modes):
     measured 1e-12. In stick-slip the two read the state at a breakaway differently (the
@@ -247,11 +241,15 @@ def test_floquet_of_y25_empty_equals_the_1dof_in_pure_slip():
     assert abs(b.max_abs_multiplier - a.max_abs_multiplier) < 1e-2
 
 
-@pytest.mark.skipif(not HAVE_MONODROMY, reason="no N-DOF monodromy installed")
 def test_floquet_of_a_locked_structure_is_neutral():
     sol = solve_structure_dlft(structure_preset("y25-2dof"), hbfric.Track.harmonic(2e-3, 3.0), OPTS)
     assert sol.locked and sol.floquet.neutral and sol.stable
     assert np.isclose(sol.max_abs_multiplier, 1.0, rtol=0, atol=1e-12)
+    # the stuck value neutral (1), its velocity collapsed (0): the 1-DOF's locked state
+    tr = hbfric.Track.harmonic(100e-6, 3.0)
+    a = solve_dlft(OSC, tr, OPTS)
+    b = solve_structure_dlft(structure_preset("y25-empty"), tr, OPTS)
+    assert b.floquet.neutral and np.max(np.abs(b.floquet.multipliers - a.floquet.multipliers)) < 1e-12
 
 
 def test_without_stability_no_floquet():

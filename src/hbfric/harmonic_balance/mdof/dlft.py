@@ -79,7 +79,9 @@ from ...errors import ValidationError
 from ...model import Track
 from ...solution import (TWO_PI, ContactResponse, DofResponse, EventKind, Method, PeriodicSolution, Phase, Status,
                          StructureResponse, WheelResponse)
+from ...stability import STABILITY_MARGIN, Floquet
 from ...structure import Forcing, Receptance, Structure
+from ...timedomain.mdof.monodromy import MonodromyBuilder
 from .. import dlft as _dlft1
 from ..dlft import DLFTOptions, default_epsilon, default_samples
 
@@ -660,7 +662,7 @@ def solve_structure_dlft(structure: Structure, track: Track, options: DLFTOption
     PeriodicSolution
         ``method`` DLFT, ``response`` filled (every DOF, contact, wheel), ``detail`` a
         :class:`StructureDLFTDetail`, ``floquet`` from the exact N-DOF monodromy along
-        the DLFT's events when asked for and available (else None).
+        the DLFT's events when asked for (:func:`floquet_of_structure_dlft`).
         Non-convergence is a status (NOT_CONVERGED) with the residual reached; a
         correction that does not repeat over its last two sweeps is INCONSISTENT.
 
@@ -970,15 +972,12 @@ def floquet_of_structure_dlft(sol: PeriodicSolution):
     transitions of each mode, saltation at every event;
     :mod:`hbfric.timedomain.mdof.monodromy`), multipliers by decreasing modulus. Like the
     1-DOF's :func:`~hbfric.harmonic_balance.dlft.floquet_of_dlft`, it carries the error
-    of the DLFT's event instants. Every contact locked: the neutral locked state.
-    ``None`` when the N-DOF monodromy is not available in this installation, or the
-    solution did not converge, or a grazing event has no saltation matrix.
+    of the DLFT's event instants. A window that starts with stuck contacts is taken on
+    their stick manifold (:func:`_stick_projector`). Every contact locked: the neutral
+    locked state.
+    ``None`` when the solution did not converge or a grazing event has no saltation
+    matrix.
     """
-    try:
-        from ...stability import STABILITY_MARGIN, Floquet
-        from ...timedomain.mdof.monodromy import MonodromyBuilder
-    except ImportError:
-        return None
     if sol.status not in (Status.CONVERGED, Status.INCONSISTENT) or sol.detail is None:
         return None
     st, tr = sol.model, sol.track
@@ -986,17 +985,33 @@ def floquet_of_structure_dlft(sol: PeriodicSolution):
     builder = MonodromyBuilder(st, Forcing.of(st, tr))
     pieces = pieces_of_structure_dlft(sol)
     if not pieces:
-        Mx = builder.mode((Phase.STICK,) * st.n_contacts).transition(T)
+        mode0 = (Phase.STICK,) * st.n_contacts
+        Mx = builder.mode(mode0).transition(T)
         locked = True
-        t_start = 0.0
     else:
+        mode0 = pieces[0].mode
         Mx = builder.product(pieces, pieces[0].t0, pieces[0].t0 + T)
         locked = False
-        t_start = pieces[0].t0
+    Mx = Mx @ _stick_projector(st, mode0)
     if not np.all(np.isfinite(Mx)):
         return None
     ev = np.linalg.eigvals(Mx)
     ev = ev[np.argsort(-np.abs(ev), kind="stable")]
     mx = float(np.max(np.abs(ev)))
-    del t_start
     return Floquet(ev, Mx, T, mx, bool(locked or mx < 1.0 - STABILITY_MARGIN), bool(locked), None)
+
+
+def _stick_projector(structure: Structure, mode) -> np.ndarray:
+    """The projection of a perturbation ``(dx, dv)`` onto the stick manifold of ``mode``
+    at the start of the window: the velocity of every stuck contact is held, so
+    ``dv -> dv - M^-1 W_S (W_S^T M^-1 W_S)^-1 W_S^T dv`` (the ``M``-orthogonal
+    projection; ``dx`` unchanged). Its collapsed directions give the multiplier 0 the
+    1-DOF analysis has for the stuck velocity (and the locked state ``(1, 0)``)."""
+    n = structure.n_dofs
+    S = [j for j, p in enumerate(mode) if Phase(int(p)) is Phase.STICK]
+    Pm = np.eye(2 * n)
+    if S:
+        Ws = np.asarray(structure.W)[:, S]
+        MiW = np.linalg.solve(np.asarray(structure.M), Ws)
+        Pm[n:, n:] -= MiW @ np.linalg.solve(Ws.T @ MiW, Ws.T)
+    return Pm

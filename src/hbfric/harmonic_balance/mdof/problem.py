@@ -106,8 +106,7 @@ class StructureDLFTBalance:
                  message: str = "converged", solve_time_s: float = 0.0, stability: bool = True) -> PeriodicSolution:
         """The :class:`PeriodicSolution` of ``z`` under ``track`` (every DOF, contact and
         wheel; status INCONSISTENT when the correction is not periodic), with the Floquet
-        multipliers of :func:`~.dlft.floquet_of_structure_dlft` when ``stability`` (and
-        the N-DOF monodromy is available)."""
+        multipliers of :func:`~.dlft.floquet_of_structure_dlft` when ``stability``."""
         t0 = time.perf_counter()
         sy, G, P = self._args(track)
         z = np.asarray(z, float)
