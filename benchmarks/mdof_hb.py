@@ -26,7 +26,10 @@ Three tables:
    one matrix exponential of size 2n per phase; when available); ``td/ms`` one steady
    state by the time domain (the periods to convergence) and the ratio td / solve, for
    ``n <= --td-max-n`` (the ``solve_ivp`` path's step follows the chain's highest mode,
-   kHz at n = 200).
+   kHz at n = 200); ``shoot/ms`` the exact steady state by shooting
+   (``hbfric.timedomain.mdof.shooting.steady_state_structure``, when installed; one
+   call after a warm-up), its ratio to the DLFT solve and the DLFT's error against it
+   (first harmonic of every contact's ``g``).
 
 The time domain is the exact closed form (``hbfric.timedomain.mdof.simulate_structure``)
 when the package has it, else the independent ``solve_ivp`` path
@@ -119,7 +122,26 @@ def convergence(Hs, simulate, td_tol):
     return rows
 
 
+def _print_cost_header():
+    print(f"{'n':>4} {'modal':>5} {'status':>10} {'solve/ms':>9} {'record/ms':>9} {'+floq/ms':>9} {'evals':>5} "
+          f"{'shoot/ms':>9} {'ratio':>6} {'e|g1|':>9} {'td/ms':>9} {'periods':>7} {'ratio':>7} {'e|g1|':>9}  "
+          "topologies", flush=True)
+
+
+def _print_cost_row(r):
+    sh = (f"{r['shoot_ms']:9.1f} {r['shoot_ratio']:6.1f} {r['e_g1_shoot']:9.2e}" if "shoot_ms" in r
+          else f"{'':9} {'':6} {'':9}")
+    td = (f"{r['td_ms']:9.1f} {r['td_periods']:7d} {r['ratio']:7.1f} {r['e_g1']:9.2e}" if "td_ms" in r
+          else f"{'':9} {'':7} {'':7} {'':9}")
+    print(f"{r['n']:4d} {str(r['modal']):>5} {r['status']:>10} {r['solve_ms']:9.1f} {r['record_ms']:9.1f} "
+          f"{r['with_floquet_ms']:9.1f} {r['evaluations']:5d} {sh} {td}  {r['topologies']}", flush=True)
+
+
 def cost_in_n(ns, repeats, simulate, td_tol, td_max_n):
+    try:
+        from hbfric.timedomain.mdof.shooting import steady_state_structure as shoot
+    except ImportError:
+        shoot = None
     rows = []
     for n in ns:
         st = chain(n)
@@ -144,6 +166,15 @@ def cost_in_n(ns, repeats, simulate, td_tol, td_max_n):
         fl = solve_structure_dlft(st, tr, o, guess=near, receptance=rec, stability=True)
         row["with_floquet_ms"] = (time.perf_counter() - t0) * 1e3
         row["max_abs_multiplier"] = fl.max_abs_multiplier
+        if shoot is not None and n <= td_max_n:
+            shoot(st, tr)  # warm-up
+            t0 = time.perf_counter()
+            ss = shoot(st, tr)
+            row.update(shoot_ms=(time.perf_counter() - t0) * 1e3, shoot_status=ss.status.name,
+                       shoot_ratio=(time.perf_counter() - t0) / statistics.median(t_solve),
+                       e_g1_shoot=float(np.max(np.abs(np.stack([c.g_harmonics[1] for c in sol.response.contacts])
+                                                      - np.stack([c.g_harmonics[1] for c in ss.response.contacts]))
+                                               / np.abs(np.stack([c.g_harmonics[1] for c in ss.response.contacts])))))
         if simulate is not None and n <= td_max_n:
             ref = exact_steady(st, tr, simulate, tol=td_tol)
             row.update(td_ms=ref["seconds"] * 1e3, td_periods=ref["periods"],
@@ -151,6 +182,7 @@ def cost_in_n(ns, repeats, simulate, td_tol, td_max_n):
                        e_g1=float(np.max(np.abs(np.stack([c.g_harmonics[1] for c in sol.response.contacts])
                                                 - ref["g_h"][1]) / np.abs(ref["g_h"][1]))))
         rows.append(row)
+        _print_cost_row(row)
     return rows
 
 
@@ -163,12 +195,24 @@ def main(argv=None):
     ap.add_argument("--td-max-n", type=int, default=20,
                     help="largest chain run by the time domain (solve_ivp's step follows the chain's highest mode)")
     ap.add_argument("--json", type=str, default=None)
+    ap.add_argument("--tables", type=int, nargs="+", default=[1, 2, 3], help="which tables to run (1, 2, 3)")
     args = ap.parse_args(argv)
     td_name, simulate = time_domain()
     print(f"# hbfric N-DOF DLFT benchmark ({platform.machine()}, python {platform.python_version()}); "
           f"time domain: {td_name or 'none available'}")
     out = {"time_domain": td_name}
 
+    if 1 in args.tables:
+        _table1(out)
+    if 2 in args.tables:
+        _table2(out, args, simulate)
+    if 3 in args.tables:
+        _table3(out, args, simulate)
+    if args.json:
+        Path(args.json).write_text(json.dumps(out, indent=1, default=str))
+
+
+def _table1(out):
     print("\n## 1. y25-empty through the general path vs the 1-DOF solve_dlft (H = 25, same guess)")
     rows = general_path()
     print(f"{'amp/um':>7} {'f/Hz':>5} {'topology':>14} {'d_harm':>9} {'d_metr':>9} {'d_sf':>9} same_topo")
@@ -177,6 +221,8 @@ def main(argv=None):
               f"{r['d_metrics']:9.1e} {r['d_stick_fraction']:9.1e} {r['same_topology']}")
     out["general_path"] = rows
 
+
+def _table2(out, args, simulate):
     print("\n## 2. y25-2dof: the DLFT against the time-domain steady state, versus H")
     rows = convergence(args.H, simulate, args.td_tol)
     print(f"{'point':>10} {'H':>3} {'status':>10} {'topology':>14} {'sf':>6} {'ms':>8} "
@@ -197,18 +243,12 @@ def main(argv=None):
                      if "td_max_abs_multiplier" in r else ""))
     out["convergence"] = rows
 
+
+def _table3(out, args, simulate):
     print("\n## 3. cost of a point versus the DOF count (chain, two contacts, 6 Hz, 600 um, H = 25)")
+    _print_cost_header()
     rows = cost_in_n(args.n, args.repeats, simulate, args.td_tol, args.td_max_n)
-    print(f"{'n':>4} {'modal':>5} {'status':>10} {'solve/ms':>9} {'record/ms':>9} {'+floq/ms':>9} {'evals':>5} "
-          f"{'td/ms':>9} {'periods':>7} {'ratio':>7} {'e|g1|':>9}  topologies")
-    for r in rows:
-        td = (f"{r['td_ms']:9.1f} {r['td_periods']:7d} {r['ratio']:7.1f} {r['e_g1']:9.2e}" if "td_ms" in r
-              else f"{'':9} {'':7} {'':7} {'':9}")
-        print(f"{r['n']:4d} {str(r['modal']):>5} {r['status']:>10} {r['solve_ms']:9.1f} {r['record_ms']:9.1f} "
-              f"{r['with_floquet_ms']:9.1f} {r['evaluations']:5d} {td}  {r['topologies']}")
     out["cost_in_n"] = rows
-    if args.json:
-        Path(args.json).write_text(json.dumps(out, indent=1, default=str))
 
 
 if __name__ == "__main__":

@@ -61,6 +61,20 @@ so the jumps are kept), per contact its ``g``, ``f``, stick intervals, events an
 :class:`~hbfric.solution.Topology` (the 1-DOF's reading of the samples, contact by
 contact), per wheel ``dQ``; the solution's own scalar fields describe the first contact,
 the primary DOF and the first wheel.
+
+Stability. The contacts' events are merged into the phases of the structure (a mode per
+interval, the state at its start from the balanced series of every DOF) and go through
+the exact N-DOF monodromy (:mod:`hbfric.timedomain.mdof.monodromy`: closed-form
+transitions, saltation at every event; :func:`floquet_of_structure_dlft`), as the 1-DOF
+DLFT's events go through the 1-DOF one. The multipliers carry the error of the DLFT's
+event instants (on ``y25-2dof`` at H = 25: ``max |lambda|`` within 1.3e-4 of the exact
+orbit's in pure slip, 3e-2 in stick-slip; ``benchmarks/mdof_hb.py``).
+
+Accuracy. As the 1-DOF DLFT: about ``1/H`` in pure sliding (``y25-2dof``, 6 Hz, 4 mm:
+the first harmonic of ``g`` within 5.4e-3 at H = 7, 1.5e-3 at H = 25, 5.8e-4 at H = 50
+of the exact time domain), in stick-slip limited by the smeared transitions (566 um:
+2.6e-2 at H = 25, the stick fraction within 0.02); asserted in
+``tests/harmonic_balance/mdof/test_crosscheck.py``.
 """
 
 from __future__ import annotations
