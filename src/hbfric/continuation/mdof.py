@@ -291,7 +291,8 @@ def continue_structure(structure: Structure, lens: ParameterLens, lam_from: floa
                                     receptance=prob.balance.receptance)
         if not seed.success:
             if segment == 0:
-                raise SolverError(f"the N-DOF DLFT does not converge at {lens.name} = {lam:.6g}: {seed.message}")
+                raise SolverError("no_convergence",
+                                  f"the N-DOF DLFT does not converge at {lens.name} = {lam:.6g}: {seed.message}")
             stop, message = "corrector failure", f"no converged seed at {lens.name} = {lam:.6g}: {seed.message}"
             break
         on_point(np.concatenate([seed.detail.z, [lam]]), None)

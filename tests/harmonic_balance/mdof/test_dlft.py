@@ -277,3 +277,14 @@ def test_banded_jacobian_is_the_derivative_of_the_graph(subsample):
         _, J_ad = funs[4](z, G, P)
         J_ad = np.asarray(J_ad)
         assert np.max(np.abs(J - J_ad)) < 1e-13 * np.max(np.abs(J_ad))
+
+
+def test_a_singular_linear_part_is_a_solver_error():
+    """An undamped structure excited exactly at a natural frequency of its free
+    (slipping) structure: G(omega) is not finite, the balance cannot be written."""
+    from hbfric.errors import SolverError
+
+    st = Structure(dofs=("u",), M=[[1.0]], K=[[(2 * math.pi) ** 2]], contacts=(Contact("c", (1.0,), 0.2, 0.1, 1.0),),
+                   inertial=(1.0,))
+    with pytest.raises(SolverError, match="singular"):
+        solve_structure_dlft(st, hbfric.Track.harmonic(1e-2, 1.0), DLFTOptions(harmonics=3))

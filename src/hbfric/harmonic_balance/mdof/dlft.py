@@ -89,7 +89,7 @@ from typing import NamedTuple
 import numpy as np
 
 from ... import fourier
-from ...errors import ValidationError
+from ...errors import SolverError, ValidationError
 from ...model import Track
 from ...solution import (TWO_PI, ContactResponse, DofResponse, EventKind, Method, PeriodicSolution, Phase, Status,
                          StructureResponse, WheelResponse)
@@ -408,15 +408,23 @@ class StructureSystem:
         self.G = np.zeros((Hh, m, m), complex)
         self.glin = np.zeros((Hh, m), complex)
         self.G[0] = rec.static_contact
-        for h in range(1, Hh):
-            w = h * self.omega
-            self.G[h] = rec.contact(w)
-            if np.any(self.P[h]) or np.any(self.S[h]):
-                self.glin[h] = rec.contact_linear(w, self.P[h], self.S[h])
+        h = 0
+        try:
+            for h in range(1, Hh):
+                w = h * self.omega
+                self.G[h] = rec.contact(w)
+                if np.any(self.P[h]) or np.any(self.S[h]):
+                    self.glin[h] = rec.contact_linear(w, self.P[h], self.S[h])
+            Ginv = np.linalg.inv(self.G)
+        except np.linalg.LinAlgError:
+            Ginv = None
+        if Ginv is None or not (np.all(np.isfinite(self.G)) and np.all(np.isfinite(Ginv))):
+            raise SolverError("singular", f"the linear part of {structure.name!r} is singular near harmonic "
+                              f"{h} of {track.primary.freq_hz:.6g} Hz (an undamped resonance of the structure, "
+                              "or contacts that cannot move): no harmonic balance there")
         self.force_scale = structure.static_friction
         self.lock_zone = self.force_scale * np.real(np.diag(self.G[0]))
         self.r = structure.mu_k / structure.mu_s
-        Ginv = np.linalg.inv(self.G)
         self.L = Ginv * (self.lock_zone[None, None, :] / self.force_scale[None, :, None])
         self.gamma = np.einsum("hij,hj->hi", Ginv, self.glin) / self.force_scale[None, :]
 
@@ -684,6 +692,9 @@ def solve_structure_dlft(structure: Structure, track: Track, options: DLFTOption
     ------
     ValidationError
         On bad input (``structure``, ``track``, ``options``, ``harmonics``, ``guess``).
+    SolverError
+        When the linear part is singular at a harmonic (an undamped resonance of the
+        structure exactly at ``n omega``): the balance cannot be written there.
     """
     opts = _check(structure, track, options)
     H, N = opts.harmonics, opts.n_samples
