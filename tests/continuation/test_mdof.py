@@ -3,9 +3,9 @@
 Each branch point is a zero of the balance at its parameter: the same root a pointwise
 solve from the default guess reaches (two converged solves of one balance, residual
 <= 1e-9 in units of mu_s N each; measured max relative difference of the contact
-harmonics 5e-11 over the 15 points of the amplitude branch). A located topology change lies between two pointwise solves of the
-two topologies; the breakaway from the locked state is where the holding ratio of the
-stuck structure reaches 1.
+harmonics 5e-11 over the 15 points of the amplitude branch). A located topology change
+lies between two pointwise solves of the two topologies; the breakaway from the locked
+state is where the holding ratio of the stuck structure reaches 1.
 """
 
 from __future__ import annotations

@@ -299,9 +299,11 @@ def continue_structure(structure: Structure, lens: ParameterLens, lam_from: floa
         tc = time.perf_counter()
         rec0 = timers.record
         curve = algorithm.follow(prob, seed.detail.z, lam, lam_to, ao,
-                                 on_point=lambda y, t, c=None: on_point(y, t))
+                                 on_point=on_point)
         timers.corrector += time.perf_counter() - tc - (timers.record - rec0)
-        evals[-len(curve.evaluations) + 1:] = curve.evaluations[1:] if len(curve.evaluations) > 1 else []
+        k = len(curve.evaluations) - 1  # the points follow recorded after its start
+        if k > 0:
+            evals[-k:] = curve.evaluations[1:]
         folds += curve.folds
         if curve.stop == "minimum step" and segment + 1 < MAX_SEGMENTS:
             # the sampled balance is only piecewise smooth: where its solution jumps (a

@@ -20,7 +20,6 @@ stick-slip its error is set by the smeared transitions, as in 1-DOF.)
 
 from __future__ import annotations
 
-import numpy as np
 import pytest
 
 import hbfric

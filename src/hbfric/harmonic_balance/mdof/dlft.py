@@ -95,7 +95,6 @@ from ...solution import (TWO_PI, ContactResponse, DofResponse, EventKind, Method
                          StructureResponse, WheelResponse)
 from ...stability import STABILITY_MARGIN, Floquet
 from ...structure import Forcing, Receptance, Structure
-from ...timedomain.mdof.monodromy import MonodromyBuilder
 from .. import dlft as _dlft1
 from ..dlft import DLFTOptions, default_epsilon, default_samples
 
@@ -949,7 +948,6 @@ def pieces_of_structure_dlft(sol: PeriodicSolution) -> list:
     when no contact has events (every contact locked)."""
     d = sol.detail
     w = d.system.omega
-    T = TWO_PI / w
     N = len(d.tau)
     per = []  # (phase of the event, contact, phase after)
     for j, c in enumerate(sol.response.contacts):
@@ -966,7 +964,7 @@ def pieces_of_structure_dlft(sol: PeriodicSolution) -> list:
     if not per:
         return []
     per.sort(key=lambda e: (e[0], e[1]))
-    m = sol.response.contacts.__len__()
+    m = len(sol.response.contacts)
     # the phase of every contact just before the first event: after its last one
     mode = [Phase.STICK] * m
     for _, j, after in per:
@@ -1003,6 +1001,10 @@ def floquet_of_structure_dlft(sol: PeriodicSolution):
     ``None`` when the solution did not converge or a grazing event has no saltation
     matrix.
     """
+    # imported here: the monodromy needs scipy, which a balance without stability does
+    # not (importing hbfric.harmonic_balance stays free of it)
+    from ...timedomain.mdof.monodromy import MonodromyBuilder
+
     if sol.status not in (Status.CONVERGED, Status.INCONSISTENT) or sol.detail is None:
         return None
     st, tr = sol.model, sol.track
