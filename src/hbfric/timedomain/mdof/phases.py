@@ -32,7 +32,7 @@ modes: non-proportional damping is exact). Each modal coordinate
 
 so an exact resonance ``mu = lambda`` (undamped) gives the secular term
 ``beta tau e^{lambda tau}`` with no division by zero. Away from resonance
-(``|mu - lambda| >= NEAR_RESONANCE |lambda|``) the term is split into
+(``|mu - lambda| >= NEAR_RESONANCE |lambda|``, 5 %) the term is split into
 ``beta/(mu - lambda) (e^{mu tau} - e^{lambda tau})``. Every quantity of the flow is
 then a :class:`Series`, a sum of exponentials plus those secular terms, and its
 derivatives and bounds are exact.
@@ -107,8 +107,10 @@ __all__ = [
 _EPS = float(np.finfo(float).eps)
 
 #: forcing exponents closer than this fraction of ``|lambda|`` to a modal eigenvalue
-#: ``lambda`` are kept in the secular (resonance-exact) form
-NEAR_RESONANCE = 0.25
+#: ``lambda`` are kept in the secular (resonance-exact) form; farther ones are split,
+#: whose rounding ``eps |beta| / |mu - lambda|`` is then at most ``20 eps`` of the
+#: term's scale ``|beta| / |lambda|``
+NEAR_RESONANCE = 0.05
 #: largest condition number of the (balanced) eigenvector matrix of a mode; beyond it
 #: the reduced system is treated as defective
 MAX_MODAL_CONDITION = 1e8
@@ -166,11 +168,12 @@ class Series:
 
     __slots__ = ("s", "A", "lam", "dl", "B", "_sc", "_bexp", "_decay")
 
-    def __init__(self, s, A, lam, dl, B):
+    def __init__(self, s, A, lam, dl, B, decay: bool | None = None):
         self.s, self.A, self.lam, self.dl, self.B = s, A, lam, dl, B
         self._sc = None
         self._bexp = {}
-        self._decay = bool(np.all(s.real <= 0.0))
+        #: no growing exponential (``Re s <= 0``): the bounds do not depend on tau_max
+        self._decay = bool(np.all(s.real <= 0.0)) if decay is None else decay
 
     @property
     def dim(self) -> int:
@@ -185,7 +188,8 @@ class Series:
         key = ("component", j)
         hit = self._bexp.get(key)
         if hit is None:
-            hit = self._bexp[key] = Series(self.s, self.A[:, j : j + 1], self.lam, self.dl, self.B[:, j : j + 1])
+            hit = self._bexp[key] = Series(self.s, self.A[:, j : j + 1], self.lam, self.dl, self.B[:, j : j + 1],
+                                           self._decay)
         return hit
 
     def _coef(self, n: int):
@@ -206,16 +210,26 @@ class Series:
     def __call__(self, tau, n: int = 0) -> np.ndarray:
         """``y^(n)`` at the local times ``tau`` (array of shape (N,) or scalar): shape
         ``tau.shape + (d,)``."""
+        return self.derivatives(tau, (n,))[0]
+
+    def derivatives(self, tau, orders) -> list:
+        """``[y^(n) for n in orders]`` at the local times ``tau`` (the exponentials
+        evaluated once)."""
         tau = np.asarray(tau, dtype=float)
-        An, Bn, Gn = self._coef(n)
-        val = np.exp(np.multiply.outer(tau, self.s)) @ An
-        if Bn is not None:
+        ex = np.exp(np.multiply.outer(tau, self.s))
+        if self.B.shape[0]:
             el = np.exp(np.multiply.outer(tau, self.lam))
             h = tau[..., None] * el * _phi1(np.multiply.outer(tau, self.dl))
-            val = val + h @ Bn
-            if Gn is not None:
-                val = val + el @ Gn
-        return val.real
+        out = []
+        for n in orders:
+            An, Bn, Gn = self._coef(n)
+            val = ex @ An
+            if Bn is not None:
+                val = val + h @ Bn
+                if Gn is not None:
+                    val = val + el @ Gn
+            out.append(val.real)
+        return out
 
     def scalar(self, tau: float, n: int = 0, j: int = 0) -> float:
         """Component ``j`` of ``y^(n)(tau)`` for one float (fast path for root polishing)."""
@@ -305,8 +319,8 @@ class _SlipStop(EventFunction):
         self.g, self.sg = g, float(sigma)
 
     def q_dq(self, tau):
-        tau = np.asarray(tau, dtype=float)
-        return self.sg * self.g(tau, 1)[..., 0], self.sg * self.g(tau, 2)[..., 0]
+        d1, d2 = self.g.derivatives(tau, (1, 2))
+        return self.sg * d1[..., 0], self.sg * d2[..., 0]
 
     def q_scalar(self, tau):
         return self.sg * self.g.scalar(float(tau), 1)
@@ -333,8 +347,8 @@ class _Breakaway(EventFunction):
         self.f, self.L, self.sg = f, limit, float(sigma)
 
     def q_dq(self, tau):
-        tau = np.asarray(tau, dtype=float)
-        return self.L - self.sg * self.f(tau, 0)[..., 0], -self.sg * self.f(tau, 1)[..., 0]
+        d0, d1 = self.f.derivatives(tau, (0, 1))
+        return self.L - self.sg * d0[..., 0], -self.sg * d1[..., 0]
 
     def q_scalar(self, tau):
         return self.L - self.sg * self.f.scalar(float(tau), 0)
@@ -570,6 +584,7 @@ class PhaseSystem:
             self._sec_lam = self._sec_dl = np.zeros(0, complex)
             self._sec = np.zeros((0, 2), dtype=int)
         self._maps = None
+        self._decay = bool(np.all(self._s.real <= 0.0))
         #: the static limits of the stick decisions (:func:`stick_limit`), N
         self.limits = stick_limit(structure)
 
@@ -730,7 +745,7 @@ class PhaseFlow:
         self._u = u = np.concatenate([x0, v0, ph.real, ph.imag])
         xA, xB, gs = (m.eval(u) for m in maps[:3])
         self.g_star = gs.real
-        self.x = Series(ps._s, xA, ps._sec_lam, ps._sec_dl, xB)
+        self.x = Series(ps._s, xA, ps._sec_lam, ps._sec_dl, xB, ps._decay)
         self._g = None
         self._f = None
 
@@ -741,7 +756,7 @@ class PhaseFlow:
         if self._g is None:
             ps = self.system
             self._g = Series(ps._s, self._maps[3].eval(self._u), ps._sec_lam, ps._sec_dl,
-                             self.x.B @ ps._W)
+                             self.x.B @ ps._W, ps._decay)
         return self._g
 
     @property
@@ -751,7 +766,7 @@ class PhaseFlow:
         if self._f is None:
             ps = self.system
             self._f = Series(ps._s, self._maps[4].eval(self._u), ps._sec_lam, ps._sec_dl,
-                             self._maps[5].eval(self._u))
+                             self._maps[5].eval(self._u), ps._decay)
         return self._f
 
     # -------------------------------------------------------------- values
@@ -761,7 +776,8 @@ class PhaseFlow:
 
     def state(self, t):
         """``(x, v)`` at ``t`` (m, m/s)."""
-        return self._eval(self.x, t, 0), self._eval(self.x, t, 1)
+        x, v = self.x.derivatives(np.asarray(t, dtype=float) - self.t0, (0, 1))
+        return x, v
 
     def acceleration(self, t):
         """``x''`` at ``t`` (m/s^2)."""
