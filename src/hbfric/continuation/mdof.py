@@ -23,13 +23,11 @@ special point naming the contact. ``monitors`` are the contacts' stick fractions
 
 Stability: every recorded point carries the Floquet multipliers of its orbit, the
 exact N-DOF monodromy along the DLFT's events
-(:func:`hbfric.harmonic_balance.mdof.dlft.floquet_of_structure_dlft`), when the
-installation has the N-DOF monodromy (:mod:`hbfric.timedomain.mdof.monodromy`); without
-it ``floquet`` is None (``stable`` False and ``max_abs_multiplier`` NaN in the branch
-columns). Stability changes along the branch are recorded as special points of the
-kinds the multiplier crossing suggests (``"fold"``-type real +1, ``"period-doubling"``
-real -1, ``"neimark-sacker"`` complex), at the first point past the crossing (not
-located).
+(:func:`hbfric.harmonic_balance.mdof.dlft.floquet_of_structure_dlft`; they carry the
+error of the DLFT's event instants). Stability changes along the branch are recorded as
+special points of the kind the critical multiplier suggests (real positive ``"fold"``,
+real negative ``"period-doubling"``, complex ``"neimark-sacker"``) at the first point
+past the crossing (not located).
 """
 
 from __future__ import annotations
@@ -119,8 +117,7 @@ class StructureDLFTProblem:
         return np.array([c.stick_fraction for c in sol.response.contacts])
 
     def floquet(self, z, lam):
-        """The Floquet analysis of the DLFT orbit at ``(z, lambda)`` (module docstring;
-        None without the N-DOF monodromy)."""
+        """The Floquet analysis of the DLFT orbit at ``(z, lambda)`` (module docstring)."""
         t0 = time.perf_counter()
         fl = self.record(z, lam).floquet
         self.timers.stability += time.perf_counter() - t0
@@ -294,16 +291,19 @@ def continue_structure(structure: Structure, lens: ParameterLens, lam_from: floa
                                     receptance=prob.balance.receptance)
         if not seed.success:
             if segment == 0:
-                raise SolverError(f"the N-DOF DLFT does not converge at {lens.name} = {lam:.6g}: {seed.message}")
+                raise SolverError("no_convergence",
+                                  f"the N-DOF DLFT does not converge at {lens.name} = {lam:.6g}: {seed.message}")
             stop, message = "corrector failure", f"no converged seed at {lens.name} = {lam:.6g}: {seed.message}"
             break
         on_point(np.concatenate([seed.detail.z, [lam]]), None)
         tc = time.perf_counter()
         rec0 = timers.record
         curve = algorithm.follow(prob, seed.detail.z, lam, lam_to, ao,
-                                 on_point=lambda y, t, c=None: on_point(y, t))
+                                 on_point=on_point)
         timers.corrector += time.perf_counter() - tc - (timers.record - rec0)
-        evals[-len(curve.evaluations) + 1:] = curve.evaluations[1:] if len(curve.evaluations) > 1 else []
+        k = len(curve.evaluations) - 1  # the points follow recorded after its start
+        if k > 0:
+            evals[-k:] = curve.evaluations[1:]
         folds += curve.folds
         if curve.stop == "minimum step" and segment + 1 < MAX_SEGMENTS:
             # the sampled balance is only piecewise smooth: where its solution jumps (a

@@ -219,15 +219,9 @@ def test_bad_input_is_a_validation_error():
         solve_structure_dlft(st, tr, OPTS, guess=np.zeros(7))
 
 
-try:
-    import hbfric.timedomain.mdof.monodromy  # noqa: F401
-
-    HAVE_MONODROMY = True
-except ImportError:
-    HAVE_MONODROMY = False
 
 
-@pytest.mark.skipif(not HAVE_MONODROMY, reason="no N-DOF monodromy installed")
+
 def test_floquet_of_y25_empty_equals_the_1dof_in_pure_slip():
     """The same events, the same exact monodromy (1-DOF closed form vs the N-DOF modes):
     measured 1e-12. In stick-slip the two read the state at a breakaway differently (the
@@ -247,13 +241,50 @@ def test_floquet_of_y25_empty_equals_the_1dof_in_pure_slip():
     assert abs(b.max_abs_multiplier - a.max_abs_multiplier) < 1e-2
 
 
-@pytest.mark.skipif(not HAVE_MONODROMY, reason="no N-DOF monodromy installed")
 def test_floquet_of_a_locked_structure_is_neutral():
     sol = solve_structure_dlft(structure_preset("y25-2dof"), hbfric.Track.harmonic(2e-3, 3.0), OPTS)
     assert sol.locked and sol.floquet.neutral and sol.stable
     assert np.isclose(sol.max_abs_multiplier, 1.0, rtol=0, atol=1e-12)
+    # the stuck value neutral (1), its velocity collapsed (0): the 1-DOF's locked state
+    tr = hbfric.Track.harmonic(100e-6, 3.0)
+    a = solve_dlft(OSC, tr, OPTS)
+    b = solve_structure_dlft(structure_preset("y25-empty"), tr, OPTS)
+    assert b.floquet.neutral and np.max(np.abs(b.floquet.multipliers - a.floquet.multipliers)) < 1e-12
 
 
 def test_without_stability_no_floquet():
     sol = solve_structure_dlft(structure_preset("y25-2dof"), hbfric.Track.harmonic(2e-3, 3.0), OPTS, stability=False)
     assert sol.floquet is None and sol.stable is None
+
+
+@pytest.mark.parametrize("subsample", [True, False])
+def test_banded_jacobian_is_the_derivative_of_the_graph(subsample):
+    """The Jacobian assembled from the sampled law's local derivatives equals casadi's
+    forward AD of the whole graph (measured 3e-16 relative), on the chain's two contacts
+    in stick-slip and slip, at the solution and away from it."""
+    from hbfric.harmonic_balance.mdof.dlft import _graph
+
+    st = chain(2)
+    opts = DLFTOptions(harmonics=7, subsample=subsample)
+    sol = solve_structure_dlft(st, hbfric.Track.harmonic(600e-6, 6.0), opts, stability=False)
+    assert sol.success
+    sy = sol.detail.system
+    funs, _ = _graph(7, opts.n_samples, 2, 2, True, subsample)
+    G, P = sy.gamma_real(), sy.parameters(opts.epsilon)
+    rng = np.random.default_rng(1)
+    for z in (sol.detail.z, sol.detail.z * (1 + 0.05 * rng.standard_normal(sol.detail.z.size))):
+        _, J = funs[0](z, G, P)
+        _, J_ad = funs[4](z, G, P)
+        J_ad = np.asarray(J_ad)
+        assert np.max(np.abs(J - J_ad)) < 1e-13 * np.max(np.abs(J_ad))
+
+
+def test_a_singular_linear_part_is_a_solver_error():
+    """An undamped structure excited exactly at a natural frequency of its free
+    (slipping) structure: G(omega) is not finite, the balance cannot be written."""
+    from hbfric.errors import SolverError
+
+    st = Structure(dofs=("u",), M=[[1.0]], K=[[(2 * math.pi) ** 2]], contacts=(Contact("c", (1.0,), 0.2, 0.1, 1.0),),
+                   inertial=(1.0,))
+    with pytest.raises(SolverError, match="singular"):
+        solve_structure_dlft(st, hbfric.Track.harmonic(1e-2, 1.0), DLFTOptions(harmonics=3))

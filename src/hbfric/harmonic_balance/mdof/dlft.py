@@ -36,7 +36,11 @@ sub-sample breakaway; two sweeps), then the DFT of the cell-averaged force. At
 convergence the penalty term has no harmonics up to ``H``, so ``eps`` is a convergence
 parameter, not a contact stiffness. The whole map is one casadi graph (the 1-DOF's SX
 step function, applied to each contact and folded over the samples), whose Jacobian in
-``x`` is exact: the derivative of the sampled, piecewise-smooth law. The nonlinear
+``x`` is exact: the derivative of the sampled, piecewise-smooth law. At velocity level
+it is assembled from the law's local derivatives (:class:`_BandedJacobian`: the force
+of a cell depends on the inputs of three samples), about 15x cheaper than forward AD
+of the whole graph and equal to it to rounding; at displacement level (the slider
+position carries derivatives through whole stick runs) casadi's AD is used. The nonlinear
 system is solved as the 1-DOF's (MINPACK's Powell hybrid with that Jacobian, a
 polishing Newton, a retry at ``4 eps``, the ladder of harmonic counts), so that a
 one-DOF structure (:meth:`Structure.from_oscillator`) reproduces :func:`solve_dlft`.
@@ -57,6 +61,20 @@ so the jumps are kept), per contact its ``g``, ``f``, stick intervals, events an
 :class:`~hbfric.solution.Topology` (the 1-DOF's reading of the samples, contact by
 contact), per wheel ``dQ``; the solution's own scalar fields describe the first contact,
 the primary DOF and the first wheel.
+
+Stability. The contacts' events are merged into the phases of the structure (a mode per
+interval, the state at its start from the balanced series of every DOF) and go through
+the exact N-DOF monodromy (:mod:`hbfric.timedomain.mdof.monodromy`: closed-form
+transitions, saltation at every event; :func:`floquet_of_structure_dlft`), as the 1-DOF
+DLFT's events go through the 1-DOF one. The multipliers carry the error of the DLFT's
+event instants (on ``y25-2dof`` at H = 25: ``max |lambda|`` within 1.3e-4 of the exact
+orbit's in pure slip, 3e-2 in stick-slip; ``benchmarks/mdof_hb.py``).
+
+Accuracy. As the 1-DOF DLFT: about ``1/H`` in pure sliding (``y25-2dof``, 6 Hz, 4 mm:
+the first harmonic of ``g`` within 5.4e-3 at H = 7, 1.5e-3 at H = 25, 5.8e-4 at H = 50
+of the exact time domain), in stick-slip limited by the smeared transitions (566 um:
+2.6e-2 at H = 25, the stick fraction within 0.02); asserted in
+``tests/harmonic_balance/mdof/test_crosscheck.py``.
 """
 
 from __future__ import annotations
@@ -71,10 +89,11 @@ from typing import NamedTuple
 import numpy as np
 
 from ... import fourier
-from ...errors import ValidationError
+from ...errors import SolverError, ValidationError
 from ...model import Track
 from ...solution import (TWO_PI, ContactResponse, DofResponse, EventKind, Method, PeriodicSolution, Phase, Status,
                          StructureResponse, WheelResponse)
+from ...stability import STABILITY_MARGIN, Floquet
 from ...structure import Forcing, Receptance, Structure
 from .. import dlft as _dlft1
 from ..dlft import DLFTOptions, default_epsilon, default_samples
@@ -145,8 +164,11 @@ def _compiled(H: int, N: int, m: int, passes: int, velocity: bool, subsample: bo
     state = ca.vertcat(ca.DM.zeros(1, m), xs[:, 0].T, ca.fmin(ca.fmax(lus[:, 0].T, -1.0), 1.0), ca.DM.zeros(1, m))
     ends = []
     out = None
+    starts, stss = [], []
     for _ in range(passes):
+        starts.append(state)
         sts, out = step(state, pred, lus, r, eps)
+        stss.append(sts)
         state = sts[:, -m:]
         ends.append(state)
 
@@ -181,16 +203,136 @@ def _compiled(H: int, N: int, m: int, passes: int, velocity: bool, subsample: bo
         pins.append(ca.vertcat(allstuck * z[j * nh], ca.MX.zeros(nh - 1, 1)))
     R = Lz + Lam - Gam + ca.vertcat(*pins)
     J = ca.jacobian(R, z)
-    fun = ca.Function("dlft_m_rj", [z, Gam, P], [R, J])
+    ad = ca.Function("dlft_m_rj", [z, Gam, P], [R, J])
     res = ca.Function("dlft_m_r", [z, Gam, P], [R])
     detail = ca.Function("dlft_m_detail", [z, Gam, P], [lam, alt, frac, stw, mism])
+    fun = ad
+    if velocity and passes > 1:
+        # the local derivatives of the last sweep, sample by sample (module docstring,
+        # Jacobian): the state before each sample, the step's Jacobians there
+        dstep = _dstep(velocity).map(m * N)
+        before = ca.horzcat(starts[-1], stss[-1][:, :-m])
+        flat = lambda v: ca.reshape(v, 1, m * N)  # noqa: E731 -- (j, k) -> column k m + j
+        rr = ca.repmat(r.T, 1, N)
+        A, Bst, Cin = dstep(before, flat(pred), flat(lus), rr, eps)
+        # the sample before the first: the last of the previous sweep
+        d1 = _dstep(velocity).map(m)
+        prev_state = stss[-2][:, -2 * m:-m] if N > 1 else starts[-2]
+        _, _, Cin0 = d1(prev_state, pred[:, -1].T, lus[:, -1].T, r.T, eps)
+        allst = ca.vertcat(*[ca.mmin(stw[j, :]) >= 1.0 - 1e-12 for j in range(m)])
+        local = ca.Function("dlft_m_local", [z, Gam, P],
+                            [R, row(0), row(1), row(2), row(4), row(5), A, Bst, Cin, Cin0, allst])
+        fun = _BandedJacobian(local, H, N, m, subsample)
 
     @functools.cache
     def full():
         # R with its Jacobians in z and in the parameters, built on first use (continuation)
         return ca.Function("dlft_m_full", [z, Gam, P], [R, J, ca.jacobian(R, P), ca.jacobian(R, Gam)])
 
-    return (fun, res, detail, full), time.perf_counter() - t0
+    return (fun, res, detail, full, ad), time.perf_counter() - t0
+
+
+@functools.lru_cache(maxsize=2)
+def _dstep(velocity: bool):
+    """The local Jacobians of one sample of the 1-DOF step (SX): inputs as the step's,
+    outputs ``d out / d (p, lu)`` (7 x 2), ``d out / d state`` (7 x 4) and
+    ``d state' / d (p, lu)`` (4 x 2)."""
+    import casadi as ca
+
+    step = _dlft1._step_sx(velocity)
+    st = ca.SX.sym("state", 4)
+    pm = ca.SX.sym("p")
+    um = ca.SX.sym("lu")
+    r = ca.SX.sym("r")
+    eps = ca.SX.sym("eps")
+    s_new, out = step(st, pm, um, r, eps)
+    pu = ca.vertcat(pm, um)
+    return ca.Function("dlft_dstep", [st, pm, um, r, eps],
+                       [ca.jacobian(out, pu), ca.jacobian(out, st), ca.jacobian(s_new, pu)])
+
+
+class _BandedJacobian:
+    """``(z, Gam, P) -> (R, dR/dz)`` with the Jacobian assembled from the local
+    derivatives of the sampled law (velocity level).
+
+    At velocity level the corrected force of cell ``k`` depends on the prediction's
+    inputs ``(x', f_lin)`` at samples ``k - 1``, ``k`` and ``k + 1`` only: in stick the
+    force is the prediction itself, in slip a constant, the breakaway fraction reads the
+    last stuck force and the prediction, the stick-onset fraction the last slip margin
+    (the state carried between samples that enters the force: the previous force and
+    margin, each a function of the previous sample's inputs; the mode's derivative is
+    zero). So ``d lambda / d (x', f_lin)`` is a cyclic band of width 3 per contact, and::
+
+        dR/dz = L + D (B_p E D1 - B_u E L) (+ the pin of a contact stuck in every cell)
+
+    with ``B_p``, ``B_u`` the bands. It is the derivative casadi's forward AD of the
+    whole graph gives (asserted to rounding in the tests), at ``O(m N H)`` per band
+    instead of ``m (2 H + 1)`` sweeps of the graph.
+    """
+
+    def __init__(self, local, H: int, N: int, m: int, subsample: bool):
+        self.local, self.H, self.N, self.m, self.subsample = local, H, N, m, subsample
+        _, E, D, D1 = _dlft1._bases(H, N)
+        self.E, self.D, self.ED1 = E, D, E @ D1
+
+    def __call__(self, z, Gam, P):
+        H, N, m = self.H, self.N, self.m
+        nh = 2 * H + 1
+        nz = m * nh
+        R, lam, alt, frac, o4, o5, A, Bst, Cin, Cin0, allst = self.local(z, Gam, P)
+        R = np.asarray(R, float)
+        lam, alt, frac, o4, o5 = (np.asarray(v, float).reshape(m, N) for v in (lam, alt, frac, o4, o5))
+        # (o, k, j, i): output o at sample k of contact j, input i (0: x', 1: f_lin)
+        A = np.asarray(A, float).reshape(7, N, m, 2)
+        Bst = np.asarray(Bst, float).reshape(7, N, m, 4)
+        Cin = np.asarray(Cin, float).reshape(4, N, m, 2)
+        Cin0 = np.asarray(Cin0, float).reshape(4, m, 2)
+        Cprev = np.concatenate([Cin0[:, None], Cin[:, :-1]], axis=1)  # the state's inputs: sample k - 1
+        dcur = A  # w.r.t. the inputs of sample k
+        dprev = np.einsum("oksj,skji->okji", Bst.transpose(0, 1, 3, 2), Cprev.transpose(0, 1, 2, 3))
+        # lq_k = lam_k + frac'_k (alt'_k - lam_k); coefficients on samples k-1, k, k+1
+        lamT, altT, fracT = lam.T, alt.T, frac.T  # (k, j)
+        cprev = np.zeros((N, m, 2))
+        ccur = np.zeros((N, m, 2))
+        cnext = np.zeros((N, m, 2))
+        if self.subsample:
+            o4n, o5n = np.roll(o4.T, -1, axis=0), np.roll(o5.T, -1, axis=0)
+            has = o5n > 0
+            fp = np.where(has, o5n, fracT)
+            ap = np.where(has, o4n, altT)
+            w_lam = (1.0 - fp)[..., None]
+            cprev += w_lam * dprev[0]
+            ccur += w_lam * dcur[0]
+            own_alt = (~has)[..., None] * fracT[..., None]
+            own_frac = (~has)[..., None] * (altT - lamT)[..., None]
+            cprev += own_alt * dprev[1] + own_frac * dprev[2]
+            ccur += own_alt * dcur[1] + own_frac * dcur[2]
+            nxt_alt = has[..., None] * o5n[..., None]
+            nxt_frac = has[..., None] * (ap - lamT)[..., None]
+            d4p, d4c = np.roll(dprev[4], -1, axis=0), np.roll(dcur[4], -1, axis=0)
+            d5p, d5c = np.roll(dprev[5], -1, axis=0), np.roll(dcur[5], -1, axis=0)
+            ccur += nxt_alt * d4p + nxt_frac * d5p
+            cnext += nxt_alt * d4c + nxt_frac * d5c
+        else:
+            cprev += dprev[0]
+            ccur += dcur[0]
+        allst = np.asarray(allst, float).ravel()
+        Lm = np.asarray(P[1 + m:], float).reshape(nz, nz, order="F")
+        J = Lm.copy()
+        for j in range(m):
+            rows = slice(j * nh, (j + 1) * nh)
+            Ylu = -(self.E @ Lm[rows])  # d f_lin_j(tau_k) / dz, (N, nz)
+            dlq = np.zeros((N, nz))
+            blk = dlq[:, rows]
+            for c, off in ((cprev, -1), (ccur, 0), (cnext, 1)):
+                if not np.any(c[:, j]):
+                    continue
+                blk += c[:, j, 0:1] * np.roll(self.ED1, -off, axis=0)
+                dlq += c[:, j, 1:2] * np.roll(Ylu, -off, axis=0)
+            J[rows] += self.D @ dlq
+            if allst[j] > 0.5:
+                J[j * nh, j * nh] += 1.0
+        return R, J
 
 
 def _graph(H: int, N: int, m: int, passes: int, velocity: bool, subsample: bool):
@@ -265,15 +407,23 @@ class StructureSystem:
         self.G = np.zeros((Hh, m, m), complex)
         self.glin = np.zeros((Hh, m), complex)
         self.G[0] = rec.static_contact
-        for h in range(1, Hh):
-            w = h * self.omega
-            self.G[h] = rec.contact(w)
-            if np.any(self.P[h]) or np.any(self.S[h]):
-                self.glin[h] = rec.contact_linear(w, self.P[h], self.S[h])
+        h = 0
+        try:
+            for h in range(1, Hh):
+                w = h * self.omega
+                self.G[h] = rec.contact(w)
+                if np.any(self.P[h]) or np.any(self.S[h]):
+                    self.glin[h] = rec.contact_linear(w, self.P[h], self.S[h])
+            Ginv = np.linalg.inv(self.G)
+        except np.linalg.LinAlgError:
+            Ginv = None
+        if Ginv is None or not (np.all(np.isfinite(self.G)) and np.all(np.isfinite(Ginv))):
+            raise SolverError("singular", f"the linear part of {structure.name!r} is singular near harmonic "
+                              f"{h} of {track.primary.freq_hz:.6g} Hz (an undamped resonance of the structure, "
+                              "or contacts that cannot move): no harmonic balance there")
         self.force_scale = structure.static_friction
         self.lock_zone = self.force_scale * np.real(np.diag(self.G[0]))
         self.r = structure.mu_k / structure.mu_s
-        Ginv = np.linalg.inv(self.G)
         self.L = Ginv * (self.lock_zone[None, None, :] / self.force_scale[None, :, None])
         self.gamma = np.einsum("hij,hj->hi", Ginv, self.glin) / self.force_scale[None, :]
 
@@ -533,7 +683,7 @@ def solve_structure_dlft(structure: Structure, track: Track, options: DLFTOption
     PeriodicSolution
         ``method`` DLFT, ``response`` filled (every DOF, contact, wheel), ``detail`` a
         :class:`StructureDLFTDetail`, ``floquet`` from the exact N-DOF monodromy along
-        the DLFT's events when asked for and available (else None).
+        the DLFT's events when asked for (:func:`floquet_of_structure_dlft`).
         Non-convergence is a status (NOT_CONVERGED) with the residual reached; a
         correction that does not repeat over its last two sweeps is INCONSISTENT.
 
@@ -541,6 +691,9 @@ def solve_structure_dlft(structure: Structure, track: Track, options: DLFTOption
     ------
     ValidationError
         On bad input (``structure``, ``track``, ``options``, ``harmonics``, ``guess``).
+    SolverError
+        When the linear part is singular at a harmonic (an undamped resonance of the
+        structure exactly at ``n omega``): the balance cannot be written there.
     """
     opts = _check(structure, track, options)
     H, N = opts.harmonics, opts.n_samples
@@ -691,13 +844,16 @@ def _finish(system: StructureSystem, opts, z, lam, alt, frac, stw, res, count, s
     Cx = np.asarray(st.damping)
     Mch = np.linalg.cholesky(np.asarray(st.M))
 
-    def minv(b):
-        return np.linalg.solve(Mch.T, np.linalg.solve(Mch, b.T)).T
+    def minv(b):  # M^-1 b for the columns of b (n, k)
+        return np.linalg.solve(Mch.T, np.linalg.solve(Mch, b))
 
-    base = ps - vs @ Cx.T - xs @ Kx.T
-    acc_a = minv(base - fa_N @ Wm.T) + eta_dd[:, None] * r_in[None, :]
-    acc_b = minv(base - fb_N @ Wm.T) + eta_dd[:, None] * r_in[None, :]
-    acc_c = minv(base - fc_N @ Wm.T) + eta_dd[:, None] * r_in[None, :]
+    # x'' = M^-1 (p - C x' - K x) - (M^-1 W) f: one solve for the smooth part, the
+    # friction patterns through M^-1 W (n x m)
+    MiW = minv(Wm)
+    smooth = minv((ps - vs @ Cx.T - xs @ Kx.T).T).T + eta_dd[:, None] * r_in[None, :]
+    acc_a = smooth - fa_N @ MiW.T
+    acc_b = smooth - fb_N @ MiW.T
+    acc_c = smooth - fc_N @ MiW.T
     fine = _samples(xh, 8 * N)
     dofs = []
     for i, name in enumerate(st.dofs):
@@ -792,7 +948,6 @@ def pieces_of_structure_dlft(sol: PeriodicSolution) -> list:
     when no contact has events (every contact locked)."""
     d = sol.detail
     w = d.system.omega
-    T = TWO_PI / w
     N = len(d.tau)
     per = []  # (phase of the event, contact, phase after)
     for j, c in enumerate(sol.response.contacts):
@@ -809,7 +964,7 @@ def pieces_of_structure_dlft(sol: PeriodicSolution) -> list:
     if not per:
         return []
     per.sort(key=lambda e: (e[0], e[1]))
-    m = sol.response.contacts.__len__()
+    m = len(sol.response.contacts)
     # the phase of every contact just before the first event: after its last one
     mode = [Phase.STICK] * m
     for _, j, after in per:
@@ -840,15 +995,16 @@ def floquet_of_structure_dlft(sol: PeriodicSolution):
     transitions of each mode, saltation at every event;
     :mod:`hbfric.timedomain.mdof.monodromy`), multipliers by decreasing modulus. Like the
     1-DOF's :func:`~hbfric.harmonic_balance.dlft.floquet_of_dlft`, it carries the error
-    of the DLFT's event instants. Every contact locked: the neutral locked state.
-    ``None`` when the N-DOF monodromy is not available in this installation, or the
-    solution did not converge, or a grazing event has no saltation matrix.
+    of the DLFT's event instants. A window that starts with stuck contacts is taken on
+    their stick manifold (:func:`_stick_projector`). Every contact locked: the neutral
+    locked state.
+    ``None`` when the solution did not converge or a grazing event has no saltation
+    matrix.
     """
-    try:
-        from ...stability import STABILITY_MARGIN, Floquet
-        from ...timedomain.mdof.monodromy import MonodromyBuilder
-    except ImportError:
-        return None
+    # imported here: the monodromy needs scipy, which a balance without stability does
+    # not (importing hbfric.harmonic_balance stays free of it)
+    from ...timedomain.mdof.monodromy import MonodromyBuilder
+
     if sol.status not in (Status.CONVERGED, Status.INCONSISTENT) or sol.detail is None:
         return None
     st, tr = sol.model, sol.track
@@ -856,17 +1012,33 @@ def floquet_of_structure_dlft(sol: PeriodicSolution):
     builder = MonodromyBuilder(st, Forcing.of(st, tr))
     pieces = pieces_of_structure_dlft(sol)
     if not pieces:
-        Mx = builder.mode((Phase.STICK,) * st.n_contacts).transition(T)
+        mode0 = (Phase.STICK,) * st.n_contacts
+        Mx = builder.mode(mode0).transition(T)
         locked = True
-        t_start = 0.0
     else:
+        mode0 = pieces[0].mode
         Mx = builder.product(pieces, pieces[0].t0, pieces[0].t0 + T)
         locked = False
-        t_start = pieces[0].t0
+    Mx = Mx @ _stick_projector(st, mode0)
     if not np.all(np.isfinite(Mx)):
         return None
     ev = np.linalg.eigvals(Mx)
     ev = ev[np.argsort(-np.abs(ev), kind="stable")]
     mx = float(np.max(np.abs(ev)))
-    del t_start
     return Floquet(ev, Mx, T, mx, bool(locked or mx < 1.0 - STABILITY_MARGIN), bool(locked), None)
+
+
+def _stick_projector(structure: Structure, mode) -> np.ndarray:
+    """The projection of a perturbation ``(dx, dv)`` onto the stick manifold of ``mode``
+    at the start of the window: the velocity of every stuck contact is held, so
+    ``dv -> dv - M^-1 W_S (W_S^T M^-1 W_S)^-1 W_S^T dv`` (the ``M``-orthogonal
+    projection; ``dx`` unchanged). Its collapsed directions give the multiplier 0 the
+    1-DOF analysis has for the stuck velocity (and the locked state ``(1, 0)``)."""
+    n = structure.n_dofs
+    S = [j for j, p in enumerate(mode) if Phase(int(p)) is Phase.STICK]
+    Pm = np.eye(2 * n)
+    if S:
+        Ws = np.asarray(structure.W)[:, S]
+        MiW = np.linalg.solve(np.asarray(structure.M), Ws)
+        Pm[n:, n:] -= MiW @ np.linalg.solve(Ws.T @ MiW, Ws.T)
+    return Pm
