@@ -611,13 +611,19 @@ def _newton(bal: _Balance, z0, tol, max_iter):
             dz = np.linalg.solve(J, -R)
         except np.linalg.LinAlgError:
             return z, nr, it, nev, False, "singular Jacobian"
+        # the full step with its Jacobian (it is nearly always taken); shorter steps
+        # are tried on the residual alone, the Jacobian formed where one is taken
         lam = 1.0
-        for _ in range(30):
+        for trial in range(30):
             zn = z + lam * dz
-            Rn, Jn = bal.residual(zn)
+            with np.errstate(all="ignore"):
+                Rn, Jn = bal.residual(zn, jac=trial == 0)
             nev += 1
             nrn = float(np.max(np.abs(Rn)))
             if math.isfinite(nrn) and nrn < nr * (1.0 - 1e-4 * lam):
+                if Jn is None:
+                    Rn, Jn = bal.residual(zn)
+                    nev += 1
                 break
             lam *= 0.5
         else:
