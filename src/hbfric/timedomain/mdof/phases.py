@@ -52,8 +52,9 @@ whose constraint forces are not unique.
   a stick candidate);
 - stuck contact ``j``: ``q = L_j - f_j`` and ``q = L_j + f_j`` with
   ``L_j = mu_s_j N_j (1 + 8 eps)`` (a zero: ``|f_j|`` reaches the static limit,
-  breakaway; two smooth functions, so the bounds of ``f``'s derivatives are theirs). The ``8 eps`` is the rounding of the
-  force's own sum, as in the 1-DOF solver (an excitation exactly at the limit holds).
+  breakaway; two smooth functions, so the bounds of ``f``'s derivatives are theirs).
+  The ``8 eps`` is the rounding of the force's own sum, as in the 1-DOF solver (an
+  excitation exactly at the limit holds).
 
 Their bounds of ``|q''|`` and ``|q'''|`` on ``[0, tau_max]`` come from the series: for
 ``c e^{s tau}``, ``|d^k/dtau^k| <= |c| |s|^k max(1, e^{Re s tau_max})``; for a secular
@@ -63,8 +64,19 @@ term ``B h(tau)``, ``h = (e^{mu tau} - e^{lambda tau})/(mu - lambda)``,
 ``e^{lambda (tau - u) + mu u}`` over ``u`` in ``[0, tau]``), or the split bound
 ``|B| (|mu|^k + |lambda|^k) E / |mu - lambda|``, whichever is smaller.
 
-Build a :class:`PhaseSystem` once per (structure, forcing, mode) (:func:`phase_system`
-caches them); :meth:`PhaseSystem.start` is cheap.
+**Real parts.** Only the ``e^{+i w_k t}`` components are carried: the system is real,
+so the response to ``Re(F e^{i w t})`` is the real part of the response to
+``F e^{i w t}``. The two exponents of a conjugate pair of eigenvalues are folded into
+one, ``Re(a e^{lambda tau} + b e^{conj(lambda) tau}) = Re((a + conj(b)) e^{lambda tau})``.
+
+**Cost.** Build a :class:`PhaseSystem` once per (structure, forcing, mode)
+(:func:`phase_system` caches them, :func:`forcing_of` the forcings). The coefficients
+of a flow are affine in ``(x0, v0, Re e^{i w t0}, Im e^{i w t0})``; the system tabulates
+that map once, so :meth:`PhaseSystem.start` is a few matrix-vector products. The event
+search of one event function uses cells of ``1/cells_per_period`` of the period
+``2 pi / w_q``, ``w_q = sqrt(max|q''| / max|q|)`` from its bounds (clipped to
+``[1e-3, 1] w_max``): the certificate holds for any cell width, this only sets the
+work.
 """
 
 from __future__ import annotations
@@ -109,9 +121,6 @@ def stick_limit(structure: Structure) -> np.ndarray:
     return structure.static_friction * (1.0 + 8.0 * _EPS)
 
 
-_PHI1_TAYLOR = np.array([1.0 / math.factorial(k + 1) for k in range(16)][::-1])  # highest power first
-
-
 def _phi1(z):
     """``(e^z - 1)/z`` for complex arrays, accurate near 0 (value 1 at 0): ``e^z - 1``
     from ``expm1`` of the real part, ``e^{a+ib} - 1 = expm1(a) cos b - 2 sin^2(b/2) +
@@ -121,17 +130,19 @@ def _phi1(z):
     sb = np.sin(0.5 * b)
     em1 = (np.expm1(a) * np.cos(b) - 2.0 * sb * sb) + 1j * (np.exp(a) * np.sin(b))
     small = np.abs(z) < 1e-8
-    with np.errstate(invalid="ignore", divide="ignore"):
-        return np.where(small, 1.0 + 0.5 * z, em1 / np.where(small, 1.0, z))
+    if not small.any():
+        return em1 / z
+    zz = np.where(small, 1.0, z)
+    return np.where(small, 1.0 + 0.5 * z, em1 / zz)
 
 
 def _phi1_scalar(z: complex) -> complex:
-    if abs(z) <= 0.5:
-        acc = 0j
-        for c in _PHI1_TAYLOR:
-            acc = acc * z + c
-        return acc
-    return (cmath.exp(z) - 1.0) / z
+    """:func:`_phi1` for one complex number."""
+    if abs(z) < 1e-8:
+        return 1.0 + 0.5 * z
+    a, b = z.real, z.imag
+    sb = math.sin(0.5 * b)
+    return complex(math.expm1(a) * math.cos(b) - 2.0 * sb * sb, math.exp(a) * math.sin(b)) / z
 
 
 # ----------------------------------------------------------------------------------
@@ -177,20 +188,33 @@ class Series:
             hit = self._bexp[key] = Series(self.s, self.A[:, j : j + 1], self.lam, self.dl, self.B[:, j : j + 1])
         return hit
 
+    def _coef(self, n: int):
+        """``(A s^n, B mu^n, B G_n)`` (cached per derivative order)."""
+        key = ("coef", n)
+        hit = self._bexp.get(key)
+        if hit is None:
+            An = self.A * (self.s**n)[:, None] if n else self.A
+            if self.B.shape[0]:
+                mu = self.lam + self.dl
+                Bn = self.B * (mu**n)[:, None]
+                Gn = self.B * sum(mu**j * self.lam ** (n - 1 - j) for j in range(n))[:, None] if n else None
+            else:
+                Bn = Gn = None
+            hit = self._bexp[key] = (An, Bn, Gn)
+        return hit
+
     def __call__(self, tau, n: int = 0) -> np.ndarray:
         """``y^(n)`` at the local times ``tau`` (array of shape (N,) or scalar): shape
         ``tau.shape + (d,)``."""
         tau = np.asarray(tau, dtype=float)
-        ex = np.exp(np.multiply.outer(tau, self.s))
-        val = ex @ (self.A * (self.s**n)[:, None]) if n else ex @ self.A
-        if self.B.shape[0]:
-            mu = self.lam + self.dl
+        An, Bn, Gn = self._coef(n)
+        val = np.exp(np.multiply.outer(tau, self.s)) @ An
+        if Bn is not None:
             el = np.exp(np.multiply.outer(tau, self.lam))
             h = tau[..., None] * el * _phi1(np.multiply.outer(tau, self.dl))
-            val = val + h @ (self.B * (mu**n)[:, None])
-            if n:
-                geo = sum(mu**j * self.lam ** (n - 1 - j) for j in range(n))
-                val = val + el @ (self.B * geo[:, None])
+            val = val + h @ Bn
+            if Gn is not None:
+                val = val + el @ Gn
         return val.real
 
     def scalar(self, tau: float, n: int = 0, j: int = 0) -> float:
@@ -209,6 +233,34 @@ class Series:
             if n:
                 val += b[j] * el * sum(mu**i * lam ** (n - 1 - i) for i in range(n))
         return val.real
+
+    def bound1(self, n: int, tau_max: float) -> float:
+        """:meth:`bound` of component 0 as a float (the event functions' fast path)."""
+        key = ("bound1", n)
+        parts = self._bexp.get(key)
+        if parts is None:
+            if not self._decay:
+                parts = None
+            else:
+                b0 = float(self.bound(n, 0.0)[0]) if not self.B.shape[0] else \
+                    float(((np.abs(self.s) ** n) @ np.abs(self.A))[0])
+                sec = []
+                if self.B.shape[0]:
+                    mu = self.lam + self.dl
+                    for m in range(self.B.shape[0]):
+                        amu, alam, adl = abs(mu[m]), abs(self.lam[m]), abs(self.dl[m])
+                        re = max(mu[m].real, self.lam[m].real, 0.0)
+                        split = (amu**n + alam**n) / adl if adl > 0 else math.inf
+                        sec.append((amu**n, n * max(amu, alam) ** max(n - 1, 0), split, abs(self.B[m, 0]), re))
+                parts = (b0, sec)
+            self._bexp[key] = parts
+        if parts is None:
+            return float(self.bound(n, tau_max)[0])
+        b, sec = parts
+        for c1, c0, split, absb, re in sec:
+            E = 1.0 if re == 0.0 else (math.exp(re * tau_max) if math.isfinite(tau_max) else math.inf)
+            b += min(c1 * tau_max + c0, split) * E * absb
+        return b
 
     def bound(self, n: int, tau_max: float) -> np.ndarray:
         """Upper bound of ``|y^(n)(tau)|`` over ``0 <= tau <= tau_max``, per component."""
@@ -263,14 +315,14 @@ class _SlipStop(EventFunction):
         return self.sg * self.g.scalar(0.0, 2), self.sg * self.g.scalar(0.0, 3), None
 
     def bound2(self, tau_max):
-        return float(self.g.bound(3, tau_max)[0])
+        return self.g.bound1(3, tau_max)
 
     def frequency_scale(self, tau_max):
-        b1 = float(self.g.bound(1, tau_max)[0])
-        return math.sqrt(float(self.g.bound(3, tau_max)[0]) / b1) if b1 > 0 else 0.0
+        b1 = self.g.bound1(1, tau_max)
+        return math.sqrt(self.g.bound1(3, tau_max) / b1) if b1 > 0 else 0.0
 
     def bound3(self, tau_max):
-        return float(self.g.bound(4, tau_max)[0])
+        return self.g.bound1(4, tau_max)
 
 
 class _Breakaway(EventFunction):
@@ -291,14 +343,14 @@ class _Breakaway(EventFunction):
         return -self.sg * self.f.scalar(0.0, 1), -self.sg * self.f.scalar(0.0, 2), None
 
     def bound2(self, tau_max):
-        return float(self.f.bound(2, tau_max)[0])
+        return self.f.bound1(2, tau_max)
 
     def frequency_scale(self, tau_max):
-        b0 = float(self.f.bound(0, tau_max)[0])
-        return math.sqrt(float(self.f.bound(2, tau_max)[0]) / b0) if b0 > 0 else 0.0
+        b0 = self.f.bound1(0, tau_max)
+        return math.sqrt(self.f.bound1(2, tau_max) / b0) if b0 > 0 else 0.0
 
     def bound3(self, tau_max):
-        return float(self.f.bound(3, tau_max)[0])
+        return self.f.bound1(3, tau_max)
 
 
 @dataclass(frozen=True)
@@ -518,6 +570,8 @@ class PhaseSystem:
             self._sec_lam = self._sec_dl = np.zeros(0, complex)
             self._sec = np.zeros((0, 2), dtype=int)
         self._maps = None
+        #: the static limits of the stick decisions (:func:`stick_limit`), N
+        self.limits = stick_limit(structure)
 
     # ------------------------------------------------------------ coefficients
     def _coefficients(self, x0: np.ndarray, v0: np.ndarray, ph: np.ndarray) -> tuple:
@@ -751,7 +805,6 @@ class PhaseFlow:
         Phi[:n, :n] = RW
         if r:
             lam = ps.eigenvalues
-            V, Vi = ps._V, ps._Vi
             e = np.exp(lam * tau)
             psi = tau * _phi1(lam * tau)
             # modal derivatives: dq/dx0 = e * (Pz_x (I - R W_S^T)) + psi * (beta0_g W_S^T)
@@ -776,7 +829,7 @@ class PhaseFlow:
         for j in ps.slipping:
             out.append((j, False, _SlipStop(self.g.component(j), int(ps.mode[j]))))
         if ps.stuck:
-            lim = stick_limit(ps.structure)
+            lim = ps.limits
             fs = self.f_stuck
             for q, j in enumerate(ps.stuck):
                 fj = fs.component(q)
