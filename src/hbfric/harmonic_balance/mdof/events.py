@@ -90,7 +90,7 @@ from ...structure.receptance import Receptance
 from ...structure.system import Structure
 
 __all__ = ["EventsDetail", "StructureEventsOptions", "contact_topologies", "guess_from_trajectory",
-           "slip_guess", "solve_structure_hb", "stick_basis"]
+           "guess_from_steady_state", "slip_guess", "solve_structure_hb", "stick_basis"]
 
 #: samples per period of the consistency check and of the peaks / rms
 CHECK_SAMPLES = 2048
@@ -120,8 +120,6 @@ class StructureEventsOptions:
         Newton stops when the max-norm of the scaled residual is below.
     max_iter : int
     check_consistency : bool
-    run_in_periods : int
-        Periods of the time domain that give the topology and the guess when none is given.
     """
 
     harmonics: int = 25
@@ -130,10 +128,9 @@ class StructureEventsOptions:
     tol: float = 1e-12
     max_iter: int = 40
     check_consistency: bool = True
-    run_in_periods: int = 80
 
     def __post_init__(self):
-        for key, lo in (("harmonics", 1), ("max_iter", 1), ("run_in_periods", 2)):
+        for key, lo in (("harmonics", 1), ("max_iter", 1)):
             v = getattr(self, key)
             if isinstance(v, bool) or int(v) != v or v < lo:
                 raise ValidationError(key, v, f"must be an integer >= {lo}")
@@ -713,12 +710,39 @@ def guess_from_trajectory(structure: Structure, track: Track, traj, t_start: flo
     return tuple(topos), np.array(z, float)
 
 
-def _time_domain_guess(structure, track, opts):
-    from ...timedomain.mdof.ivp import simulate_structure_ivp
+class _PeriodicOrbit:
+    """One period of a shooting solution as :func:`guess_from_trajectory` reads it."""
 
-    T = TWO_PI / track.primary.omega
-    tr = simulate_structure_ivp(structure, track, (opts.run_in_periods + 1) * T)
-    return guess_from_trajectory(structure, track, tr, (opts.run_in_periods - 1) * T, opts)
+    def __init__(self, detail):
+        self.events = detail.trajectory.events
+        self.t_end = math.inf
+        self._detail = detail
+
+    def evaluate(self, t):
+        """``mode`` and ``f`` with time on the first axis (the shooting detail has the
+        contacts first)."""
+        e = self._detail.evaluate(t)
+        return {"mode": np.asarray(e["mode"]).T, "f": np.asarray(e["f"]).T}
+
+
+def guess_from_steady_state(solution, options=None):
+    """Topologies and unknowns from a time-domain steady state of the structure (a
+    :class:`PeriodicSolution` of :func:`hbfric.timedomain.mdof.shooting.steady_state_structure`)."""
+    d = solution.detail
+    return guess_from_trajectory(solution.model, solution.track, _PeriodicOrbit(d), d.t_section, options)
+
+
+def _time_domain_guess(structure, track, opts):
+    from ...timedomain.mdof.shooting import steady_state_structure
+
+    ss = steady_state_structure(structure, track)
+    if not ss.success:
+        raise SolverError("no_convergence", f"the exact time-domain steady state that gives the event balance its "
+                          f"topologies and guess did not converge: {ss.message}", reached=ss)
+    if ss.period_multiple != 1:
+        raise ValidationError("guess", None, f"needed: the time-domain attractor has period multiple "
+                              f"{ss.period_multiple} (the event balance of a structure solves period-1 orbits)")
+    return guess_from_steady_state(ss, opts)
 
 
 # ----------------------------------------------------------------------------------
@@ -970,8 +994,8 @@ def solve_structure_hb(structure: Structure, track: Track, options: StructureEve
         A primary harmonic plus integer multiples of it.
     options : StructureEventsOptions
     topologies : sequence of Topology, optional
-        One per contact. Default (with ``guess``): from the time domain (``run_in_periods``
-        periods of :func:`hbfric.timedomain.mdof.ivp.simulate_structure_ivp`).
+        One per contact. Default (with ``guess``): from the exact time-domain steady state
+        (:func:`hbfric.timedomain.mdof.shooting.steady_state_structure`).
     guess : array_like, optional
         The unknowns for ``topologies`` (module docstring).
 
