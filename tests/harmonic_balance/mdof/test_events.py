@@ -31,12 +31,16 @@ STICK_SLIP = (566e-6, 6.0)
 
 
 def chain_structure(n: int, *, mass_kg: float = 2000.0, stiffness_n_m: float = 1.0e6, beta_s: float = 2e-4,
-                    mu_s: float = 0.2, mu_k: float = 0.17, normal_n=(4000.0, 3000.0)) -> Structure:
+                    mu_s: float = 0.2, mu_k: float = 0.17, normal_n=(4000.0, 3000.0),
+                    lumped_kg=(300.0, 300.0)) -> Structure:
     """A uniform chain of ``n`` masses (``mass_kg`` in all) joined by ``n`` springs whose
     series stiffness is ``stiffness_n_m`` (the first spring on the track, the last mass
     free), stiffness-proportional damping ``C = beta_s K``; friction to the ground at the
-    middle mass and at the last one. The same continuum for every ``n`` (a discretised
-    rod), so the low modes barely move with ``n`` while the highest grows like ``n``."""
+    middle mass and at the last one, each carrying a lumped mass ``lumped_kg`` (the parts
+    that rub: without their inertia a light node of a fine chain is held at every
+    reversal by its springs alone, so it could never slip through one). The same
+    continuum for every ``n`` (a discretised rod), so the low modes barely move with
+    ``n`` while the highest grows like ``n``."""
     if n < 2:
         raise ValueError("the chain needs at least two masses")
     m = mass_kg / n
@@ -50,9 +54,10 @@ def chain_structure(n: int, *, mass_kg: float = 2000.0, stiffness_n_m: float = 1
     b = np.zeros(n)
     b[0] = 1.0
     cm, ce = np.zeros(n), np.zeros(n)
-    cm[n // 2] = 1.0
+    cm[(n - 1) // 2] = 1.0
     ce[n - 1] = 1.0
-    return Structure(dofs=tuple(f"m{i}" for i in range(n)), M=np.eye(n) * m, K=K, C=beta_s * K,
+    M = np.eye(n) * m + np.diag(lumped_kg[0] * cm + lumped_kg[1] * ce)
+    return Structure(dofs=tuple(f"m{i}" for i in range(n)), M=M, K=K, C=beta_s * K,
                      contacts=(Contact("middle", tuple(cm), mu_s, mu_k, normal_n[0]),
                                Contact("end", tuple(ce), mu_s, mu_k, normal_n[1])),
                      inputs=(TrackInput("track", tuple(b), k, beta_s * k),), name=f"chain-{n}",
@@ -99,12 +104,22 @@ def test_y25_empty_pure_slip_equals_the_1dof_balance():
     assert abs(s2.max_abs_multiplier - s1.max_abs_multiplier) < 1e-10
 
 
-def test_y25_empty_stick_slip_is_the_limit_of_the_1dof_balance():
+def test_y25_empty_stick_slip_near_the_1dof_balance():
     osc, st = preset("y25-empty"), presets.structure_preset("y25-empty")
     tr = Track.harmonic(*STICK_SLIP)
     s2 = E.solve_structure_hb(st, tr, E.StructureEventsOptions(harmonics=25))
     assert s2.success, s2.message
     assert s2.detail.stick_modes_dropped == 0
+    s1 = solve_hb(osc, tr, HBOptions(harmonics=25))
+    # the 1-DOF balance's asymptotic tail at H = 25: measured 1.3e-8 rad from this one
+    assert np.max(np.abs(_phases(s1) - _phases(s2))) < 3e-8
+
+
+@pytest.mark.slow
+def test_y25_empty_stick_slip_is_the_limit_of_the_1dof_balance():
+    osc, st = preset("y25-empty"), presets.structure_preset("y25-empty")
+    tr = Track.harmonic(*STICK_SLIP)
+    s2 = E.solve_structure_hb(st, tr, E.StructureEventsOptions(harmonics=25))
     errs = []
     for H in (25, 50, 100):
         s1 = solve_hb(osc, tr, HBOptions(harmonics=H))

@@ -120,6 +120,9 @@ class StructureEventsOptions:
         Newton stops when the max-norm of the scaled residual is below.
     max_iter : int
     check_consistency : bool
+    stability : bool
+        Floquet multipliers from the exact monodromy along the orbit (``2n x 2n``
+        transition matrices: for large ``n`` more than the balance itself costs).
     """
 
     harmonics: int = 25
@@ -128,6 +131,7 @@ class StructureEventsOptions:
     tol: float = 1e-12
     max_iter: int = 40
     check_consistency: bool = True
+    stability: bool = True
 
     def __post_init__(self):
         for key, lo in (("harmonics", 1), ("max_iter", 1)):
@@ -142,7 +146,7 @@ class StructureEventsOptions:
             object.__setattr__(self, "stick_modes", int(v))
         if not (isinstance(self.tol, (int, float)) and math.isfinite(self.tol) and self.tol > 0):
             raise ValidationError("tol", self.tol, "must be a positive finite number")
-        for key in ("tail", "check_consistency"):
+        for key in ("tail", "check_consistency", "stability"):
             if not isinstance(getattr(self, key), bool):
                 raise ValidationError(key, getattr(self, key), "must be true or false")
 
@@ -187,15 +191,45 @@ class _Modes:
 _MODE_CACHE: dict = {}
 
 
-def _modes(structure: Structure) -> _Modes:
-    hit = _MODE_CACHE.get(id(structure))
+def _cached(structure: Structure, key, build):
+    """``build()`` once per structure object and key (the structure's eigen-decompositions
+    are its own: computed once, reused by every point of a sweep)."""
+    hit = _MODE_CACHE.get((id(structure), key))
     if hit is not None and hit[0] is structure:
         return hit[1]
-    if len(_MODE_CACHE) >= 32:
+    if len(_MODE_CACHE) >= 64:
         _MODE_CACHE.clear()
-    out = _Modes(structure)
-    _MODE_CACHE[id(structure)] = (structure, out)
+    out = build()
+    _MODE_CACHE[(id(structure), key)] = (structure, out)
     return out
+
+
+def _modes(structure: Structure) -> _Modes:
+    return _cached(structure, "modes", lambda: _Modes(structure))
+
+
+def _receptance(structure: Structure) -> Receptance:
+    return _cached(structure, "receptance", lambda: Receptance(structure))
+
+
+def _stuck_modes(structure: Structure, j: int) -> np.ndarray:
+    """Eigenvalues of the structure with contact ``j`` held (``w_j^T x`` fixed), one per
+    complex pair (``Im > 0``) and the real ones, slowest first."""
+    def build():
+        n = structure.n_dofs
+        w = np.asarray(structure.contacts[j].w, dtype=float)
+        q, _ = np.linalg.qr(np.column_stack([w, np.eye(n)]))
+        N = q[:, 1:n]                                        # orthonormal basis of w^T x = 0
+        Mr = N.T @ structure.M @ N
+        Kr = N.T @ structure.stiffness @ N
+        Cr = N.T @ structure.damping @ N
+        k = n - 1
+        Mi = np.linalg.inv(Mr)
+        A = np.block([[np.zeros((k, k)), np.eye(k)], [-Mi @ Kr, -Mi @ Cr]])
+        nu = np.linalg.eigvals(A)
+        keep = nu[(nu.imag > 0) | (np.abs(nu.imag) <= 1e-12 * np.abs(nu))]
+        return keep[np.argsort(np.abs(keep))]
+    return _cached(structure, ("stuck", j), build)
 
 
 def stick_basis(structure: Structure, j: int, orders, omega: float, stick_modes: int | None) -> tuple:
@@ -205,22 +239,9 @@ def stick_basis(structure: Structure, j: int, orders, omega: float, stick_modes:
     for p in orders:
         mus += [1j * p * omega, 1j * p * omega]
         kap += [1.0, -1j]
-    n = structure.n_dofs
     dropped = 0
-    if n > 1:
-        w = np.asarray(structure.contacts[j].w, dtype=float)
-        # orthonormal basis of w^T x = 0
-        q, _ = np.linalg.qr(np.column_stack([w, np.eye(n)]))
-        N = q[:, 1:n]
-        Mr = N.T @ structure.M @ N
-        Kr = N.T @ structure.stiffness @ N
-        Cr = N.T @ structure.damping @ N
-        k = n - 1
-        Mi = np.linalg.inv(Mr)
-        A = np.block([[np.zeros((k, k)), np.eye(k)], [-Mi @ Kr, -Mi @ Cr]])
-        nu = np.linalg.eigvals(A)
-        keep = nu[(nu.imag > 0) | (np.abs(nu.imag) <= 1e-12 * np.abs(nu))]
-        keep = keep[np.argsort(np.abs(keep))]
+    if structure.n_dofs > 1 and (stick_modes is None or stick_modes > 0):
+        keep = _stuck_modes(structure, j)
         limit = MAX_STICK_MODES if stick_modes is None else stick_modes
         dropped = max(0, len(keep) - limit)
         for v in keep[:limit]:
@@ -259,9 +280,12 @@ class _Layout:
                 raise ValidationError("topology", f"contact {structure.contacts[j].name!r} locked",
                                       "a contact stuck over the whole period is not supported by the event "
                                       "balance (its stuck level is not determined by the balance)")
-            mus, kap, dropped = stick_basis(structure, j, orders, omega, stick_modes)
+            if topo.n_stick:
+                mus, kap, dropped = stick_basis(structure, j, orders, omega, stick_modes)
+                self.dropped += dropped
+            else:
+                mus, kap = np.zeros(0, complex), np.zeros(0, complex)
             self.bases.append((mus, kap))
-            self.dropped += dropped if topo.n_stick else 0
             for kind, s in topo.events:
                 size = 2 + len(mus) if kind is EventKind.STICK else 1
                 self.slots.append(_Slot(j, kind, s, i, size))
@@ -277,17 +301,18 @@ class _Layout:
 # ----------------------------------------------------------------------------------
 def _expdiff(B, z, ell):
     """``e^B (e^{z ell} - 1) / z`` elementwise, without cancellation at small ``z ell``."""
+    B, z, ell = np.broadcast_arrays(B, z, ell)
     zl = z * ell
     small = np.abs(zl) < _SERIES_BELOW
-    zs = np.where(small, zl, 0.0)
-    ser = np.zeros_like(zs)
-    term = np.ones_like(zs)
-    for k in range(1, _SERIES_TERMS + 1):
-        ser = ser + term
-        term = term * zs / (k + 1)
-    zsafe = np.where(small, 1.0, z)
-    big = (np.exp(np.where(small, 0.0, B + zl)) - np.exp(np.where(small, 0.0, B))) / zsafe
-    return np.where(small, np.exp(B) * ell * ser, big)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        out = (np.exp(B + zl) - np.exp(B)) / z
+    if np.any(small):
+        zs = zl[small]
+        ser = np.ones_like(zs)
+        for k in range(_SERIES_TERMS, 1, -1):   # phi_1(x) = 1 + x/2! + x^2/3! + ... (Horner)
+            ser = 1.0 + ser * zs / k
+        out[small] = np.exp(B[small]) * ell[small] * ser
+    return out
 
 
 class _Pieces:
@@ -408,7 +433,7 @@ class _Balance:
         self.structure, self.track, self.opts = structure, track, options
         self.omega = track.primary.omega
         self.orders = _orders(track)
-        self.rec = Receptance(structure)
+        self.rec = _receptance(structure)
         self.modes = _modes(structure)
         self.lin = _Linear(structure, track, self.rec)
         self.layout = _Layout(structure, topologies, self.orders, self.omega, options.stick_modes)
@@ -644,7 +669,7 @@ def slip_guess(structure: Structure, track: Track):
     """Pure-slip topologies and instants from the frictionless motion: each contact
     reverses where ``g_lin'`` changes sign (two reversals per period; a guess for large
     amplitudes)."""
-    rec = Receptance(structure)
+    rec = _receptance(structure)
     lin = _Linear(structure, track, rec)
     w = track.primary.omega
     tt = np.linspace(0.0, TWO_PI / w, 4097)[:-1]
@@ -773,6 +798,27 @@ class EventsDetail:
     def _pieces(self):
         return _Pieces(self.structure, self.balance.layout, self.z, self.balance.omega)
 
+    @functools.cached_property
+    def samples(self) -> dict:
+        """:meth:`evaluate` on ``CHECK_SAMPLES`` instants of one period (the check, peaks, rms)."""
+        T = TWO_PI / self.balance.omega
+        return self.evaluate(np.linspace(0.0, T, CHECK_SAMPLES, endpoint=False))
+
+    def hold_force(self, t, j):
+        """The force (N) that would hold contact ``j`` at times ``t`` with the other
+        contacts' forces as they are: ``w_j^T M^-1 (p - C x' - K x - sum_{i != j} w_i f_i)
+        - s_j'' = (w_j^T M^-1 w_j) f_hold``."""
+        st, fo = self.structure, self.balance.lin.fo
+        t = np.atleast_1d(np.asarray(t, float))
+        x, v = self.state(t)
+        f = self._pieces.force(t)
+        f[:, j] = 0.0
+        p = Structure_signal(fo.omegas, fo.P, t, 0)
+        rhs = np.linalg.solve(st.M, (p - v @ st.damping.T - x @ st.stiffness.T - f @ st.W.T).T).T
+        w = np.asarray(st.contacts[j].w)
+        s2 = Structure_signal(fo.omegas, fo.S[:, j], t, 2)
+        return (rhs @ w - s2) / float(w @ np.linalg.solve(st.M, w))
+
     def state(self, t):
         """``x, x'`` (m, m/s) of every DOF at times ``t`` (s): arrays (len(t), n)."""
         t = np.atleast_1d(np.asarray(t, float))
@@ -863,10 +909,16 @@ def _check(detail: EventsDetail) -> tuple:
                        f"{min(lens):.3g} s)")
     if out:
         return tuple(out)
-    tt = np.linspace(0.0, T, CHECK_SAMPLES, endpoint=False)
-    ev = detail.evaluate(tt)
+    ev = detail.samples
     for j in range(st.n_contacts):
         name = st.contacts[j].name
+        fs = st.contacts[j].static_friction
+        rev = [detail.z[s.index] / w for s in detail.balance.layout.contact_slots(j) if s.kind is EventKind.REVERSAL]
+        if rev:
+            hold = np.abs(detail.hold_force(rev, j))
+            if np.any(hold <= fs):
+                out.append(f"contact {name!r}: sticks at a reversal (the force to hold it, "
+                           f"{float(np.min(hold)):.6g} N, is within mu_s N = {fs:.6g} N)")
         ph = ev["phase"][:, j]
         gd = ev["gdot"][:, j]
         f = ev["f"][:, j]
@@ -876,7 +928,6 @@ def _check(detail: EventsDetail) -> tuple:
             out.append(f"contact {name!r}: slip velocity against the assumed direction "
                        f"(min s g' = {float(np.min(ph[bad] * gd[bad])):.3g} m/s)")
         stick = ph == 0
-        fs = st.contacts[j].static_friction
         if np.any(stick) and float(np.max(np.abs(f[stick]))) > fs * (1 + 1e-7):
             out.append(f"contact {name!r}: stick force {float(np.max(np.abs(f[stick]))):.6g} N beyond "
                        f"mu_s N = {fs:.6g} N")
@@ -911,9 +962,8 @@ def _response(detail: EventsDetail, H: int):
         dqn[:, l] = (wl.m * iw**2 * Yn[:, l] - (Xn @ np.asarray(wl.kx) + iw * (Xn @ np.asarray(wl.cx))
                      - (wl.k_track + iw * wl.c_track) * Yn[:, l] + F @ np.asarray(wl.friction)))
     T = TWO_PI / w
-    tt = np.linspace(0.0, T, CHECK_SAMPLES, endpoint=False)
-    ev = detail.evaluate(tt)
-    dq_t = _wheel_forces(st, fo, tt, ev["x"], ev["v"], ev["f"])
+    ev = detail.samples
+    dq_t = _wheel_forces(st, fo, ev["t"], ev["x"], ev["v"], ev["f"])
     pm = 1
     dofs = tuple(DofResponse(name, Xn[:, i], accn[:, i], float(abs(Xn[pm, i])) if H >= pm else math.nan,
                              float(np.max(np.abs(ev["x"][:, i]))), float(np.sqrt(np.mean(ev["a"][:, i] ** 2))),
@@ -1050,7 +1100,7 @@ def _finish(detail, res, it, nev, ok, why, elapsed):
                       peak_u=c0.peak_g, rms_acc=d0.rms_acc, peak_acc=d0.peak_acc,
                       rms_dq=w0.rms_dq if w0 else math.nan, peak_dq=w0.peak_dq if w0 else math.nan,
                       dq_over_q0=w0.dq_over_q0 if w0 else math.nan, stick_fraction=c0.stick_fraction)
-        floq = _floquet(detail)
+        floq = _floquet(detail) if opts.stability else None
     if not ok:
         status, message = Status.NOT_CONVERGED, f"not converged: {why}"
     elif violations:
