@@ -394,33 +394,86 @@ class _Linear:
 
 
 def Structure_signal(omegas, amps, t, d):
+    """``d^d/dt^d Re sum_k amps[k] e^{i w_k t}`` at times ``t``: (len(t),) + amps.shape[1:].
+
+    Summed elementwise: a few track components only, and a BLAS call on such small
+    complex arrays costs more than the sum (thread start-up)."""
     t = np.atleast_1d(np.asarray(t, float))
     ph = np.exp(1j * np.multiply.outer(t, omegas)) * (1j * omegas) ** d
-    return np.real(ph @ amps)
+    amps = np.asarray(amps)
+    if amps.ndim == 1:
+        return np.real((ph * amps[None, :]).sum(axis=1))
+    return np.real((ph[:, :, None] * amps[None, :, :]).sum(axis=1))
+
+
+def _phi1(x):
+    """``(e^x - 1) / x`` by its Taylor series (Horner), for ``|x| < _SERIES_BELOW``."""
+    ser = np.ones_like(x)
+    for k in range(_SERIES_TERMS, 1, -1):
+        ser = 1.0 + ser * x / k
+    return ser
 
 
 def _mode_tensors(t, pc: _Pieces, lam, need_derivs=True):
-    """``Q[t, r, e]`` and its derivatives by ``tau`` and ``L`` (module docstring)."""
+    """``Q[t, r, e]`` and its derivatives by ``tau`` and ``L`` (module docstring).
+
+    With ``P = tau + T [tau < L]`` (the start of the piece's latest complete occurrence
+    before ``t``) and ``z = mu - lambda``::
+
+        Q = [tau < L] (e^{mu tau} - e^{lambda tau}) / z + (e^{lambda (P - L) + mu L} - e^{lambda P}) / (z (1 - e^{lambda T}))
+
+    Two exponentials of the full tensor (``e^{lambda tau}``, ``e^{lambda (P - L)}``, both
+    of arguments with ``Re <= 0``: no overflow); where ``|z tau|`` or ``|z L|`` is small the
+    differences are taken by the series of ``(e^x - 1)/x``."""
     T = pc.T
     tau = np.mod(t[:, None] - pc.a[None, :], T)                # (Nt, Ne)
     inside = tau < pc.L[None, :]
-    den = -lam * _expdiff(0.0, lam, T)                          # 1 - e^{lam T}, no cancellation
+    den = -lam * T * _phi1_or_direct(lam * T)                   # 1 - e^{lam T}, no cancellation
+    eT = np.exp(lam * T)
     lam3 = lam[None, :, None]
+    in3 = inside[:, None, :]
     tau3 = tau[:, None, :]
     L3 = pc.L[None, None, :]
-    z = pc.mu[None, None, :] - lam3
-    in3 = inside[:, None, :]
+    mu3 = pc.mu[None, None, :]
+    z = mu3 - lam3
+    e_lt = np.exp(lam3 * tau3)                                  # e^{lambda tau}
+    E1 = np.where(in3, e_lt * eT[None, :, None], e_lt)          # e^{lambda P}
+    P3 = tau3 + np.where(in3, T, 0.0)
+    emuL = np.exp(pc.mu * pc.L)[None, None, :]
+    E2 = np.exp(lam3 * (P3 - L3)) * emuL                        # e^{lambda (P - L) + mu L}
+    emt = np.where(inside, np.exp(pc.mu[None, :] * np.where(inside, tau, 0.0)), 0.0)[:, None, :]
     den3 = den[None, :, None]
-    part = _expdiff(lam3 * np.where(in3, tau3, 0.0), z, np.where(in3, tau3, 0.0))
-    prev = np.where(in3, tau3 + T, tau3)
-    full = _expdiff(lam3 * prev, z, L3) / den3
-    Q = np.where(in3, part, 0.0) + full
+    with np.errstate(divide="ignore", invalid="ignore"):
+        part = np.where(in3, (emt - e_lt) / z, 0.0)
+        full = (E2 - E1) / (z * den3)
+    zt = np.broadcast_to(z * np.where(in3, tau3, 0.0), part.shape)
+    sp = in3 & (np.abs(zt) < _SERIES_BELOW)
+    if np.any(sp):
+        tb = np.broadcast_to(tau3, sp.shape)
+        part[sp] = np.broadcast_to(e_lt, sp.shape)[sp] * tb[sp] * _phi1(zt[sp])
+    zL = np.broadcast_to(z * L3, full.shape)
+    sf = np.abs(zL) < _SERIES_BELOW
+    if np.any(sf):
+        Lb = np.broadcast_to(L3, sf.shape)
+        full[sf] = (E1[sf] * Lb[sf] * _phi1(zL[sf])) / np.broadcast_to(den3, sf.shape)[sf]
+    Q = part + full
     if not need_derivs:
         return Q, None, None
-    forcing = np.where(in3, np.exp(pc.mu[None, None, :] * np.where(in3, tau3, 0.0)), 0.0)
-    Qt = lam3 * Q + forcing
-    QL = np.exp(lam3 * (prev - L3) + pc.mu[None, None, :] * L3) / den3
+    Qt = lam3 * Q + emt
+    QL = E2 / den3
     return Q, Qt, QL
+
+
+def _phi1_or_direct(x):
+    """``(e^x - 1) / x`` for a vector ``x`` (series where small)."""
+    x = np.asarray(x)
+    small = np.abs(x) < _SERIES_BELOW
+    with np.errstate(divide="ignore", invalid="ignore"):
+        out = np.where(small, 1.0, (np.exp(x) - 1.0) / np.where(small, 1.0, x))
+    if np.any(small):
+        out = np.array(out)
+        out[small] = _phi1(x[small])
+    return out
 
 
 # ----------------------------------------------------------------------------------
@@ -488,7 +541,7 @@ class _Balance:
         CjT = self.modes.Clam[jc]                                      # (Nt, 2n): row of contact j(t)
         # K*[t, e] = sum_r Clam[j(t), r] B[r, c(e)] Q*[t, r, e]
         Kq = np.einsum("tr,re,tre->te", CjT, Bc, Q)
-        gd = self.lin.g(t, 1)[np.arange(rows_gd), jc] - np.real(Kq @ pc.amp)
+        gd = self.lin.g(t, 1)[np.arange(rows_gd), jc] - np.real((Kq * pc.amp[None, :]).sum(axis=1))
         R = np.empty(nz)
         scale = self.vref[jc]
         Rg = gd / scale
@@ -496,7 +549,7 @@ class _Balance:
         if jac:
             Kt = np.einsum("tr,re,tre->te", CjT, Bc, Qt)
             KL = np.einsum("tr,re,tre->te", CjT, Bc, QL)
-            gdd = self.lin.g(t, 2)[np.arange(rows_gd), jc] - np.real(Kt @ pc.amp)
+            gdd = self.lin.g(t, 2)[np.arange(rows_gd), jc] - np.real((Kt * pc.amp[None, :]).sum(axis=1))
             Jg = np.zeros((rows_gd, nz))
             # the instant t = (z[ia] + xi (z[ib] - z[ia])) / omega
             np.add.at(Jg, (np.arange(rows_gd), ia), gdd * (1.0 - xi) / w)
