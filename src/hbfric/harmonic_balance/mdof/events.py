@@ -64,9 +64,19 @@ balance is analytic.
   (breakaway into slip ``s``).
 
 The velocities are scaled by ``omega mu_s N |G(0)_jj|``. Newton (damped, analytic
-Jacobian) solves the system; after it the solution is checked (ordered events, slip
-velocities of the assumed sign between the events, stick forces within ``mu_s N``) on a
-sampling of the exact closed form (``CHECK_SAMPLES`` per period).
+Jacobian) solves the system; after it the solution is checked on the exact closed form:
+ordered events; at each reversal the force that would hold the contact (the others'
+forces as they are) beyond ``mu_s N`` (else it would stick there); on a sampling of
+``CHECK_SAMPLES`` instants per period, slip velocities of the assumed sign and stick
+forces within ``mu_s N``.
+
+Cost. One residual with its Jacobian costs ``O(N_t * 2n * N_e)`` exponentials (``N_t``
+evaluation instants, ``N_e`` force elements: one per slip piece, ``B`` per stick
+interval), so it grows linearly with the DOF count ``n`` -- the price of the exact tail
+(every mode's periodic response); the eigen-decompositions are made once per structure
+and cached. The conditioning of a stick basis worsens as its exponents crowd on a short
+interval (several stuck modes with ``|nu| L`` small): its coefficients then cancel and
+the residual reaches a floor above rounding.
 
 Public: :func:`solve_structure_hb`, :class:`StructureEventsOptions`, :class:`EventsDetail`,
 :func:`guess_from_trajectory`, :func:`slip_guess`, :func:`contact_topologies`.
@@ -93,7 +103,7 @@ __all__ = ["EventsDetail", "StructureEventsOptions", "contact_topologies", "gues
            "guess_from_steady_state", "slip_guess", "solve_structure_hb", "stick_basis"]
 
 #: samples per period of the consistency check and of the peaks / rms
-CHECK_SAMPLES = 2048
+CHECK_SAMPLES = 1024
 #: below this |z l| the exponential difference is summed from its Taylor series
 _SERIES_BELOW = 0.5
 _SERIES_TERMS = 18
@@ -323,10 +333,8 @@ class _Pieces:
     def __init__(self, structure, layout: _Layout, z, omega):
         T = TWO_PI / omega
         a, L, mu, amp, cj = [], [], [], [], []
-        ia, ib, ic, wrapc = [], [], [], []   # a = z[ia]/w; L = (z[ib] - z[ia])/w + wrap; amp = z[ic] * base
+        ia, ib, ic = [], [], []              # a = z[ia]/w; L = (z[ib] - z[ia])/w (+ T); amp = z[ic] * base
         base = []
-        ev_t, ev_row = [], []                # evaluation instants: (index a, index b, xi) and residual rows
-        rows = []
         for j in range(len(layout.topologies)):
             con = structure.contacts[j]
             slots = layout.contact_slots(j)
@@ -344,7 +352,7 @@ class _Pieces:
                         base.append(kap[b] * con.static_friction)
                         amp.append(kap[b] * con.static_friction * z[s.index + 2 + b])
                         cj.append(j)
-                        ia.append(i0), ib.append(i1), ic.append(s.index + 2 + b), wrapc.append(0.0)
+                        ia.append(i0), ib.append(i1), ic.append(s.index + 2 + b)
                     slip_from = i1
                 else:
                     slip_from = s.index
@@ -354,14 +362,13 @@ class _Pieces:
                 base.append(0.0)
                 amp.append(s.s_after * con.kinetic_friction + 0j)
                 cj.append(j)
-                ia.append(slip_from), ib.append(nxt), ic.append(-1), wrapc.append(wrap)
+                ia.append(slip_from), ib.append(nxt), ic.append(-1)
         self.T, self.omega = T, omega
         self.a, self.L = np.array(a, float), np.array(L, float)
         self.mu, self.amp = np.array(mu, complex), np.array(amp, complex)
         self.base = np.array(base, complex)
         self.cj = np.array(cj, int)
         self.ia, self.ib, self.ic = np.array(ia, int), np.array(ib, int), np.array(ic, int)
-        del ev_t, ev_row, rows, wrapc
 
     def force(self, t, j=None):
         """The exact friction forces at times ``t`` (s): shape (len(t), m) (or (len(t),) for ``j``)."""
@@ -534,7 +541,6 @@ class _Balance:
             if not jac:
                 return R, None
             return R, self._fd_jacobian(z, R)
-        m = self.structure.n_contacts
         lam = self.modes.lam
         Q, Qt, QL = _mode_tensors(t, pc, lam)
         Bc = self.modes.B[:, pc.cj]                                   # (2n, Ne)
@@ -564,7 +570,6 @@ class _Balance:
                     Jg[:, pc.ic[e]] += -np.real(Kq[:, e] * pc.base[e])
             Jg /= scale[:, None]
         # assemble rows in slot order: reversal -> 1 row; stick -> onset + B collocation + breakaway
-        r = 0
         k = 0
         for s in self.layout.slots:
             if s.kind is EventKind.REVERSAL:
@@ -589,7 +594,6 @@ class _Balance:
                     dl = float(np.real(mus * ex) @ c) / w
                     J[rb, s.index + 1] += dl
                     J[rb, s.index] -= dl
-            r += s.size
         return R, J
 
     # ------------------------------------------------------------- truncated balance
