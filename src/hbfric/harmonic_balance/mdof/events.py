@@ -64,9 +64,19 @@ balance is analytic.
   (breakaway into slip ``s``).
 
 The velocities are scaled by ``omega mu_s N |G(0)_jj|``. Newton (damped, analytic
-Jacobian) solves the system; after it the solution is checked (ordered events, slip
-velocities of the assumed sign between the events, stick forces within ``mu_s N``) on a
-sampling of the exact closed form (``CHECK_SAMPLES`` per period).
+Jacobian) solves the system; after it the solution is checked on the exact closed form:
+ordered events; at each reversal the force that would hold the contact (the others'
+forces as they are) beyond ``mu_s N`` (else it would stick there); on a sampling of
+``CHECK_SAMPLES`` instants per period, slip velocities of the assumed sign and stick
+forces within ``mu_s N``.
+
+Cost. One residual with its Jacobian costs ``O(N_t * 2n * N_e)`` exponentials (``N_t``
+evaluation instants, ``N_e`` force elements: one per slip piece, ``B`` per stick
+interval), so it grows linearly with the DOF count ``n`` -- the price of the exact tail
+(every mode's periodic response); the eigen-decompositions are made once per structure
+and cached. The conditioning of a stick basis worsens as its exponents crowd on a short
+interval (several stuck modes with ``|nu| L`` small): its coefficients then cancel and
+the residual reaches a floor above rounding.
 
 Public: :func:`solve_structure_hb`, :class:`StructureEventsOptions`, :class:`EventsDetail`,
 :func:`guess_from_trajectory`, :func:`slip_guess`, :func:`contact_topologies`.
@@ -90,10 +100,10 @@ from ...structure.receptance import Receptance
 from ...structure.system import Structure
 
 __all__ = ["EventsDetail", "StructureEventsOptions", "contact_topologies", "guess_from_trajectory",
-           "slip_guess", "solve_structure_hb", "stick_basis"]
+           "guess_from_steady_state", "slip_guess", "solve_structure_hb", "stick_basis"]
 
 #: samples per period of the consistency check and of the peaks / rms
-CHECK_SAMPLES = 2048
+CHECK_SAMPLES = 1024
 #: below this |z l| the exponential difference is summed from its Taylor series
 _SERIES_BELOW = 0.5
 _SERIES_TERMS = 18
@@ -120,8 +130,9 @@ class StructureEventsOptions:
         Newton stops when the max-norm of the scaled residual is below.
     max_iter : int
     check_consistency : bool
-    run_in_periods : int
-        Periods of the time domain that give the topology and the guess when none is given.
+    stability : bool
+        Floquet multipliers from the exact monodromy along the orbit (``2n x 2n``
+        transition matrices: for large ``n`` more than the balance itself costs).
     """
 
     harmonics: int = 25
@@ -130,10 +141,10 @@ class StructureEventsOptions:
     tol: float = 1e-12
     max_iter: int = 40
     check_consistency: bool = True
-    run_in_periods: int = 80
+    stability: bool = True
 
     def __post_init__(self):
-        for key, lo in (("harmonics", 1), ("max_iter", 1), ("run_in_periods", 2)):
+        for key, lo in (("harmonics", 1), ("max_iter", 1)):
             v = getattr(self, key)
             if isinstance(v, bool) or int(v) != v or v < lo:
                 raise ValidationError(key, v, f"must be an integer >= {lo}")
@@ -145,7 +156,7 @@ class StructureEventsOptions:
             object.__setattr__(self, "stick_modes", int(v))
         if not (isinstance(self.tol, (int, float)) and math.isfinite(self.tol) and self.tol > 0):
             raise ValidationError("tol", self.tol, "must be a positive finite number")
-        for key in ("tail", "check_consistency"):
+        for key in ("tail", "check_consistency", "stability"):
             if not isinstance(getattr(self, key), bool):
                 raise ValidationError(key, getattr(self, key), "must be true or false")
 
@@ -190,15 +201,45 @@ class _Modes:
 _MODE_CACHE: dict = {}
 
 
-def _modes(structure: Structure) -> _Modes:
-    hit = _MODE_CACHE.get(id(structure))
+def _cached(structure: Structure, key, build):
+    """``build()`` once per structure object and key (the structure's eigen-decompositions
+    are its own: computed once, reused by every point of a sweep)."""
+    hit = _MODE_CACHE.get((id(structure), key))
     if hit is not None and hit[0] is structure:
         return hit[1]
-    if len(_MODE_CACHE) >= 32:
+    if len(_MODE_CACHE) >= 64:
         _MODE_CACHE.clear()
-    out = _Modes(structure)
-    _MODE_CACHE[id(structure)] = (structure, out)
+    out = build()
+    _MODE_CACHE[(id(structure), key)] = (structure, out)
     return out
+
+
+def _modes(structure: Structure) -> _Modes:
+    return _cached(structure, "modes", lambda: _Modes(structure))
+
+
+def _receptance(structure: Structure) -> Receptance:
+    return _cached(structure, "receptance", lambda: Receptance(structure))
+
+
+def _stuck_modes(structure: Structure, j: int) -> np.ndarray:
+    """Eigenvalues of the structure with contact ``j`` held (``w_j^T x`` fixed), one per
+    complex pair (``Im > 0``) and the real ones, slowest first."""
+    def build():
+        n = structure.n_dofs
+        w = np.asarray(structure.contacts[j].w, dtype=float)
+        q, _ = np.linalg.qr(np.column_stack([w, np.eye(n)]))
+        N = q[:, 1:n]                                        # orthonormal basis of w^T x = 0
+        Mr = N.T @ structure.M @ N
+        Kr = N.T @ structure.stiffness @ N
+        Cr = N.T @ structure.damping @ N
+        k = n - 1
+        Mi = np.linalg.inv(Mr)
+        A = np.block([[np.zeros((k, k)), np.eye(k)], [-Mi @ Kr, -Mi @ Cr]])
+        nu = np.linalg.eigvals(A)
+        keep = nu[(nu.imag > 0) | (np.abs(nu.imag) <= 1e-12 * np.abs(nu))]
+        return keep[np.argsort(np.abs(keep))]
+    return _cached(structure, ("stuck", j), build)
 
 
 def stick_basis(structure: Structure, j: int, orders, omega: float, stick_modes: int | None) -> tuple:
@@ -208,22 +249,9 @@ def stick_basis(structure: Structure, j: int, orders, omega: float, stick_modes:
     for p in orders:
         mus += [1j * p * omega, 1j * p * omega]
         kap += [1.0, -1j]
-    n = structure.n_dofs
     dropped = 0
-    if n > 1:
-        w = np.asarray(structure.contacts[j].w, dtype=float)
-        # orthonormal basis of w^T x = 0
-        q, _ = np.linalg.qr(np.column_stack([w, np.eye(n)]))
-        N = q[:, 1:n]
-        Mr = N.T @ structure.M @ N
-        Kr = N.T @ structure.stiffness @ N
-        Cr = N.T @ structure.damping @ N
-        k = n - 1
-        Mi = np.linalg.inv(Mr)
-        A = np.block([[np.zeros((k, k)), np.eye(k)], [-Mi @ Kr, -Mi @ Cr]])
-        nu = np.linalg.eigvals(A)
-        keep = nu[(nu.imag > 0) | (np.abs(nu.imag) <= 1e-12 * np.abs(nu))]
-        keep = keep[np.argsort(np.abs(keep))]
+    if structure.n_dofs > 1 and (stick_modes is None or stick_modes > 0):
+        keep = _stuck_modes(structure, j)
         limit = MAX_STICK_MODES if stick_modes is None else stick_modes
         dropped = max(0, len(keep) - limit)
         for v in keep[:limit]:
@@ -262,9 +290,12 @@ class _Layout:
                 raise ValidationError("topology", f"contact {structure.contacts[j].name!r} locked",
                                       "a contact stuck over the whole period is not supported by the event "
                                       "balance (its stuck level is not determined by the balance)")
-            mus, kap, dropped = stick_basis(structure, j, orders, omega, stick_modes)
+            if topo.n_stick:
+                mus, kap, dropped = stick_basis(structure, j, orders, omega, stick_modes)
+                self.dropped += dropped
+            else:
+                mus, kap = np.zeros(0, complex), np.zeros(0, complex)
             self.bases.append((mus, kap))
-            self.dropped += dropped if topo.n_stick else 0
             for kind, s in topo.events:
                 size = 2 + len(mus) if kind is EventKind.STICK else 1
                 self.slots.append(_Slot(j, kind, s, i, size))
@@ -280,17 +311,18 @@ class _Layout:
 # ----------------------------------------------------------------------------------
 def _expdiff(B, z, ell):
     """``e^B (e^{z ell} - 1) / z`` elementwise, without cancellation at small ``z ell``."""
+    B, z, ell = np.broadcast_arrays(B, z, ell)
     zl = z * ell
     small = np.abs(zl) < _SERIES_BELOW
-    zs = np.where(small, zl, 0.0)
-    ser = np.zeros_like(zs)
-    term = np.ones_like(zs)
-    for k in range(1, _SERIES_TERMS + 1):
-        ser = ser + term
-        term = term * zs / (k + 1)
-    zsafe = np.where(small, 1.0, z)
-    big = (np.exp(np.where(small, 0.0, B + zl)) - np.exp(np.where(small, 0.0, B))) / zsafe
-    return np.where(small, np.exp(B) * ell * ser, big)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        out = (np.exp(B + zl) - np.exp(B)) / z
+    if np.any(small):
+        zs = zl[small]
+        ser = np.ones_like(zs)
+        for k in range(_SERIES_TERMS, 1, -1):   # phi_1(x) = 1 + x/2! + x^2/3! + ... (Horner)
+            ser = 1.0 + ser * zs / k
+        out[small] = np.exp(B[small]) * ell[small] * ser
+    return out
 
 
 class _Pieces:
@@ -301,10 +333,8 @@ class _Pieces:
     def __init__(self, structure, layout: _Layout, z, omega):
         T = TWO_PI / omega
         a, L, mu, amp, cj = [], [], [], [], []
-        ia, ib, ic, wrapc = [], [], [], []   # a = z[ia]/w; L = (z[ib] - z[ia])/w + wrap; amp = z[ic] * base
+        ia, ib, ic = [], [], []              # a = z[ia]/w; L = (z[ib] - z[ia])/w (+ T); amp = z[ic] * base
         base = []
-        ev_t, ev_row = [], []                # evaluation instants: (index a, index b, xi) and residual rows
-        rows = []
         for j in range(len(layout.topologies)):
             con = structure.contacts[j]
             slots = layout.contact_slots(j)
@@ -322,7 +352,7 @@ class _Pieces:
                         base.append(kap[b] * con.static_friction)
                         amp.append(kap[b] * con.static_friction * z[s.index + 2 + b])
                         cj.append(j)
-                        ia.append(i0), ib.append(i1), ic.append(s.index + 2 + b), wrapc.append(0.0)
+                        ia.append(i0), ib.append(i1), ic.append(s.index + 2 + b)
                     slip_from = i1
                 else:
                     slip_from = s.index
@@ -332,14 +362,13 @@ class _Pieces:
                 base.append(0.0)
                 amp.append(s.s_after * con.kinetic_friction + 0j)
                 cj.append(j)
-                ia.append(slip_from), ib.append(nxt), ic.append(-1), wrapc.append(wrap)
+                ia.append(slip_from), ib.append(nxt), ic.append(-1)
         self.T, self.omega = T, omega
         self.a, self.L = np.array(a, float), np.array(L, float)
         self.mu, self.amp = np.array(mu, complex), np.array(amp, complex)
         self.base = np.array(base, complex)
         self.cj = np.array(cj, int)
         self.ia, self.ib, self.ic = np.array(ia, int), np.array(ib, int), np.array(ic, int)
-        del ev_t, ev_row, rows, wrapc
 
     def force(self, t, j=None):
         """The exact friction forces at times ``t`` (s): shape (len(t), m) (or (len(t),) for ``j``)."""
@@ -372,33 +401,86 @@ class _Linear:
 
 
 def Structure_signal(omegas, amps, t, d):
+    """``d^d/dt^d Re sum_k amps[k] e^{i w_k t}`` at times ``t``: (len(t),) + amps.shape[1:].
+
+    Summed elementwise: a few track components only, and a BLAS call on such small
+    complex arrays costs more than the sum (thread start-up)."""
     t = np.atleast_1d(np.asarray(t, float))
     ph = np.exp(1j * np.multiply.outer(t, omegas)) * (1j * omegas) ** d
-    return np.real(ph @ amps)
+    amps = np.asarray(amps)
+    if amps.ndim == 1:
+        return np.real((ph * amps[None, :]).sum(axis=1))
+    return np.real((ph[:, :, None] * amps[None, :, :]).sum(axis=1))
+
+
+def _phi1(x):
+    """``(e^x - 1) / x`` by its Taylor series (Horner), for ``|x| < _SERIES_BELOW``."""
+    ser = np.ones_like(x)
+    for k in range(_SERIES_TERMS, 1, -1):
+        ser = 1.0 + ser * x / k
+    return ser
 
 
 def _mode_tensors(t, pc: _Pieces, lam, need_derivs=True):
-    """``Q[t, r, e]`` and its derivatives by ``tau`` and ``L`` (module docstring)."""
+    """``Q[t, r, e]`` and its derivatives by ``tau`` and ``L`` (module docstring).
+
+    With ``P = tau + T [tau < L]`` (the start of the piece's latest complete occurrence
+    before ``t``) and ``z = mu - lambda``::
+
+        Q = [tau < L] (e^{mu tau} - e^{lambda tau}) / z + (e^{lambda (P - L) + mu L} - e^{lambda P}) / (z (1 - e^{lambda T}))
+
+    Two exponentials of the full tensor (``e^{lambda tau}``, ``e^{lambda (P - L)}``, both
+    of arguments with ``Re <= 0``: no overflow); where ``|z tau|`` or ``|z L|`` is small the
+    differences are taken by the series of ``(e^x - 1)/x``."""
     T = pc.T
     tau = np.mod(t[:, None] - pc.a[None, :], T)                # (Nt, Ne)
     inside = tau < pc.L[None, :]
-    den = -lam * _expdiff(0.0, lam, T)                          # 1 - e^{lam T}, no cancellation
+    den = -lam * T * _phi1_or_direct(lam * T)                   # 1 - e^{lam T}, no cancellation
+    eT = np.exp(lam * T)
     lam3 = lam[None, :, None]
+    in3 = inside[:, None, :]
     tau3 = tau[:, None, :]
     L3 = pc.L[None, None, :]
-    z = pc.mu[None, None, :] - lam3
-    in3 = inside[:, None, :]
+    mu3 = pc.mu[None, None, :]
+    z = mu3 - lam3
+    e_lt = np.exp(lam3 * tau3)                                  # e^{lambda tau}
+    E1 = np.where(in3, e_lt * eT[None, :, None], e_lt)          # e^{lambda P}
+    P3 = tau3 + np.where(in3, T, 0.0)
+    emuL = np.exp(pc.mu * pc.L)[None, None, :]
+    E2 = np.exp(lam3 * (P3 - L3)) * emuL                        # e^{lambda (P - L) + mu L}
+    emt = np.where(inside, np.exp(pc.mu[None, :] * np.where(inside, tau, 0.0)), 0.0)[:, None, :]
     den3 = den[None, :, None]
-    part = _expdiff(lam3 * np.where(in3, tau3, 0.0), z, np.where(in3, tau3, 0.0))
-    prev = np.where(in3, tau3 + T, tau3)
-    full = _expdiff(lam3 * prev, z, L3) / den3
-    Q = np.where(in3, part, 0.0) + full
+    with np.errstate(divide="ignore", invalid="ignore"):
+        part = np.where(in3, (emt - e_lt) / z, 0.0)
+        full = (E2 - E1) / (z * den3)
+    zt = np.broadcast_to(z * np.where(in3, tau3, 0.0), part.shape)
+    sp = in3 & (np.abs(zt) < _SERIES_BELOW)
+    if np.any(sp):
+        tb = np.broadcast_to(tau3, sp.shape)
+        part[sp] = np.broadcast_to(e_lt, sp.shape)[sp] * tb[sp] * _phi1(zt[sp])
+    zL = np.broadcast_to(z * L3, full.shape)
+    sf = np.abs(zL) < _SERIES_BELOW
+    if np.any(sf):
+        Lb = np.broadcast_to(L3, sf.shape)
+        full[sf] = (E1[sf] * Lb[sf] * _phi1(zL[sf])) / np.broadcast_to(den3, sf.shape)[sf]
+    Q = part + full
     if not need_derivs:
         return Q, None, None
-    forcing = np.where(in3, np.exp(pc.mu[None, None, :] * np.where(in3, tau3, 0.0)), 0.0)
-    Qt = lam3 * Q + forcing
-    QL = np.exp(lam3 * (prev - L3) + pc.mu[None, None, :] * L3) / den3
+    Qt = lam3 * Q + emt
+    QL = E2 / den3
     return Q, Qt, QL
+
+
+def _phi1_or_direct(x):
+    """``(e^x - 1) / x`` for a vector ``x`` (series where small)."""
+    x = np.asarray(x)
+    small = np.abs(x) < _SERIES_BELOW
+    with np.errstate(divide="ignore", invalid="ignore"):
+        out = np.where(small, 1.0, (np.exp(x) - 1.0) / np.where(small, 1.0, x))
+    if np.any(small):
+        out = np.array(out)
+        out[small] = _phi1(x[small])
+    return out
 
 
 # ----------------------------------------------------------------------------------
@@ -411,7 +493,7 @@ class _Balance:
         self.structure, self.track, self.opts = structure, track, options
         self.omega = track.primary.omega
         self.orders = _orders(track)
-        self.rec = Receptance(structure)
+        self.rec = _receptance(structure)
         self.modes = _modes(structure)
         self.lin = _Linear(structure, track, self.rec)
         self.layout = _Layout(structure, topologies, self.orders, self.omega, options.stick_modes)
@@ -459,14 +541,13 @@ class _Balance:
             if not jac:
                 return R, None
             return R, self._fd_jacobian(z, R)
-        m = self.structure.n_contacts
         lam = self.modes.lam
         Q, Qt, QL = _mode_tensors(t, pc, lam)
         Bc = self.modes.B[:, pc.cj]                                   # (2n, Ne)
         CjT = self.modes.Clam[jc]                                      # (Nt, 2n): row of contact j(t)
         # K*[t, e] = sum_r Clam[j(t), r] B[r, c(e)] Q*[t, r, e]
         Kq = np.einsum("tr,re,tre->te", CjT, Bc, Q)
-        gd = self.lin.g(t, 1)[np.arange(rows_gd), jc] - np.real(Kq @ pc.amp)
+        gd = self.lin.g(t, 1)[np.arange(rows_gd), jc] - np.real((Kq * pc.amp[None, :]).sum(axis=1))
         R = np.empty(nz)
         scale = self.vref[jc]
         Rg = gd / scale
@@ -474,7 +555,7 @@ class _Balance:
         if jac:
             Kt = np.einsum("tr,re,tre->te", CjT, Bc, Qt)
             KL = np.einsum("tr,re,tre->te", CjT, Bc, QL)
-            gdd = self.lin.g(t, 2)[np.arange(rows_gd), jc] - np.real(Kt @ pc.amp)
+            gdd = self.lin.g(t, 2)[np.arange(rows_gd), jc] - np.real((Kt * pc.amp[None, :]).sum(axis=1))
             Jg = np.zeros((rows_gd, nz))
             # the instant t = (z[ia] + xi (z[ib] - z[ia])) / omega
             np.add.at(Jg, (np.arange(rows_gd), ia), gdd * (1.0 - xi) / w)
@@ -489,7 +570,6 @@ class _Balance:
                     Jg[:, pc.ic[e]] += -np.real(Kq[:, e] * pc.base[e])
             Jg /= scale[:, None]
         # assemble rows in slot order: reversal -> 1 row; stick -> onset + B collocation + breakaway
-        r = 0
         k = 0
         for s in self.layout.slots:
             if s.kind is EventKind.REVERSAL:
@@ -514,7 +594,6 @@ class _Balance:
                     dl = float(np.real(mus * ex) @ c) / w
                     J[rb, s.index + 1] += dl
                     J[rb, s.index] -= dl
-            r += s.size
         return R, J
 
     # ------------------------------------------------------------- truncated balance
@@ -611,13 +690,19 @@ def _newton(bal: _Balance, z0, tol, max_iter):
             dz = np.linalg.solve(J, -R)
         except np.linalg.LinAlgError:
             return z, nr, it, nev, False, "singular Jacobian"
+        # the full step with its Jacobian (it is nearly always taken); shorter steps
+        # are tried on the residual alone, the Jacobian formed where one is taken
         lam = 1.0
-        for _ in range(30):
+        for trial in range(30):
             zn = z + lam * dz
-            Rn, Jn = bal.residual(zn)
+            with np.errstate(all="ignore"):
+                Rn, Jn = bal.residual(zn, jac=trial == 0)
             nev += 1
             nrn = float(np.max(np.abs(Rn)))
             if math.isfinite(nrn) and nrn < nr * (1.0 - 1e-4 * lam):
+                if Jn is None:
+                    Rn, Jn = bal.residual(zn)
+                    nev += 1
                 break
             lam *= 0.5
         else:
@@ -641,7 +726,7 @@ def slip_guess(structure: Structure, track: Track):
     """Pure-slip topologies and instants from the frictionless motion: each contact
     reverses where ``g_lin'`` changes sign (two reversals per period; a guess for large
     amplitudes)."""
-    rec = Receptance(structure)
+    rec = _receptance(structure)
     lin = _Linear(structure, track, rec)
     w = track.primary.omega
     tt = np.linspace(0.0, TWO_PI / w, 4097)[:-1]
@@ -707,12 +792,39 @@ def guess_from_trajectory(structure: Structure, track: Track, traj, t_start: flo
     return tuple(topos), np.array(z, float)
 
 
-def _time_domain_guess(structure, track, opts):
-    from ...timedomain.mdof.ivp import simulate_structure_ivp
+class _PeriodicOrbit:
+    """One period of a shooting solution as :func:`guess_from_trajectory` reads it."""
 
-    T = TWO_PI / track.primary.omega
-    tr = simulate_structure_ivp(structure, track, (opts.run_in_periods + 1) * T)
-    return guess_from_trajectory(structure, track, tr, (opts.run_in_periods - 1) * T, opts)
+    def __init__(self, detail):
+        self.events = detail.trajectory.events
+        self.t_end = math.inf
+        self._detail = detail
+
+    def evaluate(self, t):
+        """``mode`` and ``f`` with time on the first axis (the shooting detail has the
+        contacts first)."""
+        e = self._detail.evaluate(t)
+        return {"mode": np.asarray(e["mode"]).T, "f": np.asarray(e["f"]).T}
+
+
+def guess_from_steady_state(solution, options=None):
+    """Topologies and unknowns from a time-domain steady state of the structure (a
+    :class:`PeriodicSolution` of :func:`hbfric.timedomain.mdof.shooting.steady_state_structure`)."""
+    d = solution.detail
+    return guess_from_trajectory(solution.model, solution.track, _PeriodicOrbit(d), d.t_section, options)
+
+
+def _time_domain_guess(structure, track, opts):
+    from ...timedomain.mdof.shooting import steady_state_structure
+
+    ss = steady_state_structure(structure, track)
+    if not ss.success:
+        raise SolverError("no_convergence", f"the exact time-domain steady state that gives the event balance its "
+                          f"topologies and guess did not converge: {ss.message}", reached=ss)
+    if ss.period_multiple != 1:
+        raise ValidationError("guess", None, f"needed: the time-domain attractor has period multiple "
+                              f"{ss.period_multiple} (the event balance of a structure solves period-1 orbits)")
+    return guess_from_steady_state(ss, opts)
 
 
 # ----------------------------------------------------------------------------------
@@ -742,6 +854,27 @@ class EventsDetail:
     @functools.cached_property
     def _pieces(self):
         return _Pieces(self.structure, self.balance.layout, self.z, self.balance.omega)
+
+    @functools.cached_property
+    def samples(self) -> dict:
+        """:meth:`evaluate` on ``CHECK_SAMPLES`` instants of one period (the check, peaks, rms)."""
+        T = TWO_PI / self.balance.omega
+        return self.evaluate(np.linspace(0.0, T, CHECK_SAMPLES, endpoint=False))
+
+    def hold_force(self, t, j):
+        """The force (N) that would hold contact ``j`` at times ``t`` with the other
+        contacts' forces as they are: ``w_j^T M^-1 (p - C x' - K x - sum_{i != j} w_i f_i)
+        - s_j'' = (w_j^T M^-1 w_j) f_hold``."""
+        st, fo = self.structure, self.balance.lin.fo
+        t = np.atleast_1d(np.asarray(t, float))
+        x, v = self.state(t)
+        f = self._pieces.force(t)
+        f[:, j] = 0.0
+        p = Structure_signal(fo.omegas, fo.P, t, 0)
+        rhs = np.linalg.solve(st.M, (p - v @ st.damping.T - x @ st.stiffness.T - f @ st.W.T).T).T
+        w = np.asarray(st.contacts[j].w)
+        s2 = Structure_signal(fo.omegas, fo.S[:, j], t, 2)
+        return (rhs @ w - s2) / float(w @ np.linalg.solve(st.M, w))
 
     def state(self, t):
         """``x, x'`` (m, m/s) of every DOF at times ``t`` (s): arrays (len(t), n)."""
@@ -833,10 +966,16 @@ def _check(detail: EventsDetail) -> tuple:
                        f"{min(lens):.3g} s)")
     if out:
         return tuple(out)
-    tt = np.linspace(0.0, T, CHECK_SAMPLES, endpoint=False)
-    ev = detail.evaluate(tt)
+    ev = detail.samples
     for j in range(st.n_contacts):
         name = st.contacts[j].name
+        fs = st.contacts[j].static_friction
+        rev = [detail.z[s.index] / w for s in detail.balance.layout.contact_slots(j) if s.kind is EventKind.REVERSAL]
+        if rev:
+            hold = np.abs(detail.hold_force(rev, j))
+            if np.any(hold <= fs):
+                out.append(f"contact {name!r}: sticks at a reversal (the force to hold it, "
+                           f"{float(np.min(hold)):.6g} N, is within mu_s N = {fs:.6g} N)")
         ph = ev["phase"][:, j]
         gd = ev["gdot"][:, j]
         f = ev["f"][:, j]
@@ -846,7 +985,6 @@ def _check(detail: EventsDetail) -> tuple:
             out.append(f"contact {name!r}: slip velocity against the assumed direction "
                        f"(min s g' = {float(np.min(ph[bad] * gd[bad])):.3g} m/s)")
         stick = ph == 0
-        fs = st.contacts[j].static_friction
         if np.any(stick) and float(np.max(np.abs(f[stick]))) > fs * (1 + 1e-7):
             out.append(f"contact {name!r}: stick force {float(np.max(np.abs(f[stick]))):.6g} N beyond "
                        f"mu_s N = {fs:.6g} N")
@@ -881,9 +1019,8 @@ def _response(detail: EventsDetail, H: int):
         dqn[:, l] = (wl.m * iw**2 * Yn[:, l] - (Xn @ np.asarray(wl.kx) + iw * (Xn @ np.asarray(wl.cx))
                      - (wl.k_track + iw * wl.c_track) * Yn[:, l] + F @ np.asarray(wl.friction)))
     T = TWO_PI / w
-    tt = np.linspace(0.0, T, CHECK_SAMPLES, endpoint=False)
-    ev = detail.evaluate(tt)
-    dq_t = _wheel_forces(st, fo, tt, ev["x"], ev["v"], ev["f"])
+    ev = detail.samples
+    dq_t = _wheel_forces(st, fo, ev["t"], ev["x"], ev["v"], ev["f"])
     pm = 1
     dofs = tuple(DofResponse(name, Xn[:, i], accn[:, i], float(abs(Xn[pm, i])) if H >= pm else math.nan,
                              float(np.max(np.abs(ev["x"][:, i]))), float(np.sqrt(np.mean(ev["a"][:, i] ** 2))),
@@ -964,8 +1101,8 @@ def solve_structure_hb(structure: Structure, track: Track, options: StructureEve
         A primary harmonic plus integer multiples of it.
     options : StructureEventsOptions
     topologies : sequence of Topology, optional
-        One per contact. Default (with ``guess``): from the time domain (``run_in_periods``
-        periods of :func:`hbfric.timedomain.mdof.ivp.simulate_structure_ivp`).
+        One per contact. Default (with ``guess``): from the exact time-domain steady state
+        (:func:`hbfric.timedomain.mdof.shooting.steady_state_structure`).
     guess : array_like, optional
         The unknowns for ``topologies`` (module docstring).
 
@@ -1020,7 +1157,7 @@ def _finish(detail, res, it, nev, ok, why, elapsed):
                       peak_u=c0.peak_g, rms_acc=d0.rms_acc, peak_acc=d0.peak_acc,
                       rms_dq=w0.rms_dq if w0 else math.nan, peak_dq=w0.peak_dq if w0 else math.nan,
                       dq_over_q0=w0.dq_over_q0 if w0 else math.nan, stick_fraction=c0.stick_fraction)
-        floq = _floquet(detail)
+        floq = _floquet(detail) if opts.stability else None
     if not ok:
         status, message = Status.NOT_CONVERGED, f"not converged: {why}"
     elif violations:
