@@ -391,3 +391,232 @@ def test_continue_imports_only_what_it_uses(tmp_path):
     assert res.stdout.strip().splitlines()[-1] == "[]"
     side = json.loads(out.with_name("b.csv.json").read_text())
     assert side["versions"]["scipy"] and side["versions"]["matplotlib"]
+
+
+# ----------------------------------------------------------------------------------
+# multi-DOF structures: --model FILE.toml and --preset y25-2dof
+# ----------------------------------------------------------------------------------
+from pathlib import Path as _Path
+
+MODELS = _Path(__file__).resolve().parents[1] / "examples" / "models"
+Y25_2DOF = str(MODELS / "y25-2dof.toml")
+
+
+def _has_solver(command):
+    from hbfric import cli
+    from hbfric.errors import ValidationError
+
+    try:
+        cli._mdof_solver(command, "--preset y25-2dof")
+    except ValidationError:
+        return False
+    return True
+
+
+def _has_continuation():
+    try:
+        from hbfric.continuation.mdof import continue_structure_amplitude  # noqa: F401
+    except ImportError:
+        return False
+    return True
+
+
+_COMMAND_ARGS = {
+    "simulate": ["--duration", "0.5"],
+    "steady": ["--freq", "6", "--amp", "1e-3"],
+    "hb": ["--freq", "6", "--amp", "1e-3"],
+    "continue": ["--freq", "6", "--A-from", "0", "--A-to", "2"],
+    "crosscheck": [],
+    "map": [],
+    "paper": [],
+}
+
+
+@pytest.mark.parametrize("command", list(_COMMAND_ARGS))
+@pytest.mark.parametrize("model", [["--preset", "y25-2dof"], ["--model", Y25_2DOF]])
+def test_every_command_takes_a_structure_or_says_it_cannot(capsys, command, model, tmp_path, monkeypatch):
+    """Every command accepts --model / --preset y25-2dof; where its multi-DOF solver is
+    not part of this version it says so in one line and exits 2 (no traceback)."""
+    if command in ("simulate", "steady", "hb") and _has_solver(command):
+        pytest.skip(f"'{command}' has its multi-DOF solver (tested below)")
+    if command == "continue" and _has_continuation():
+        pytest.skip("'continue' has its multi-DOF continuation (tested below)")
+    monkeypatch.chdir(tmp_path)
+    code, out, err = run(capsys, command, *model, *_COMMAND_ARGS[command])
+    assert code == 2, err
+    assert err.count("\n") == 1 and "not available for multi-DOF models" in err and model[0] in err
+    assert "Traceback" not in err
+
+
+@pytest.mark.parametrize("argv, needle", [
+    (["hb", "--model", "missing.toml", "--freq", "6", "--amp", "1e-3"], "--model = 'missing.toml': cannot read it"),
+    (["hb", "--preset", "y25-2dof", "--model", Y25_2DOF, "--freq", "6", "--amp", "1e-3"],
+     "--preset = 'y25-2dof': cannot be combined with --model"),
+    (["hb", "--preset", "y25-2dof", "--mu-s", "0.3", "--freq", "6", "--amp", "1e-3"],
+     "--mu-s = 0.3: sets a parameter of the one-mass model"),
+    (["hb", "--preset", "y25-3dof", "--freq", "6", "--amp", "1e-3"], "unknown preset; known: y25-2dof, y25-empty"),
+    (["hb", "--preset", "y25-2dof", "--freq", "6", "--amp", "1e-3", "--method", "dlft", "--harmonics", "60"],
+     "--harmonics"),
+    (["hb", "--preset", "y25-2dof", "--freq", "1e-4", "--amp", "1e-3", "--method", "dlft"], "--freq = 0.0001"),
+    (["hb", "--preset", "y25-2dof", "--freq", "6", "--amp", "2", "--method", "dlft"], "--amp = 2.0: gives A"),
+    (["continue", "--model", Y25_2DOF, "--study", "s.toml"], "--model"),
+])
+def test_structure_usage_errors_are_one_line(capsys, argv, needle):
+    code, _, err = run(capsys, *argv)
+    assert code == 2 and needle in err and err.count("\n") == 1, err
+
+
+def test_model_file_errors_name_the_key(capsys, tmp_path):
+    bad = tmp_path / "bad.toml"
+    bad.write_text(_Path(Y25_2DOF).read_text().replace("k = 830e3", "k = -830e3"))
+    code, _, err = run(capsys, "hb", "--model", str(bad), "--freq", "6", "--amp", "1e-3")
+    assert code == 2 and err.startswith(f"hbfric: error: --model {bad}: spring[1].k = -830000.0: must be >= 0"), err
+    bad.write_text("[[mass]\n")
+    code, _, err = run(capsys, "steady", "--model", str(bad), "--freq", "6", "--amp", "1e-3")
+    assert code == 2 and "is not valid TOML" in err and err.count("\n") == 1
+
+
+def test_hb_dlft_structure_outputs_are_named(capsys, tmp_path):
+    """The JSON of a structure names every DOF, contact and wheel by the model's names
+    and carries the model (Structure.as_dict); the file and the preset give one answer."""
+    code, out, err = run(capsys, "hb", "--preset", "y25-2dof", "--method", "dlft", "--harmonics", "15",
+                         "--freq", "6", "--amp", "1e-3", "--json", "-", "--plot", str(tmp_path / "p.png"))
+    assert code == 0, err
+    d = json.loads(out)
+    assert set(d["structure"]["dofs"]) == {"carbody", "frame"}
+    assert set(d["structure"]["contacts"]) == {"lenoir"} and set(d["structure"]["wheels"]) == {"wheelset"}
+    assert d["structure"]["dofs"]["carbody"]["rms_acc_m_s2"] == d["rms_acc_m_s2"]  # the primary DOF
+    assert d["model"]["dofs"] == ["carbody", "frame"] and d["model"]["contacts"][0]["name"] == "lenoir"
+    assert (tmp_path / "p.png").stat().st_size > 10_000
+    code, out2, err = run(capsys, "hb", "--model", Y25_2DOF, "--method", "dlft", "--harmonics", "15",
+                          "--freq", "6", "--amp", "1e-3", "--json", "-")
+    assert code == 0, err
+    d2 = json.loads(out2)
+    for k in ("rms_acc_m_s2", "rms_dq_N", "stick_fraction"):
+        assert d2[k] == pytest.approx(d[k], rel=1e-12), k
+    # the text output: one line per named quantity
+    code, text, _ = run(capsys, "hb", "--model", Y25_2DOF, "--method", "dlft", "--harmonics", "15",
+                        "--freq", "6", "--amp", "1e-3")
+    assert "rms_acc_m_s2[carbody]" in text and "stick_fraction[lenoir]" in text and "dq_over_q0[wheelset]" in text
+
+
+@pytest.mark.slow
+def test_hb_events_structure_json_and_figure(capsys, tmp_path):
+    """The event balance on y25-2dof through the command line: named results, its
+    Floquet verdict, and the period figure (about 10 s: the time-domain guess)."""
+    if not _has_solver("hb"):
+        pytest.skip("no multi-DOF event balance in this version")
+    code, out, err = run(capsys, "hb", "--model", Y25_2DOF, "--freq", "6", "--amp", "1e-3", "--json", "-",
+                         "--plot", str(tmp_path / "p.png"))
+    assert code == 0, err
+    d = json.loads(out)
+    assert d["method"] == "events" and d["structure"]["contacts"]["lenoir"]["topology"].startswith("stick-slip")
+    assert d["stable"] in (True, False) and d["model"]["name"] == "y25-2dof"
+    assert (tmp_path / "p.png").stat().st_size > 10_000
+
+
+def test_simulate_structure_columns_match_the_one_mass_history(capsys, tmp_path, monkeypatch):
+    """``simulate --model`` of the y25-empty matrix file (the preset in relative
+    coordinates) against the one-mass ``simulate``: the named columns (x, absolute
+    acceleration, friction force, dQ from hbfric.structure.signals, the phases) equal the
+    one-mass history's. The independent solve_ivp path stands in for the switching
+    solver where this version has none (it reaches the closed form to ~1e-12)."""
+    import csv
+
+    import numpy as np
+
+    from hbfric import cli
+
+    if not _has_solver("simulate"):
+        monkeypatch.setitem(cli._MDOF_SOLVERS, "simulate", ("hbfric.timedomain.mdof.ivp", "simulate_structure_ivp"))
+    a_csv, b_csv = tmp_path / "n.csv", tmp_path / "one.csv"
+    track = ["--freq", "6", "--amp", "566e-6", "--duration", "0.5"]
+    code, out, err = run(capsys, "simulate", "--model", str(MODELS / "y25-empty-matrices.toml"), *track,
+                         "--csv", str(a_csv), "--plot", str(tmp_path / "n.png"), "--json", str(tmp_path / "n.json"))
+    assert code == 0, err
+    d = json.loads((tmp_path / "n.json").read_text())
+    assert d["events_by_contact"]["suspension"] and set(d["final_state"]) == {"u"}
+    assert (tmp_path / "n.png").stat().st_size > 10_000
+    assert run(capsys, "simulate", *track, "--csv", str(b_csv))[0] == 0
+    a = list(csv.DictReader(a_csv.open()))
+    b = {float(r["t_s"]): r for r in csv.DictReader(b_csv.open())}  # also holds the event instants
+    assert list(a[0]) == ["t_s", "eta_m", "x_m[u]", "v_m_s[u]", "acc_m_s2[u]", "g_m[suspension]",
+                          "f_N[suspension]", "phase[suspension]", "dQ_N[wheel]"]
+    rows = [(r, b[float(r["t_s"])]) for r in a]
+    assert len(rows) == 2001
+    # measured relative to the peaks: ~1e-15 (switching solver: the same closed forms),
+    # 3e-13 (the solve_ivp path at rtol 1e-12); the bound holds for either
+    for ka, kb in (("x_m[u]", "u_m"), ("acc_m_s2[u]", "z_acc_m_s2"), ("dQ_N[wheel]", "dQ_N"),
+                   ("f_N[suspension]", "F_N"), ("g_m[suspension]", "u_m")):
+        x = np.array([float(r[ka]) for r, _ in rows])
+        y = np.array([float(q[kb]) for _, q in rows])
+        assert np.max(np.abs(x - y)) <= 1e-10 * np.max(np.abs(y)), ka
+    same = sum(r["phase[suspension]"] == q["phase"] for r, q in rows)
+    assert same >= len(rows) - 2  # a sample on an event instant may take either side
+
+
+@pytest.mark.slow
+def test_continue_structure_writes_a_named_branch(capsys, tmp_path):
+    """``continue --preset y25-2dof``: the N-DOF DLFT branch over A, its CSV + sidecar
+    (the model as data) and the figure (about 8 s)."""
+    if not _has_continuation():
+        pytest.skip("no multi-DOF continuation in this version")
+    from hbfric.continuation import load_branch
+
+    csv_path = tmp_path / "b.csv"
+    code, out, err = run(capsys, "continue", "--preset", "y25-2dof", "--freq", "6", "--A-from", "1.2", "--A-to",
+                         "1.5", "--harmonics", "7", "--csv", str(csv_path), "--plot", str(tmp_path / "b.png"))
+    assert code == 0, err
+    assert "stop: end of range" in out
+    br = load_branch(csv_path)
+    assert br.meta["model"]["dofs"] == ["carbody", "frame"]
+    assert br["A"][0] == pytest.approx(1.2) and br["A"][-1] == pytest.approx(1.5)
+    assert (tmp_path / "b.png").stat().st_size > 10_000
+
+
+@pytest.mark.parametrize("argv, needle", [
+    (["continue", "--preset", "y25-2dof", "--freq", "6"], "needs a branch range"),
+    (["continue", "--preset", "y25-2dof", "--freq", "6", "--A-from", "0", "--A-to", "2"], "--A-from = 0.0"),
+    (["continue", "--preset", "y25-2dof", "--freq", "6", "--A-from", "1", "--A-to", "2", "--no-tail"], "--no-tail"),
+    (["continue", "--preset", "y25-2dof", "--freq", "6", "--A-from", "1", "--A-to", "2", "--harmonics", "80"],
+     "--harmonics = 80"),
+    (["continue", "--preset", "y25-2dof", "--amp", "1e-3", "--freq-from", "2"], "--freq-from/--freq-to"),
+])
+def test_continue_structure_usage_errors(capsys, argv, needle):
+    if not _has_continuation():
+        pytest.skip("no multi-DOF continuation in this version")
+    code, _, err = run(capsys, *argv)
+    assert code == 2 and needle in err and err.count("\n") == 1, err
+
+
+def test_steady_structure_json_is_named(capsys, tmp_path):
+    """``steady --model``: the exact steady state (shooting) of y25-2dof, its results
+    named by the model's names, the Floquet verdict, the period figure."""
+    if not _has_solver("steady"):
+        pytest.skip("no multi-DOF shooting in this version")
+    code, out, err = run(capsys, "steady", "--model", Y25_2DOF, "--freq", "6", "--amp", "1e-3", "--json", "-",
+                         "--plot", str(tmp_path / "s.png"))
+    assert code == 0, err
+    d = json.loads(out)
+    assert d["method"] == "shooting" and d["success"] is True and d["stable"] is True
+    assert set(d["structure"]["dofs"]) == {"carbody", "frame"}
+    assert d["structure"]["contacts"]["lenoir"]["topology"] == "stick-slip(2)"
+    assert d["model"]["name"] == "y25-2dof" and (tmp_path / "s.png").stat().st_size > 10_000
+    code, _, err = run(capsys, "steady", "--model", Y25_2DOF, "--freq", "6", "--amp", "1e-3", "--starts", "4")
+    assert code == 2 and "--starts" in err and err.count("\n") == 1
+
+
+def test_crosscheck_refuses_a_structure_branch_file(capsys, tmp_path):
+    import numpy as np
+
+    from hbfric.continuation import Branch, save_branch
+    from hbfric.continuation.branch import COLUMNS, rest_row
+    from hbfric.structure import y25_2dof
+
+    rows = [rest_row(6.0, 3, None)]
+    cols = {k: np.array([r[k] for r in rows], dtype=object if k == "topology" else None) for k in COLUMNS}
+    br = Branch("A", cols, (np.zeros(0),), ((),), np.zeros((1, 4), complex), (), "end of range", "",
+                {"model": y25_2dof().as_dict()})
+    save_branch(br, tmp_path / "b.csv")
+    code, _, err = run(capsys, "crosscheck", "--branch", str(tmp_path / "b.csv"))
+    assert code == 2 and "multi-DOF structure 'y25-2dof'" in err and err.count("\n") == 1, err
