@@ -11,7 +11,6 @@ References, all independent of the balance:
 - central differences of the residual for the analytic Jacobian.
 """
 
-import math
 
 import numpy as np
 import pytest
