@@ -386,12 +386,22 @@ class _Pieces:
 class _Linear:
     """The excitation's part: ``g_lin``, ``x_lin`` and their derivatives in the time domain."""
 
-    def __init__(self, structure: Structure, track: Track, rec: Receptance):
+    def __init__(self, structure: Structure, track: Track, rec: Receptance, modes: "_Modes | None" = None):
         fo = structure.forcing(track)
         self.fo = fo
+        self.rec = rec
         self.omegas = np.asarray(fo.omegas)
-        self.glin = np.array([rec.contact_linear(w, fo.P[k], fo.S[k]) for k, w in enumerate(self.omegas)])
-        self.xlin = np.array([rec.solve(w, fo.P[k]) for k, w in enumerate(self.omegas)])
+        if modes is not None:
+            # g_lin = W^T X diag(1/(i w - lambda)) Y P - S: the contact rows only, O(n) per
+            # component once Y P is formed (the DOF response is formed when asked for)
+            self.glin = np.array([modes.C @ ((modes.Y @ fo.P[k]) / (1j * w - modes.lam)) - fo.S[k]
+                                  for k, w in enumerate(self.omegas)])
+        else:
+            self.glin = np.array([rec.contact_linear(w, fo.P[k], fo.S[k]) for k, w in enumerate(self.omegas)])
+
+    @functools.cached_property
+    def xlin(self) -> np.ndarray:
+        return np.array([self.rec.solve(w, self.fo.P[k]) for k, w in enumerate(self.omegas)])
 
     def g(self, t, d=0):
         return Structure_signal(self.omegas, self.glin, t, d)
@@ -495,7 +505,7 @@ class _Balance:
         self.orders = _orders(track)
         self.rec = _receptance(structure)
         self.modes = _modes(structure)
-        self.lin = _Linear(structure, track, self.rec)
+        self.lin = _Linear(structure, track, self.rec, self.modes)
         self.layout = _Layout(structure, topologies, self.orders, self.omega, options.stick_modes)
         G0 = np.abs(np.diag(self.rec.static_contact))
         self.vref = self.omega * structure.static_friction * G0
