@@ -59,9 +59,9 @@ import numpy as np
 from ... import metrics
 from ...errors import SolverError, ValidationError
 from ...model import Track
-from ...solution import (ContactResponse, DofResponse, Event, EventKind, Method, PeriodicSolution, Phase, Status,
+from ...solution import (ContactResponse, DofResponse, Event, EventKind, Method, PeriodicSolution, Status,
                          StructureResponse, Topology, WheelResponse)
-from ...stability import STABILITY_MARGIN, Floquet, _sorted_eig
+from ...stability import STABILITY_MARGIN, Floquet
 from ...structure import Forcing, Structure
 from ...validation import check_fields
 from .monodromy import MonodromyBuilder
@@ -286,7 +286,6 @@ class _Map:
         prob.evaluations += 1
         run = prob.simulate(self.ts, self.span * prob.T, x, v, self.mode0)
         xe, ve, _ = run.final
-        n = prob.structure.n_dofs
         R = np.concatenate([self.sym * xe - x, self.sym * ve - v])
         if not jacobian:
             return R, None, run
@@ -362,10 +361,27 @@ def _fd_jacobian(fmap: _Map, x, v, R):
     return Phi
 
 
+def _eigs_by_modulus(J) -> np.ndarray:
+    """Eigenvalues of ``J`` by decreasing modulus (the order of :attr:`Floquet.multipliers`)."""
+    ev = np.linalg.eigvals(np.asarray(J, dtype=float)).astype(complex)
+    return ev[np.argsort(-np.abs(ev), kind="stable")]
+
+
+def _on_manifold(structure: Structure, mode) -> np.ndarray:
+    """The projector (2n x 2n) of a state perturbation onto the stick manifold of
+    ``mode``: ``dx' -> T T^T dx'`` (``T`` an orthonormal basis of ``w_j^T dx' = 0`` over
+    the stuck contacts). A stuck contact's relative velocity is not a state of the
+    motion (it is zero by the constraint), so the monodromy of an orbit whose section lies
+    in a stick is taken on the manifold: its collapsed directions get multiplier 0, as in
+    the 1-DOF analysis."""
+    B = _tangent_basis(structure, mode)
+    return B @ B.T
+
+
 def _floquet(prob: _Problem, run: _Run, ts: float, P: float, *, locked: bool, half=None) -> Floquet:
     """The Floquet analysis of the orbit traced by ``run`` over ``[ts, ts + P]``."""
-    Mx = prob.builder.product(run.segs, ts, ts + P)
-    ev = _sorted_eig(Mx) if np.all(np.isfinite(Mx)) else np.full(Mx.shape[0], np.nan + 0j)
+    Mx = prob.builder.product(run.segs, ts, ts + P) @ _on_manifold(prob.structure, _mode_at(run, ts))
+    ev = _eigs_by_modulus(Mx) if np.all(np.isfinite(Mx)) else np.full(Mx.shape[0], np.nan + 0j)
     mx = float(np.max(np.abs(ev))) if np.all(np.isfinite(ev)) else math.inf
     if locked:
         # each stuck value g_j* is neutral (multiplier 1, and 0 for its collapsed
@@ -399,7 +415,7 @@ def _solve_orbit(prob: _Problem, ts: float, x0, v0, mode0, k: int, sym: bool, U:
         return None, ""
     half = None
     if sym:
-        half = -prob.builder.product(run.segs, ts, ts + 0.5 * T)
+        half = -prob.builder.product(run.segs, ts, ts + 0.5 * T) @ _on_manifold(prob.structure, tuple(mode0))
     fl = _floquet(prob, run, ts, P, locked=False, half=half)
     return _Orbit(ts, x, v, tuple(mode0), k, max(fres, res), it, bool(sym), run, fl), ""
 
@@ -611,7 +627,10 @@ def _search(prob: _Problem, x0, v0, t0: float) -> PeriodicSolution:
             if total == n_run:
                 ks = [1] + [k for k in ks if k != 1]
             tries = ([(1, True)] if use_sym and 1 in ks else []) + [(k, False) for k in ks]
+            stable_k = set()
             for k, sym in tries:
+                if k in stable_k:
+                    continue  # the symmetric map found a stable period-T orbit, a fixed point of this map too
                 orb, why = _solve_orbit(prob, ts, xs, vs, ms, k, sym, U)
                 if orb is None:
                     last_failure = why or last_failure
@@ -625,6 +644,7 @@ def _search(prob: _Problem, x0, v0, t0: float) -> PeriodicSolution:
                     continue
                 if _reached(prob, run, orb):
                     return _result(prob, orb, _converged_message(orb, total), total)
+                stable_k.add(k)
                 if not any(_same_section(prob, orb, c) for c in candidates):
                     candidates.append(orb)
         t_cur = run.t_end
@@ -661,7 +681,7 @@ def _locked(prob: _Problem, run: _Run, total: int):
     stuck structure's periodic response there (Newton on its linear map when its free
     part has not yet settled)."""
     T = prob.T
-    ts = run.t_end - 0.5 * T
+    ts = run.t_end - T
     x, v, _ = run.state(ts)
     mode = tuple(0 for _ in prob.structure.contacts)
     fmap = _Map(prob, ts, mode, 1.0, 1.0, _response_scale(prob, run, run.t_end - T, run.t_end))
