@@ -11,6 +11,7 @@ from hbfric import Track, ValidationError, preset
 from hbfric.crosscheck import stick_slip_map
 from hbfric.crosscheck.structure import check_structure_point, structure_map
 from hbfric.structure import structure_preset, y25_2dof
+from hbfric.timedomain import steady_state
 from tests.harmonic_balance.mdof.systems import decoupled_copies
 
 
@@ -31,15 +32,20 @@ def test_general_path_map_has_the_one_mass_regimes():
 
 
 def test_each_contact_has_its_own_regime():
-    """Two decoupled seed copies, one with ten times the friction: at the same track
-    the stiff one stays locked while the other sticks and slips."""
+    """Two decoupled seed copies, one with ten times the friction: each contact's regime
+    and stick fraction are those of its own one-mass model (the 1-DOF exact steady
+    state), here stick-slip beside locked."""
     a = preset("y25-empty")
-    s = decoupled_copies(a, a.with_(N=10 * a.N))
-    track = Track.harmonic(a.amplitude_for_ratio(2.0, 6.0), 6.0)
-    sm = structure_map(s, [6.0], [s.amplitude_ratio(track.primary.amp_m, 6.0)], methods=("events",))
-    names = s.contact_names
-    assert sm.rows[0][f"regime[{names[0]}]"] == "stick-slip"
-    assert sm.rows[0][f"regime[{names[1]}]"] == "locked"
+    b = a.with_(N=10 * a.N)
+    s = decoupled_copies(a, b)
+    track = Track.harmonic(a.amplitude_for_ratio(1.2, 6.0), 6.0)
+    sm = structure_map(s, [6.0], [1.2], methods=("events",))
+    for name, osc, want in zip(s.contact_names, (a, b), ("stick-slip", "locked")):
+        ss = steady_state(osc, track)
+        label = "locked" if ss.locked else ("slip" if ss.topology.n_stick == 0 else "stick-slip")
+        assert label == want
+        assert sm.rows[0][f"regime[{name}]"] == label
+        assert sm.rows[0][f"stick_fraction[{name}]"] == pytest.approx(ss.stick_fraction, abs=1e-9)
 
 
 def test_event_balance_is_valid_in_slip_on_the_two_mass_model():

@@ -253,3 +253,22 @@ def test_chain_pure_slip_against_shooting():
     for a, b in zip(sol.response.contacts, ss.response.contacts):
         pa, pb = np.sort([e.phase for e in a.events]), np.sort([e.phase for e in b.events])
         assert np.max(np.abs(pa - pb)) < 1e-9
+
+
+@pytest.mark.parametrize("A, freq_hz", [(1.5, 6.0), (20.0, 6.0)])
+def test_metrics_equal_the_exact_steady_states(A, freq_hz):
+    """rms and peaks of every DOF's absolute acceleration and displacement and of the
+    wheel's dQ against the exact steady state (shooting) at a stick-slip and a
+    pure-slip point. Both reduce their exact signals through hbfric.metrics; measured
+    agreement 5e-12 (the shooting's own tolerance, 1e-11 of the response); asserted 1e-9."""
+    s = presets.y25_2dof()
+    track = Track.harmonic(s.amplitude_for_ratio(A, freq_hz), freq_hz)
+    ex, hb = steady_state_structure(s, track), E.solve_structure_hb(s, track)
+    assert ex.success and hb.success
+    for name in s.dofs:
+        a, b = hb.response.dof(name), ex.response.dof(name)
+        for key in ("rms_acc", "peak_acc", "peak_x"):
+            assert getattr(a, key) == pytest.approx(getattr(b, key), rel=1e-9), (name, key)
+    wa, wb = hb.response.wheels[0], ex.response.wheels[0]
+    assert wa.rms_dq == pytest.approx(wb.rms_dq, rel=1e-9)
+    assert wa.peak_dq == pytest.approx(wb.peak_dq, rel=1e-9)

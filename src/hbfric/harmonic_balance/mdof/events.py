@@ -87,11 +87,11 @@ from __future__ import annotations
 import functools
 import math
 import time
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 
 import numpy as np
 
-from ... import stability
+from ... import metrics, stability
 from ...errors import SolverError, ValidationError
 from ...model import Track
 from ...solution import (TWO_PI, ContactResponse, DofResponse, Event, EventKind, Method, PeriodicSolution, Phase,
@@ -824,10 +824,13 @@ def guess_from_steady_state(solution, options=None):
     return guess_from_trajectory(solution.model, solution.track, _PeriodicOrbit(d), d.t_section, options)
 
 
-def _time_domain_guess(structure, track, opts):
+def _exact_steady_state(structure, track):
     from ...timedomain.mdof.shooting import steady_state_structure
 
-    ss = steady_state_structure(structure, track)
+    return steady_state_structure(structure, track)
+
+
+def _time_domain_guess(ss, opts):
     if not ss.success:
         raise SolverError("no_convergence", f"the exact time-domain steady state that gives the event balance its "
                           f"topologies and guess did not converge: {ss.message}", reached=ss)
@@ -1030,11 +1033,32 @@ def _response(detail: EventsDetail, H: int):
                      - (wl.k_track + iw * wl.c_track) * Yn[:, l] + F @ np.asarray(wl.friction)))
     T = TWO_PI / w
     ev = detail.samples
-    dq_t = _wheel_forces(st, fo, ev["t"], ev["x"], ev["v"], ev["f"])
+    # rms and peaks as the exact steady state's (hbfric.metrics: Gauss-Legendre on the
+    # smooth pieces between the events, peaks refined on every piece, its ends included)
+    breaks = np.unique(np.mod(detail.z[_event_indices(bal.layout)] / w, T))
+    w_content = max([2.0 * math.pi * float(np.max(st.natural_frequencies_hz))] + [float(x) for x in fo.omegas])
+    tq, wq = metrics.quadrature_grid(breaks, 0.0, T, w_content)
+    qd = detail.evaluate(tq)
+    dq_q = _wheel_forces(st, fo, tq, qd["x"], qd["v"], qd["f"])
+    m = st.n_contacts
+
+    def signals(t):
+        e = detail.evaluate(t)
+        return np.vstack([e["x"].T, e["a"].T, e["g"].T, _wheel_forces(st, fo, t, e["x"], e["v"], e["f"]).T])
+
+    pk, _ = metrics.peaks_abs(signals, breaks, 0.0, T, w_content)
+    nd = st.n_dofs
+    pk_x, pk_a, pk_g, pk_q = pk[:nd], pk[nd:2 * nd], pk[2 * nd:2 * nd + m], pk[2 * nd + m:]
+
+    def peak(key, i):
+        return float({"x": pk_x, "a": pk_a, "g": pk_g}[key][i])
+
+    def rms(values):
+        return metrics.rms(values, wq, T)
+
     pm = 1
     dofs = tuple(DofResponse(name, Xn[:, i], accn[:, i], float(abs(Xn[pm, i])) if H >= pm else math.nan,
-                             float(np.max(np.abs(ev["x"][:, i]))), float(np.sqrt(np.mean(ev["a"][:, i] ** 2))),
-                             float(np.max(np.abs(ev["a"][:, i])))) for i, name in enumerate(st.dofs))
+                             peak("x", i), rms(qd["a"][:, i]), peak("a", i)) for i, name in enumerate(st.dofs))
     contacts = []
     for j, c in enumerate(st.contacts):
         iv = _intervals(detail, j)
@@ -1049,13 +1073,20 @@ def _response(detail: EventsDetail, H: int):
                 sticks.append((a, a + float(detail.z[s.index + 1] - detail.z[s.index])))
         frac = sum(b - a for a, b, p in iv if p == 0) / T
         contacts.append(ContactResponse(c.name, detail.topologies[j], tuple(events), np.array(sticks).reshape(-1, 2),
-                                        float(frac), gn[:, j], F[:, j], float(np.max(np.abs(ev["g"][:, j])))))
+                                        float(frac), gn[:, j], F[:, j], peak("g", j)))
     wheels = []
     for l, wl in enumerate(st.wheels):
-        pk = float(np.max(np.abs(dq_t[:, l])))
-        wheels.append(WheelResponse(wl.name, dqn[:, l], float(np.sqrt(np.mean(dq_t[:, l] ** 2))), pk,
-                                    pk / wl.static_load_N))
+        wheels.append(WheelResponse(wl.name, dqn[:, l], rms(dq_q[:, l]), float(pk_q[l]),
+                                    float(pk_q[l]) / wl.static_load_N))
     return StructureResponse(dofs, tuple(contacts), tuple(wheels)), ev
+
+
+def _event_indices(layout) -> np.ndarray:
+    """Indices of the unknowns that are event phases (rad), every contact."""
+    idx = []
+    for slot in layout.slots:
+        idx += [slot.index, slot.index + 1] if slot.kind is EventKind.STICK else [slot.index]
+    return np.asarray(idx, dtype=int)
 
 
 def _segments(detail: EventsDetail):
@@ -1130,7 +1161,18 @@ def solve_structure_hb(structure: Structure, track: Track, options: StructureEve
     if (topologies is None) != (guess is None):
         raise ValidationError("guess", None, "topologies and guess go together")
     if topologies is None:
-        topologies, guess = _time_domain_guess(structure, track, opts)
+        ss = _exact_steady_state(structure, track)
+        if ss.success and ss.response is not None and all(c.topology.locked for c in ss.response.contacts):
+            # no contact slips: no event to balance; the locked state is the periodic
+            # response of the stuck structure, linear and in closed form
+            return replace(ss, method=Method.EVENTS, message="locked: every contact is held over the whole "
+                           "period (the periodic response of the stuck structure, in closed form)")
+        if ss.success and ss.response is not None and any(c.topology.locked for c in ss.response.contacts):
+            held = [c.name for c in ss.response.contacts if c.topology.locked]
+            raise SolverError("unsupported", f"contact(s) {', '.join(held)} held over the whole period while "
+                              f"others slip: the event balance of a structure needs events on every contact "
+                              f"(use the DLFT, or the exact steady state)", reached=ss)
+        topologies, guess = _time_domain_guess(ss, opts)
     topologies = tuple(topologies)
     if len(topologies) != structure.n_contacts:
         raise ValidationError("topologies", len(topologies), f"must hold one Topology per contact "

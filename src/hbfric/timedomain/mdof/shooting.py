@@ -378,20 +378,49 @@ def _on_manifold(structure: Structure, mode) -> np.ndarray:
     return B @ B.T
 
 
+def _held_contacts(run: _Run, ts: float, P: float) -> int:
+    """The number of contacts stuck over the whole of ``[ts, ts + P]``."""
+    held = None
+    for seg in run.segs:
+        if seg.t1 > ts and seg.t0 < ts + P:
+            stuck = np.array([p == 0 for p in seg.mode])
+            held = stuck if held is None else held & stuck
+    return 0 if held is None else int(np.sum(held))
+
+
 def _floquet(prob: _Problem, run: _Run, ts: float, P: float, *, locked: bool, half=None) -> Floquet:
-    """The Floquet analysis of the orbit traced by ``run`` over ``[ts, ts + P]``."""
+    """The Floquet analysis of the orbit traced by ``run`` over ``[ts, ts + P]``.
+
+    A contact stuck over the whole period contributes a neutral multiplier 1 (its stuck
+    value ``g_j*`` is free: any nearby one is held as well) and 0 for its collapsed
+    velocity; the orbit is then reported ``neutral`` and its stability is that of the
+    other multipliers (the locked state, every contact held, as the 1-DOF's)."""
     Mx = prob.builder.product(run.segs, ts, ts + P) @ _on_manifold(prob.structure, _mode_at(run, ts))
     ev = _eigs_by_modulus(Mx) if np.all(np.isfinite(Mx)) else np.full(Mx.shape[0], np.nan + 0j)
     mx = float(np.max(np.abs(ev))) if np.all(np.isfinite(ev)) else math.inf
-    if locked:
-        # each stuck value g_j* is neutral (multiplier 1, and 0 for its collapsed
-        # velocity); the rest is the stuck structure's own decay
-        n_stuck = prob.structure.n_contacts
-        rest = ev[np.argsort(np.abs(ev - 1.0), kind="stable")[n_stuck:]]
-        rest = rest[np.abs(rest) > 0] if rest.size else rest
+    n_held = prob.structure.n_contacts if locked else _held_contacts(run, ts, P)
+    if n_held and np.all(np.isfinite(ev)):
+        rest = _decaying(ev, n_held)
         stable = bool(np.all(np.abs(rest) < 1.0 - STABILITY_MARGIN))
-        return Floquet(ev, Mx, P, mx, stable, True, None)
+        return Floquet(ev, Mx, P, mx, stable, True, None if locked else half)
     return Floquet(ev, Mx, P, mx, bool(mx < 1.0 - STABILITY_MARGIN), False, half)
+
+
+def _decaying(ev: np.ndarray, n_held: int) -> np.ndarray:
+    """The multipliers without the ``n_held`` neutral ones (closest to 1) and the zeros."""
+    rest = ev[np.argsort(np.abs(ev - 1.0), kind="stable")[n_held:]]
+    return rest[np.abs(rest) > 0] if rest.size else rest
+
+
+def _decay_rate(fl: Floquet, structure: Structure) -> float:
+    """The largest modulus of the multipliers that decay: all of them, or without the
+    neutral ones of the contacts held over the whole period."""
+    if not fl.neutral:
+        return float(fl.max_abs)
+    ev = np.asarray(fl.multipliers)
+    n_held = int(np.sum(np.abs(ev - 1.0) <= 1e-8))
+    rest = _decaying(ev, n_held)
+    return float(np.max(np.abs(rest))) if rest.size else 0.0
 
 
 def _solve_orbit(prob: _Problem, ts: float, x0, v0, mode0, k: int, sym: bool, U: float):
@@ -508,7 +537,7 @@ def _reached(prob: _Problem, run: _Run, orb: _Orbit, d=None) -> bool:
     tol = prob.opts.reach_tol
     if d[0] <= 1e-9 or (d[0] <= tol and d[0] <= 0.5 * d[-1]):
         return True
-    lam = float(orb.floquet.max_abs)
+    lam = _decay_rate(orb.floquet, prob.structure)
     if J < 4 or not (0.0 < lam < 1.0) or not d[0] <= 10 * tol or not d[-1] > 0:
         return False
     rate = (d[0] / d[-1]) ** (1.0 / J)
