@@ -7,8 +7,13 @@ The system (SI units; ``x`` in R^n the generalized coordinates, ``m`` contacts):
     p(t) = sum_i b_i (k_i eta(t - d_i) + c_i eta'(t - d_i))   track inputs (springs, dampers)
            - M r eta''(t)                                     inertial form (relative coordinates)
     g_j  = w_j^T x - e_j eta(t - d_j)                          slip coordinate of contact j (m)
-    slip  (g_j' != 0):  f_j = mu_k_j N_j sign(g_j')
-    stick (g_j' == 0):  f_j is the constraint force, valid while |f_j| <= mu_s_j N_j
+    slip  (g_j' != 0):  f_j = mu_k_j N_j(t) sign(g_j')
+    stick (g_j' == 0):  f_j is the constraint force, valid while |f_j| <= mu_s_j N_j(t)
+    N_j(t) = N_j + n_j^T x + nu_j eta(t - dN_j)              normal force (N), >= 0
+
+The normal force is constant (``n_j = 0``, ``nu_j = 0``) unless a contact carries a
+load-proportional law (:func:`lenoir_normal_force`: a Lenoir link of angle ``alpha``
+presses the friction faces with ``tan(alpha)`` times the load of the suspension spring).
 
 The input springs ``k_i b_i b_i^T`` and dampers ``c_i b_i b_i^T`` are part of the
 assembled matrices :attr:`Structure.stiffness` and :attr:`Structure.damping`; the
@@ -39,7 +44,7 @@ import numpy as np
 from ..errors import ValidationError
 from ..model import G_STANDARD, Oscillator, Track, finite_real
 
-__all__ = ["Contact", "TrackInput", "WheelLoad", "Structure", "Forcing"]
+__all__ = ["Contact", "TrackInput", "WheelLoad", "Structure", "Forcing", "lenoir_normal_force"]
 
 
 def _name(where: str, value) -> str:
@@ -110,6 +115,17 @@ class Contact:
         between parts of the structure or against the ground).
     delay_s : float, optional
         Delay of its track input (s), >= 0.
+    normal_gain : sequence of float, length n, optional
+        ``n``: the normal force's dependence on the DOFs (N/m), ``N(t) = N + n^T x +
+        nu eta(t - normal_delay_s)``; empty (the default) is ``n = 0``.
+    normal_track_gain : float, optional
+        ``nu`` (N/m): its dependence on the track input.
+    normal_delay_s : float, optional
+        Delay of that track input (s), >= 0.
+
+    The law must keep ``N(t) >= 0``: the solvers stop with a
+    :class:`~hbfric.errors.SolverError` naming the contact and the time where it would
+    become negative (the contact lifts off; the model no longer applies).
     """
 
     name: str
@@ -119,6 +135,9 @@ class Contact:
     N: float
     track_gain: float = 0.0
     delay_s: float = 0.0
+    normal_gain: tuple = ()
+    normal_track_gain: float = 0.0
+    normal_delay_s: float = 0.0
 
     def __post_init__(self):
         set_ = object.__setattr__
@@ -133,6 +152,15 @@ class Contact:
             raise ValidationError(f"{where} mu_s", self.mu_s, f"must be >= mu_k = {self.mu_k!r}")
         set_(self, "track_gain", finite_real(f"{where} track_gain", self.track_gain))
         set_(self, "delay_s", _nonneg(f"{where} delay_s", self.delay_s))
+        gain = _vector(f"{where} normal_gain", self.normal_gain, None) if len(self.normal_gain) else ()
+        set_(self, "normal_gain", gain if any(gain) else ())
+        set_(self, "normal_track_gain", finite_real(f"{where} normal_track_gain", self.normal_track_gain))
+        set_(self, "normal_delay_s", _nonneg(f"{where} normal_delay_s", self.normal_delay_s))
+
+    @property
+    def state_dependent_normal_force(self) -> bool:
+        """Whether ``N(t)`` varies (``n != 0`` or ``nu != 0``)."""
+        return bool(self.normal_gain) or self.normal_track_gain != 0.0
 
     @property
     def static_friction(self) -> float:
@@ -277,6 +305,10 @@ class Structure:
         for c in self.contacts:
             if len(c.w) != n:
                 raise ValidationError(f"contact {c.name!r} w", list(c.w), f"must have {n} entries (one per DOF)")
+        for c in self.contacts:
+            if c.normal_gain and len(c.normal_gain) != n:
+                raise ValidationError(f"contact {c.name!r} normal_gain", list(c.normal_gain),
+                                      f"must have {n} entries (one per DOF)")
         for it in self.inputs:
             if len(it.b) != n:
                 raise ValidationError(f"input {it.name!r} b", list(it.b), f"must have {n} entries (one per DOF)")
@@ -372,6 +404,27 @@ class Structure:
         return np.array([c.N for c in self.contacts])
 
     @property
+    def state_dependent_normal_force(self) -> bool:
+        """Whether any contact's normal force varies with the state or the track
+        (``n_j != 0`` or ``nu_j != 0``); the harmonic balances refuse such models."""
+        return any(c.state_dependent_normal_force for c in self.contacts)
+
+    @functools.cached_property
+    def normal_gains(self) -> np.ndarray:
+        """``[n_1 ... n_m]`` as columns, shape (n, m) (N/m; zeros for constant ``N``)."""
+        G = np.zeros((self.n_dofs, self.n_contacts))
+        for j, c in enumerate(self.contacts):
+            if c.normal_gain:
+                G[:, j] = c.normal_gain
+        G.setflags(write=False)
+        return G
+
+    @property
+    def normal_track_gains(self) -> np.ndarray:
+        """``nu_j`` (N/m)."""
+        return np.array([c.normal_track_gain for c in self.contacts])
+
+    @property
     def static_friction(self) -> np.ndarray:
         """``mu_s_j N_j`` (N)."""
         return np.array([c.static_friction for c in self.contacts])
@@ -465,6 +518,54 @@ class Structure:
             "reference_mass": self.reference_mass,
             "primary_dof": self.primary_dof,
         }
+
+
+def lenoir_normal_force(structure: Structure, contact: int, alpha_rad: float, spring_x, *,
+                        static_load_N: float | None = None, spring_track: float = 0.0,
+                        spring_delay_s: float = 0.0, dynamic: bool = True) -> Structure:
+    """``structure`` with contact ``contact`` pressed by a Lenoir link of angle ``alpha``::
+
+        N(t) = tan(alpha) (Q_s + F_spring(t)),   F_spring = k_x^T x + k_e eta(t - d)
+
+    (``Q_s`` the static load the suspension carries, N; ``F_spring`` the dynamic force of
+    the suspension spring, positive when it adds to the load). With ``dynamic=False`` the
+    dynamic part is left out and ``N = tan(alpha) Q_s`` is constant (the seed's
+    ``N = M g tan(alpha)``).
+
+    Parameters
+    ----------
+    contact : int
+        Index of the contact.
+    alpha_rad : float
+        Link angle (rad), ``0 < alpha < pi/2``.
+    spring_x : sequence of float (n,)
+        ``k_x`` (N/m): the spring force's dependence on the DOFs.
+    static_load_N : float, optional
+        ``Q_s`` (N); default the value that keeps the contact's present ``N``,
+        ``N / tan(alpha)``.
+    spring_track, spring_delay_s : float, optional
+        ``k_e`` (N/m) and ``d`` (s): a spring to the track.
+    """
+    import dataclasses
+
+    if isinstance(contact, bool) or not isinstance(contact, int) or not 0 <= contact < structure.n_contacts:
+        raise ValidationError("contact", contact, f"must be a contact index in 0..{structure.n_contacts - 1}")
+    alpha = finite_real("alpha_rad", alpha_rad)
+    if not 0.0 < alpha < 0.5 * math.pi:
+        raise ValidationError("alpha_rad", alpha, "must be in (0, pi/2)")
+    ta = math.tan(alpha)
+    c = structure.contacts[contact]
+    Qs = c.N / ta if static_load_N is None else _pos("static_load_N", static_load_N)
+    kx = _vector("spring_x", spring_x, structure.n_dofs)
+    ke = finite_real("spring_track", spring_track)
+    new = dataclasses.replace(
+        c, N=ta * Qs,
+        normal_gain=tuple(ta * v for v in kx) if dynamic else (),
+        normal_track_gain=ta * ke if dynamic else 0.0,
+        normal_delay_s=_nonneg("spring_delay_s", spring_delay_s))
+    contacts = list(structure.contacts)
+    contacts[contact] = new
+    return dataclasses.replace(structure, contacts=tuple(contacts))
 
 
 @dataclass(frozen=True)

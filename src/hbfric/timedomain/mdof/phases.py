@@ -390,6 +390,14 @@ class ContactEvent:
 # ----------------------------------------------------------------------------------
 # the LTI system of one mode
 # ----------------------------------------------------------------------------------
+def _normal_input(structure: Structure, forcing: Forcing) -> np.ndarray:
+    """``nu_j E_k e^{-i w_k dN_j}`` (K, m): the track part of the normal forces."""
+    nu = structure.normal_track_gains
+    dN = np.array([c.normal_delay_s for c in structure.contacts])
+    om = np.asarray(forcing.omegas, dtype=float)
+    return np.asarray(forcing.E)[:, None] * nu[None, :] * np.exp(-1j * np.outer(om, dN))
+
+
 def _mode_of(structure: Structure, mode) -> tuple:
     try:
         mode = tuple(Phase(int(p)) for p in mode)
@@ -458,6 +466,20 @@ class PhaseSystem:
         self.slipping = tuple(j for j, p in enumerate(mode) if p != Phase.STICK)
         S = list(self.stuck)
         self.f_slip = np.array([float(int(p)) * c.kinetic_friction for p, c in zip(mode, structure.contacts)])
+        om = np.asarray(forcing.omegas, dtype=float)
+        #: the normal forces vary (load-proportional law): N(t) = N + n^T x + nu eta(t - dN)
+        self.varying_normal = structure.state_dependent_normal_force
+        self._NE = _normal_input(structure, forcing) if om.size else np.zeros((0, m), complex)
+        if self.varying_normal:
+            # slip force sigma mu_k (N + n^T x + nu eta): its x part joins the stiffness
+            # (non-symmetric), its track part the load
+            Ng = np.asarray(structure.normal_gains)
+            sm = np.array([float(int(p)) * c.mu_k for p, c in zip(mode, structure.contacts)])
+            K = K + (W * sm) @ Ng.T
+        P_mode = np.asarray(forcing.P) if om.size else np.zeros((0, n), complex)
+        if self.varying_normal and om.size:
+            P_mode = P_mode - self._NE @ (W * sm).T
+        self._P = P_mode
         WS = W[:, S]
         if S:
             sv = np.linalg.svd(WS, compute_uv=False)
@@ -478,11 +500,10 @@ class PhaseSystem:
         self.WS = WS
         r = T.shape[1]
         self.r = r
-        om = np.asarray(forcing.omegas, dtype=float)
         self.omegas = om
         nk = om.size
         SS = np.asarray(forcing.S)[:, S] if nk else np.zeros((0, len(S)), complex)
-        P = np.asarray(forcing.P) if nk else np.zeros((0, n), complex)
+        P = P_mode
         self._M, self._C, self._K, self._W = M, C, K, W
         # the exponents mu of the forcing: i w_k, then the constant
         mu = np.concatenate([1j * om, [0.0j]])
@@ -498,7 +519,11 @@ class PhaseSystem:
         if r:
             Mr, Cr, Kr = T.T @ M @ T, T.T @ C @ T, T.T @ K @ T
             Mri = np.linalg.inv(Mr)
-            ws = math.sqrt(max(float(np.max(np.linalg.eigvals(Mri @ Kr).real)), 1e-300))
+            evk = np.linalg.eigvals(Mri @ Kr)
+            top = float(np.max(evk.real))
+            if not top > 0.0:  # a slip stiffness that is not positive (load-proportional friction)
+                top = float(np.max(np.abs(evk)))
+            ws = math.sqrt(max(top, 1e-300))
             self.ws = ws
             A = np.block([[np.zeros((r, r)), ws * np.eye(r)], [-(Mri @ Kr) / ws, -(Mri @ Cr)]])
             lam, V = np.linalg.eig(A)
@@ -689,7 +714,28 @@ class PhaseSystem:
         """``p(t)`` (N) at one time, shape ``(n,)``."""
         if not self.omegas.size:
             return np.zeros(self.n)
-        return (np.exp(1j * self.omegas * float(t)) @ self.forcing.P).real
+        return (np.exp(1j * self.omegas * float(t)) @ self._P).real
+
+    def normal_force_of(self, t: float, x, v=None, derivative: int = 0) -> np.ndarray:
+        """``N_j(t) = N_j + n_j^T x + nu_j eta(t - dN_j)`` of every contact at a state (N);
+        ``derivative=1``: ``N_j' = n_j^T v + nu_j eta'(t - dN_j)`` (N/s)."""
+        st = self.structure
+        Ng = np.asarray(st.normal_gains)
+        if derivative == 0:
+            out = st.normal_force + Ng.T @ np.asarray(x, dtype=float)
+        else:
+            out = Ng.T @ np.asarray(v, dtype=float)
+        if self.omegas.size:
+            e = np.exp(1j * self.omegas * float(t)) * (1j * self.omegas) ** derivative
+            out = out + (e @ self._NE).real
+        return out
+
+    def limits_of(self, t: float, x) -> np.ndarray:
+        """The static limits of the stick decisions at a state, ``mu_s_j N_j(t) (1 + 8
+        eps)`` (N) (:attr:`limits` when the normal forces are constant)."""
+        if not self.varying_normal:
+            return self.limits
+        return self.structure.mu_s * self.normal_force_of(t, x) * (1.0 + 8.0 * _EPS)
 
     def acceleration_of(self, t: float, x, v) -> np.ndarray:
         """``x''`` of this mode at a state ``(x, v)`` consistent with the stuck contacts
@@ -760,6 +806,30 @@ class PhaseFlow:
         return self._g
 
     @property
+    def normal(self) -> Series:
+        """Normal forces ``N_j(t) = N_j + n_j^T x + nu_j eta(t - dN_j)`` of every contact (N)."""
+        if getattr(self, "_N", None) is None:
+            ps = self.system
+            st = ps.structure
+            Ng = np.asarray(st.normal_gains)
+            A = self.x.A @ Ng
+            ne, nk = ps._ne, ps.omegas.size
+            if nk:
+                ph = np.exp(1j * ps.omegas * self.t0)
+                A[ne:ne + nk] += ps._NE * ph[:, None]
+            A[ne + nk] += st.normal_force
+            self._N = Series(ps._s, A, ps._sec_lam, ps._sec_dl, self.x.B @ Ng, ps._decay)
+        return self._N
+
+    def _limit_margin(self, q: int, j: int, sigma: int) -> Series:
+        """``mu_s_j N_j(t) (1 + 8 eps) - sigma f_j(t)`` of stuck contact ``j`` (the ``q``-th
+        stuck one) as a series: the breakaway function with a varying normal force."""
+        fs, Ns = self.f_stuck, self.normal
+        c = self.system.structure.contacts[j].mu_s * (1.0 + 8.0 * _EPS)
+        return Series(fs.s, c * Ns.A[:, j:j + 1] - sigma * fs.A[:, q:q + 1], fs.lam, fs.dl,
+                      c * Ns.B[:, j:j + 1] - sigma * fs.B[:, q:q + 1], fs._decay)
+
+    @property
     def f_stuck(self) -> Series:
         """Constraint forces of the stuck contacts, ``R^T (p - W_L f_L - M x'' - C x' - K x)``
         (N, one component per stuck contact in the order of ``system.stuck``)."""
@@ -797,7 +867,11 @@ class PhaseFlow:
         ps = self.system
         t_arr = np.asarray(t, dtype=float)
         out = np.zeros(t_arr.shape + (ps.structure.n_contacts,))
-        if derivative == 0:
+        if ps.varying_normal and ps.slipping:
+            sl = list(ps.slipping)
+            sm = np.array([int(ps.mode[j]) * ps.structure.contacts[j].mu_k for j in sl])
+            out[..., sl] = self._eval(self.normal, t, derivative)[..., sl] * sm
+        elif derivative == 0:
             out[..., list(ps.slipping)] = ps.f_slip[list(ps.slipping)]
         if ps.stuck:
             out[..., list(ps.stuck)] = self._eval(self.f_stuck, t, derivative)
@@ -852,8 +926,19 @@ class PhaseFlow:
                 # the side the force is on first (its limit is the one it can reach soonest)
                 first = 1 if fj.scalar(0.0, 0) >= 0.0 else -1
                 for sg in (first, -first):
-                    out.append((j, True, _Breakaway(fj, float(lim[j]), sg)))
+                    if ps.structure.contacts[j].state_dependent_normal_force:
+                        # mu_s N(t) - sg f(t) as one series, reaching 0 from above
+                        out.append((j, True, _Breakaway(self._limit_margin(q, j, sg), 0.0, -1)))
+                    else:
+                        out.append((j, True, _Breakaway(fj, float(lim[j]), sg)))
         return out
+
+    def liftoff_functions(self) -> list:
+        """``[(contact index, EventFunction)]``: ``q = N_j(t)`` of every contact whose
+        normal force varies (a zero: the contact lifts off and the model ends)."""
+        ps = self.system
+        return [(j, _Breakaway(self.normal.component(j), 0.0, -1))
+                for j, c in enumerate(ps.structure.contacts) if c.state_dependent_normal_force]
 
     def next_event(self, t_end: float, cells_per_period: int = 12, chunk_cells: int = 16,
                    started_at_boundary: tuple = ()) -> ContactEvent | None:
@@ -885,9 +970,27 @@ class PhaseFlow:
             tau = first_zero(ev, h, tau_max if best is None else best[0], at0, chunk_cells)
             if tau is not None and (best is None or tau < best[0]):
                 best = (tau, j, stuck)
+        for j, ev in self.liftoff_functions():
+            if ev.q_scalar(0.0) < 0.0:
+                self._lift_off(j, self.t0)
+            w_eff = min(w_max, max(1e-3 * w_max, ev.frequency_scale(tau_max)))
+            h = 2.0 * math.pi / w_eff / cells_per_period
+            tau = first_zero(ev, h, tau_max if best is None else best[0], False, chunk_cells)
+            if tau is not None and (best is None or tau <= best[0]):
+                self._lift_off(j, self.t0 + tau)
         if best is None:
             return None
         return ContactEvent(self.t0 + best[0], best[1], best[2])
+
+    def _lift_off(self, j: int, t: float):
+        c = self.system.structure.contacts[j]
+        raise SolverError(
+            "lift_off",
+            f"the normal force of contact {c.name!r} reaches 0 at t = {t:.10g} s (N(t) = N + n^T x + "
+            f"nu eta(t - dN) would become negative: the contact lifts off and the friction model no longer "
+            f"applies)",
+            reached={"t": t, "contact": c.name},
+        )
 
 
 # ----------------------------------------------------------------------------------

@@ -277,6 +277,8 @@ def _consistent(ps, t: float, x, v, released, limits: np.ndarray, h: float) -> b
     on the mode's closed form (its derivatives at ``t``)."""
     flow = None
     fS = ps.constraint_force_of(t, x, v)
+    if ps.varying_normal:
+        limits = ps.limits_of(t, x)
     for q, j in enumerate(ps.stuck):
         a = abs(fS[q])
         if a < limits[j]:
@@ -284,7 +286,12 @@ def _consistent(ps, t: float, x, v, released, limits: np.ndarray, h: float) -> b
         if a > limits[j]:
             return False
         flow = flow or ps.start(t, x, v)
-        if fS[q] * flow.f_stuck.scalar(0.0, 1, q) >= 0.0:  # at the limit and not decreasing
+        if ps.structure.contacts[j].state_dependent_normal_force:
+            # at the limit and the margin mu_s N - |f| not growing
+            sg = 1 if fS[q] >= 0.0 else -1
+            if flow._limit_margin(q, j, sg).scalar(0.0, 1) <= 0.0:
+                return False
+        elif fS[q] * flow.f_stuck.scalar(0.0, 1, q) >= 0.0:  # at the limit and not decreasing
             return False
     if not released:
         return True
@@ -428,7 +435,7 @@ def initial_mode(structure: Structure, forcing: Forcing, t0: float, x0, v0,
 def _permanent(flow: PhaseFlow, limits: np.ndarray) -> bool:
     """Every contact stuck and ``sup |f_j| < L_j`` over all later times (a bound)."""
     ps = flow.system
-    if ps.slipping:
+    if ps.slipping or ps.varying_normal:
         return False
     fs = flow.f_stuck
     if fs.B.shape[0] or np.any(fs.s.real > 0.0):
@@ -548,7 +555,11 @@ def simulate_structure(structure: Structure, track: Track, t_end: float, *, t0: 
             # touched (|f_j| decreasing again: f f' < 0)
             q = flow.system.stuck.index(ev.contact)
             fj = flow.f_stuck.scalar(te - flow.t0, 0, q)
-            if fj * flow.f_stuck.scalar(te - flow.t0, 1, q) >= 0.0:
+            if structure.contacts[ev.contact].state_dependent_normal_force:
+                sg = 1 if fj >= 0.0 else -1
+                if flow._limit_margin(q, ev.contact, sg).scalar(te - flow.t0, 1) <= 0.0:
+                    release = (ev.contact,)
+            elif fj * flow.f_stuck.scalar(te - flow.t0, 1, q) >= 0.0:
                 release = (ev.contact,)
         new_mode, flow, v = resolve_mode(structure, forcing, te, x, v, mode, zero, opts, release)
         changed = [j for j in range(len(mode)) if new_mode[j] != mode[j]]

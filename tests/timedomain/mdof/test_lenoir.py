@@ -1,0 +1,120 @@
+"""Load-proportional (Lenoir) normal force in the exact multi-DOF time domain."""
+
+from __future__ import annotations
+
+import cmath
+import math
+
+import numpy as np
+import pytest
+
+from hbfric.errors import SolverError, ValidationError
+from hbfric.model import Harmonic, Track, preset
+from hbfric.solution import Phase
+from hbfric.structure import Structure
+from hbfric.structure.system import lenoir_normal_force
+from hbfric.timedomain.mdof.phases import forcing_of, phase_system
+from hbfric.timedomain.mdof.switching import simulate_structure
+
+ALPHA = math.radians(21.0 + 43.0 / 60.0)
+
+
+def seed_lenoir(dynamic: bool = True) -> Structure:
+    """The seed with ``N(t) = tan(alpha) (Q_s + k u)``, ``Q_s = N / tan(alpha)``."""
+    osc = preset("y25-empty")
+    return lenoir_normal_force(Structure.from_oscillator(osc), 0, ALPHA, (osc.k,), dynamic=dynamic)
+
+
+def test_model_law_and_validation():
+    st = seed_lenoir()
+    c = st.contacts[0]
+    osc = preset("y25-empty")
+    assert st.state_dependent_normal_force
+    assert c.N == pytest.approx(osc.N, rel=1e-15)
+    assert c.normal_gain == pytest.approx((math.tan(ALPHA) * osc.k,), rel=1e-15)
+    assert not seed_lenoir(dynamic=False).state_dependent_normal_force
+    assert not Structure.from_oscillator(osc).state_dependent_normal_force
+    with pytest.raises(ValidationError, match="alpha_rad"):
+        lenoir_normal_force(st, 0, 2.0, (osc.k,))
+    with pytest.raises(ValidationError, match="contact"):
+        lenoir_normal_force(st, 1, ALPHA, (osc.k,))
+    with pytest.raises(ValidationError, match="spring_x"):
+        lenoir_normal_force(st, 0, ALPHA, (osc.k, 1.0))
+
+
+def _slip_closed_form(osc, s, t, u0, v0, a, w):
+    """Hand solution of ``M u'' + c u' + k u + s mu_k tan(alpha)(M_g + k u) = -M eta''``,
+    ``eta = a sin(w t)``, ``M_g = N / tan(alpha)``: effective stiffness
+    ``k (1 + s mu_k tan alpha)`` and the constant load ``-s mu_k N``."""
+    ta = math.tan(ALPHA)
+    ke = osc.k * (1.0 + s * osc.mu_k * ta)
+    F0 = -s * osc.mu_k * osc.N
+    X = osc.M * w * w * (-1j * a) / (ke - osc.M * w * w + 1j * w * osc.c)  # Re X e^{iwt}
+    up = lambda tt: F0 / ke + (X * np.exp(1j * w * tt)).real  # noqa: E731
+    vp = lambda tt: (1j * w * X * np.exp(1j * w * tt)).real  # noqa: E731
+    disc = cmath.sqrt(osc.c**2 - 4 * osc.M * ke)
+    l1, l2 = (-osc.c + disc) / (2 * osc.M), (-osc.c - disc) / (2 * osc.M)
+    du, dv = u0 - up(0.0), v0 - vp(0.0)
+    c2 = (dv - l1 * du) / (l2 - l1)
+    c1 = du - c2
+    return up(t) + (c1 * np.exp(l1 * t) + c2 * np.exp(l2 * t)).real
+
+
+@pytest.mark.parametrize("s", [1, -1])
+def test_seed_slip_phase_effective_stiffness(s):
+    osc = preset("y25-empty")
+    st = seed_lenoir()
+    tr = Track((Harmonic(0.02, 3.0),))
+    fo = forcing_of(st, tr)
+    mode = (Phase.SLIP_POSITIVE if s > 0 else Phase.SLIP_NEGATIVE,)
+    flow = phase_system(st, fo, mode).start(0.0, [0.002], [0.3 * s])
+    t = np.linspace(0.0, 0.01, 11)
+    u = flow.state(t)[0][:, 0]
+    ref = _slip_closed_form(osc, s, t, 0.002, 0.3 * s, 0.02, 2 * math.pi * 3.0)
+    # closed forms of one linear ODE: agreement at rounding of the modal sums (~1e-16 m)
+    assert np.max(np.abs(u - ref)) < 1e-13
+    # slip force sigma mu_k tan(alpha) (M_g + k u)
+    f = flow.contact_force(t)[:, 0]
+    assert np.allclose(f, s * osc.mu_k * (osc.N + math.tan(ALPHA) * osc.k * u), rtol=1e-13, atol=1e-9)
+
+
+def test_constant_law_is_the_seed_bit_for_bit():
+    osc = preset("y25-empty")
+    a = Structure.from_oscillator(osc)
+    b = seed_lenoir(dynamic=False)
+    tr = Track((Harmonic(0.004, 3.0),))
+    ra = simulate_structure(a, tr, 2.0)
+    rb = simulate_structure(b, tr, 2.0)
+    assert np.array_equal(ra.final_x, rb.final_x) and np.array_equal(ra.final_v, rb.final_v)
+    assert [e.t for e in ra.events] == [e.t for e in rb.events]
+
+
+def test_stick_limit_follows_normal_force():
+    """A run with the load-proportional law: every stuck stretch holds |f| <= mu_s N(t)
+    and every slip stretch has |f| = mu_k N(t) (checked on a dense grid)."""
+    osc = preset("y25-empty")
+    st = seed_lenoir()
+    tr = Track((Harmonic(0.01, 2.0),))
+    run = simulate_structure(st, tr, 3.0)
+    kinds = {e.kind for e in run.events}
+    assert len(kinds) >= 2  # both sticks and slips
+    for seg in run.segments:
+        if seg.t1 <= seg.t0:
+            continue
+        t = np.linspace(seg.t0, seg.t1, 40)
+        x = seg.flow.state(t)[0][:, 0]
+        N = osc.N + math.tan(ALPHA) * osc.k * x
+        f = seg.flow.contact_force(t)[:, 0]
+        if seg.mode[0] == Phase.STICK:
+            assert np.all(np.abs(f) <= osc.mu_s * N * (1 + 1e-12) + 1e-9)
+        else:
+            assert np.allclose(np.abs(f), osc.mu_k * N, rtol=1e-12)
+
+
+def test_lift_off_is_a_solver_error():
+    """A normal force driven through zero stops the run with the contact and the time."""
+    osc = preset("y25-empty")
+    st = lenoir_normal_force(Structure.from_oscillator(osc), 0, ALPHA, (10.0 * osc.k,))
+    tr = Track((Harmonic(0.05, 3.0, math.pi),))  # u decreases first: N falls in slip
+    with pytest.raises(SolverError, match="suspension.*reaches 0 at t ="):
+        simulate_structure(st, tr, 3.0)
