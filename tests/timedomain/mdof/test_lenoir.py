@@ -118,3 +118,105 @@ def test_lift_off_is_a_solver_error():
     tr = Track((Harmonic(0.05, 3.0, math.pi),))  # u decreases first: N falls in slip
     with pytest.raises(SolverError, match="suspension.*reaches 0 at t ="):
         simulate_structure(st, tr, 3.0)
+
+
+# ----------------------------------------------------------------------------------
+# cross-checks: the independent solve_ivp path, the monodromy, the energy balance
+# ----------------------------------------------------------------------------------
+from hbfric.structure import y25_2dof  # noqa: E402
+from hbfric.timedomain.mdof.energy import energy_balance  # noqa: E402
+from hbfric.timedomain.mdof.ivp import simulate_structure_ivp  # noqa: E402
+from hbfric.timedomain.mdof.monodromy import MonodromyBuilder  # noqa: E402
+from hbfric.timedomain.mdof.shooting import _tangent_basis  # noqa: E402
+
+
+def y25_2dof_lenoir() -> Structure:
+    """y25-2dof with ``N(t) = tan(alpha) (Q_s + k (x_frame - eta))``: both a DOF gain and
+    a track gain."""
+    k = 830e3
+    return lenoir_normal_force(y25_2dof(), 0, ALPHA, (0.0, k), spring_track=-k)
+
+
+LENOIR_CASES = {
+    "seed-stick-slip": (seed_lenoir, Track((Harmonic(0.01, 2.0),)), 3.0),
+    "seed-two-tone": (seed_lenoir, Track((Harmonic(0.004, 2.2), Harmonic(0.0005, 7.0, 0.4))), 2.0),
+    "2dof-stick-slip": (y25_2dof_lenoir, Track((Harmonic(1.5e-3, 6.0),)), 2.0),
+    "2dof-slip": (y25_2dof_lenoir, Track((Harmonic(6e-3, 6.0),)), 1.5),
+}
+
+
+@pytest.mark.parametrize("name", sorted(LENOIR_CASES))
+def test_closed_form_equals_ivp(name):
+    """Event times within 1e-9 of the shortest period and states within 1e-9 of their
+    largest value (DOP853 at rtol 1e-12 reaches ~1e-11, the constant-N cases' figure)."""
+    build, tr, T = LENOIR_CASES[name]
+    st = build()
+    cf = simulate_structure(st, tr, T)
+    iv = simulate_structure_ivp(st, tr, T)
+    ec = [(e.contact, e.kind) for e in cf.events]
+    ei = [(e.contact, e.kind) for e in iv.events]
+    assert ec == ei and len(ec) >= 2
+    period = 2 * math.pi / max([2 * math.pi * float(st.natural_frequencies_hz[-1])] +
+                               [c.omega for c in tr.components])
+    dt = np.abs(np.array([e.t for e in cf.events]) - np.array([e.t for e in iv.events]))
+    assert np.max(dt) < 1e-9 * period
+    t = np.linspace(0.0, T, 801)
+    a, b = cf.evaluate(t), iv.evaluate(t)
+    for key in ("x", "v", "f"):
+        scale = np.max(np.abs(a[key]))
+        assert np.max(np.abs(a[key] - b[key])) < 1e-9 * scale, key
+
+
+@pytest.mark.parametrize("name", sorted(LENOIR_CASES))
+def test_energy_balance(name):
+    """Delta E = W_in - D_f - D_c with the friction power f g' of the varying N, to 1e-9
+    of the input work (the quadrature's own error is ~1e-13)."""
+    build, tr, T = LENOIR_CASES[name]
+    run = simulate_structure(build(), tr, T)
+    eb = energy_balance(run)
+    scale = abs(eb.input_work) + float(np.sum(eb.friction_loss)) + eb.damping_loss
+    assert abs(eb.delta_energy - (eb.input_work - np.sum(eb.friction_loss) - eb.damping_loss)) < 1e-9 * scale
+    assert np.all(eb.friction_loss >= 0.0)
+
+
+def _fd_error(S, tr, ta, tb, x0, v0, mode0, U, h=2e-4):
+    """As in test_monodromy: the monodromy over ``[ta, tb]`` against Richardson-
+    extrapolated central differences of the exact flow map on the stick manifold's
+    tangent space, relative to the largest scaled entry."""
+    n = S.n_dofs
+    D = np.r_[np.full(n, U), np.full(n, U * tr.primary.omega)]
+    z0 = np.r_[x0, v0]
+
+    def fmap(z):
+        tj = simulate_structure(S, tr, tb, t0=ta, x0=z[:n], v0=z[n:], mode0=mode0)
+        return np.r_[tj.final_x, tj.final_v], tj
+
+    _, traj = fmap(z0)
+    Phi = MonodromyBuilder(S, forcing_of(S, tr)).product(traj.segments, ta, tb)
+    B = _tangent_basis(S, mode0)
+    ex = (Phi @ (D[:, None] * B)) / D[:, None]
+
+    def cd(step):
+        out = np.zeros_like(ex)
+        for c in range(B.shape[1]):
+            d = D * B[:, c] * step
+            out[:, c] = (fmap(z0 + d)[0] - fmap(z0 - d)[0]) / (2 * step) / D
+        return out
+
+    fd = (4.0 * cd(0.5 * h) - cd(h)) / 3.0
+    return float(np.max(np.abs(ex - fd)) / np.max(np.abs(ex))), traj
+
+
+@pytest.mark.parametrize("name", sorted(LENOIR_CASES))
+def test_monodromy_equals_finite_differences(name):
+    """Over one forcing period of a transient, containing sticks and breakaways (or
+    reversals): the saltations with the varying limits and the slip stiffness. 1e-9 as
+    in test_monodromy (the differences' rounding is ~1e-10)."""
+    build, tr, T = LENOIR_CASES[name]
+    S = build()
+    run = simulate_structure(S, tr, 1.0)
+    ta, tb = 1.0, 1.0 + 1.0 / tr.primary.freq_hz
+    err, traj = _fd_error(S, tr, ta, tb, run.final_x, run.final_v, run.final_mode,
+                          float(np.max(np.abs(run.final_x))) or 1e-3)
+    assert any(ta < e.t < tb for e in traj.events)
+    assert err < 1e-9

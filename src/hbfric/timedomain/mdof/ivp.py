@@ -30,6 +30,12 @@ excursion longer than a step (there is no certificate, unlike the closed form). 
 start of a stuck phase the velocity is projected (in the metric of ``M``) onto
 ``W_S^T x' = s_S'(t)``, which the event location satisfies only to its tolerance.
 
+**Load-proportional normal forces** ``N_j(t) = N_j + n_j^T x + nu_j eta(t - dN_j)``
+(:class:`~hbfric.structure.system.Contact`): the slip forces ``sigma_j mu_k_j N_j(t)`` are
+evaluated from the state at every right-hand side (a direct sum, not folded into the
+stiffness), the stick limits are ``mu_s_j N_j(t)`` at the state, and a zero of
+``N_j(t)`` stops the run (``"lift_off"``).
+
 **Events** (terminal, falling zero crossings):
 
 * slip -> (stick or reversal) of contact ``j``: ``sigma_j g_j' = 0``;
@@ -271,6 +277,11 @@ class _Model:
         r = structure.inertial
         self.Mr = None if r is None or not any(r) else self.M @ np.asarray(r)
         self.gains = np.array([c.track_gain for c in structure.contacts])
+        self.varying = structure.state_dependent_normal_force
+        self.N0 = structure.normal_force
+        self.Ng = np.asarray(structure.normal_gains, float)
+        self.nu = structure.normal_track_gains
+        self.dN = np.array([c.normal_delay_s for c in structure.contacts])
         self.delays = np.array([c.delay_s for c in structure.contacts])
         self._modes = {}
         self._trig_coefficients()
@@ -343,6 +354,24 @@ class _Model:
                 else np.zeros(tt.size) for j in idx]
         return np.array(rows).reshape(len(rows), tt.size)
 
+    def normal(self, t, x, v=None, d: int = 0):
+        """``N_j(t) = N_j + n_j^T x + nu_j eta(t - dN_j)`` (``d = 1``: ``n_j^T x' + nu_j
+        eta'(t - dN_j)``) of every contact (N); ``t`` a float or an array (then ``x`` is
+        (n, T) and the result (m, T))."""
+        scalar = isinstance(t, float)
+        out = self.Ng.T @ np.asarray(x if d == 0 else v, float)
+        if d == 0:
+            out = out + (self.N0 if scalar else self.N0[:, None])
+        if not self.flat:
+            for j in range(self.m):
+                if self.nu[j]:
+                    out[j] = out[j] + self.nu[j] * self.eta((t if scalar else np.asarray(t, float)) - self.dN[j], d)
+        return out
+
+    def limits(self, t: float, x) -> np.ndarray:
+        """``mu_s_j N_j(t)`` at a state (N)."""
+        return self.static if not self.varying else self.structure.mu_s * self.normal(t, x)
+
     @functools.cached_property
     def accel_scale(self) -> np.ndarray:
         """``g_j''`` that ``mu_s_j N_j`` alone gives, ``mu_s_j N_j w_j^T M^-1 w_j`` (m/s^2)."""
@@ -356,7 +385,11 @@ class _Model:
             a, jerk, f, fd = mm.rates(t, x, mm.project(t, v))
             return self.WT @ a - self.contact_input(t, 2), self.WT @ jerk - self.contact_input(t, 3), f, fd
 
-        return resolve_mode(self.m, moving, candidates, evaluate, self.static, self.accel_scale)
+        if not self.varying:
+            return resolve_mode(self.m, moving, candidates, evaluate, self.static, self.accel_scale)
+        lim = self.limits(t, x)
+        rate = self.structure.mu_s * self.normal(t, x, v, 1)
+        return resolve_mode(self.m, moving, candidates, evaluate, lim, self.accel_scale, rate)
 
     def mode(self, mode: tuple) -> "_Mode":
         mode = tuple(Phase(int(p)) for p in mode)
@@ -399,11 +432,19 @@ class _Mode:
         self.Fx, self.Fv, self.f0 = -P21 @ model.K, -P21 @ model.C, P21 @ self.q
         self.Fs = P21 @ model.p_sin + P22 @ model.s2_sin[self.stuck]
         self.Fc = P21 @ model.p_cos + P22 @ model.s2_cos[self.stuck]
+        self._sk = sigma * np.array([c.mu_k for c in model.structure.contacts])  # sigma mu_k (0 if stuck)
 
     def rhs_force(self, t, x, v):
         md = self.model
         r = md.load(t) - md.C @ v - md.K @ x
+        if md.varying:
+            return r - md.W @ (self._sk[:, None] * md.normal(t, x) if r.ndim > 1 else self._sk * md.normal(t, x))
         return r + (self.q if r.ndim == 1 else self.q[:, None])
+
+    def slip_force(self, t, x):
+        """``sigma_j mu_k_j N_j(t)`` of every contact (0 for stuck ones), N."""
+        return self._sk * self.model.normal(t, x) if np.ndim(t) == 0 else \
+            self._sk[:, None] * self.model.normal(t, x)
 
     def accel_force(self, t, x, v):
         """``x''`` and every contact force at ``(t, x, v)`` (arrays over time allowed)."""
@@ -412,8 +453,11 @@ class _Mode:
         scalar = t.ndim == 0
         tt = float(t) if scalar else t
         r = self.rhs_force(tt, x, v)
-        f = np.multiply.outer(np.array([int(p) for p in self.mode], float) * md.kinetic,
-                              np.ones(()) if scalar else np.ones(t.size))
+        if md.varying:
+            f = np.array(self.slip_force(tt, x), float)
+        else:
+            f = np.multiply.outer(np.array([int(p) for p in self.mode], float) * md.kinetic,
+                                  np.ones(()) if scalar else np.ones(t.size))
         if self.stuck:
             s2 = md.contact_input(tt, 2, self.stuck)
             a = self.P11 @ r + self.P12 @ s2
@@ -428,6 +472,8 @@ class _Mode:
         md = self.model
         a, f = self.accel_force(t, x, v)
         r1 = md.load(t, 1) - md.C @ a - md.K @ v
+        if md.varying:
+            r1 = r1 - md.W @ (self._sk * md.normal(t, x, v, 1))
         fdot = np.zeros(md.m)
         if self.stuck:
             s3 = md.contact_input(t, 3, self.stuck)
@@ -446,6 +492,8 @@ class _Mode:
     def fun(self, t, y):
         n = self.model.n
         x, v = y[:n], y[n:]
+        if self.model.varying:
+            return np.concatenate([v, self.accel_force(float(t), x, v)[0]])
         sn, cs = self.model.trig(t)
         a = self.Ax @ x + self.Av @ v + self.a0 + self.As @ sn + self.Ac @ cs
         return np.concatenate([v, a])
@@ -453,6 +501,8 @@ class _Mode:
     def stuck_force(self, t, y, pos: int) -> float:
         """The constraint force of the ``pos``-th stuck contact (N), inner-loop form."""
         n = self.model.n
+        if self.model.varying:
+            return float(self.accel_force(float(t), y[:n], y[n:])[1][self.stuck[pos]])
         sn, cs = self.model.trig(t)
         return float(self.Fx[pos] @ y[:n] + self.Fv[pos] @ y[n:] + self.f0[pos] + self.Fs[pos] @ sn
                      + self.Fc[pos] @ cs)
@@ -468,7 +518,8 @@ class _Singular(Exception):
 # ----------------------------------------------------------------------------------
 # the decision at an event
 # ----------------------------------------------------------------------------------
-def resolve_mode(n_contacts: int, moving: dict, candidates, evaluate, static_limit, accel_scale) -> tuple:
+def resolve_mode(n_contacts: int, moving: dict, candidates, evaluate, static_limit, accel_scale,
+                 limit_rate=None) -> tuple:
     """The mode entered at an instant, by complementarity (module docstring).
 
     Parameters
@@ -487,6 +538,9 @@ def resolve_mode(n_contacts: int, moving: dict, candidates, evaluate, static_lim
     accel_scale : array (m,)
         The ``g_j''`` that ``mu_s_j N_j`` alone gives (m/s^2), the scale of the
         boundary test on the accelerations.
+    limit_rate : array (m,), optional
+        ``d/dt (mu_s_j N_j(t))`` (N/s) of a varying static limit: a force at its limit
+        holds while ``|f_j|`` grows slower than it.
 
     Returns
     -------
@@ -501,17 +555,19 @@ def resolve_mode(n_contacts: int, moving: dict, candidates, evaluate, static_lim
     cand = sorted(candidates)
     base = [moving.get(j, Phase.STICK) for j in range(n_contacts)]
     try:
-        return _resolve(cand, base, evaluate, static_limit, accel_scale)
+        return _resolve(cand, base, evaluate, static_limit, accel_scale, limit_rate)
     except _Singular as exc:
         raise SolverError("dependent_contacts", f"the contacts {exc.stuck} would stick together with linearly "
                           "dependent directions: their constraint forces are not unique (not supported)") from None
 
 
-def _resolve(cand, base, evaluate, static_limit, accel_scale):
+def _resolve(cand, base, evaluate, static_limit, accel_scale, limit_rate=None):
     def stick_ok(j, f, fd):
         lim = static_limit[j]
         if abs(f[j]) < lim * (1.0 - BOUNDARY_REL):
             return True
+        if limit_rate is not None and limit_rate[j]:
+            return abs(f[j]) <= lim * (1.0 + BOUNDARY_REL) and math.copysign(1.0, f[j]) * fd[j] < limit_rate[j]
         return abs(f[j]) <= lim * (1.0 + BOUNDARY_REL) and f[j] * fd[j] < 0.0
 
     def release_ok(j, sigma, gdd, gddd):
@@ -664,6 +720,11 @@ def simulate_structure_ivp(structure: Structure, track: Track, t_end: float, *, 
             break
         t_ev, i_ev = min(hits)
         y_ev = sol.y_events[i_ev][0]
+        if isinstance(owners[i_ev], tuple):
+            c = structure.contacts[owners[i_ev][1]]
+            raise SolverError("lift_off", f"the normal force of contact {c.name!r} reaches 0 at t = {t_ev:.10g} s "
+                              f"(the contact lifts off and the friction model no longer applies)",
+                              reached={"t": t_ev, "contact": c.name})
         segments.append(IvpSegment(mode, t, t_ev, x, v))
         dense.append(sol.sol)
         x, v = y_ev[:n].copy(), y_ev[n:].copy()
@@ -730,16 +791,32 @@ def _event_functions(mm: _Mode, start: float):
         funcs.append(g_slip)
         owners.append(j)
     for pos, j in enumerate(mm.stuck):
-        lim = md.static[j]
+        if md.varying:
+            mus = md.structure.contacts[j].mu_s
 
-        def g_hi(t, y, pos=pos, lim=lim):
-            return 1.0 if t <= start else lim - mm.stuck_force(t, y, pos)
+            def g_hi(t, y, pos=pos, j=j, mus=mus):
+                return 1.0 if t <= start else mus * md.normal(float(t), y[:n])[j] - mm.stuck_force(t, y, pos)
 
-        def g_lo(t, y, pos=pos, lim=lim):
-            return 1.0 if t <= start else lim + mm.stuck_force(t, y, pos)
+            def g_lo(t, y, pos=pos, j=j, mus=mus):
+                return 1.0 if t <= start else mus * md.normal(float(t), y[:n])[j] + mm.stuck_force(t, y, pos)
+        else:
+            lim = md.static[j]
+
+            def g_hi(t, y, pos=pos, lim=lim):
+                return 1.0 if t <= start else lim - mm.stuck_force(t, y, pos)
+
+            def g_lo(t, y, pos=pos, lim=lim):
+                return 1.0 if t <= start else lim + mm.stuck_force(t, y, pos)
 
         funcs += [g_hi, g_lo]
         owners += [j, j]
+    for j, c in enumerate(md.structure.contacts):
+        if c.state_dependent_normal_force:
+            def g_lift(t, y, j=j):
+                return md.normal(float(t), y[:n])[j]
+
+            funcs.append(g_lift)
+            owners.append(("lift_off", j))
     for g in funcs:
         g.terminal, g.direction = True, -1
     return funcs, owners

@@ -44,6 +44,13 @@ each other's switch, e.g. decoupled copies); where it does, the exact map is onl
 piecewise smooth at that orbit and the product is its derivative on the side of that
 order.
 
+**Load-proportional normal forces** (``N_j(t) = N_j + n_j^T x + nu_j e_j(t)``,
+``e_j(t) = eta(t - dN_j)``): a slipping contact's force ``s_j mu_k_j N_j(t)`` puts
+``s_j mu_k_j w_j n_j^T`` into the mode's stiffness ``K`` and ``-s_j mu_k_j nu_j w_j e_j(t)``
+into its load (so ``A_sigma`` is built from that non-symmetric ``K``), and a breakaway
+surface is ``h = lambda_j - s mu_s_j N_j(z, t)``: ``grad h`` gains ``-s mu_s_j (n_j, 0)``
+and the rate ``-s mu_s_j (n_j^T x' + nu_j e_j')`` (``s = sign(lambda_j)``).
+
 A grazing event (``grad(h) . f- + dh/dt = 0``) has no saltation matrix: the product is
 then not finite (``inf``), and :func:`monodromy` says so through ``np.isfinite``.
 """
@@ -87,6 +94,12 @@ class ModeMatrices:
         f_slip = np.array([int(self.mode[j]) for j in slip], float) * structure.kinetic_friction[slip]
         # the constant slip load on the DOFs (N)
         self.slip_load = -(W[:, slip] @ f_slip) if slip.size else np.zeros(n)
+        self.varying_normal = structure.state_dependent_normal_force
+        if self.varying_normal:
+            # load-proportional slip forces s mu_k (N + n^T x + nu e(t))
+            sm = np.array([int(p) * c.mu_k for p, c in zip(self.mode, structure.contacts)], float)
+            K = K + (W * sm) @ np.asarray(structure.normal_gains).T
+            self.normal_load = -(W * sm) * structure.normal_track_gains  # (n, m): times e(t)
         if self.stuck.size:
             Ws = W[:, self.stuck]
             G = Ws.T @ Minv @ Ws
@@ -117,6 +130,13 @@ class ModeMatrices:
         F = load + self.slip_load - self.C @ v - self.K @ x
         return self.Pi_Minv @ F + self.B_s @ s_ddot_stuck
 
+    def mode_load(self, sg: "_Signals", derivative: int = 0) -> np.ndarray:
+        """The track load of this mode (N): ``p(t)`` plus the load-proportional slip
+        forces' track part (``derivative=1``: its time derivative)."""
+        if not self.varying_normal:
+            return sg.dp if derivative else sg.p
+        return (sg.dp + self.normal_load @ sg.de) if derivative else (sg.p + self.normal_load @ sg.e)
+
     def constraint_force(self, x, v, load, s_ddot_stuck) -> np.ndarray:
         """``lambda`` (N) of the stuck contacts at one state."""
         F = load + self.slip_load - self.C @ v - self.K @ x
@@ -132,6 +152,8 @@ class _Signals:
     s1: np.ndarray
     s2: np.ndarray
     s3: np.ndarray
+    e: np.ndarray = None
+    de: np.ndarray = None
 
 
 class MonodromyBuilder:
@@ -145,6 +167,12 @@ class MonodromyBuilder:
         self._PS = np.hstack([np.asarray(forcing.P, complex).reshape(len(forcing.omegas), -1),
                               np.asarray(forcing.S, complex).reshape(len(forcing.omegas), -1)])
         self._iw = 1j * np.asarray(forcing.omegas, float)
+        if structure.state_dependent_normal_force:
+            # the undelayed-by-nu track inputs eta(t - dN_j) of the normal forces
+            dN = np.array([c.normal_delay_s for c in structure.contacts])
+            self._EN = np.asarray(forcing.E)[:, None] * np.exp(-np.outer(self._iw, dN))
+        else:
+            self._EN = None
 
     def mode(self, mode) -> ModeMatrices:
         key = tuple(int(p) for p in mode)
@@ -163,7 +191,10 @@ class MonodromyBuilder:
         d1 = (self._iw * e) @ self._PS
         d2 = (self._iw**2 * e) @ self._PS
         d3 = (self._iw**3 * e) @ self._PS
-        return _Signals(d0[:n].real, d1[:n].real, d1[n:].real, d2[n:].real, d3[n:].real)
+        if self._EN is None:
+            return _Signals(d0[:n].real, d1[:n].real, d1[n:].real, d2[n:].real, d3[n:].real)
+        return _Signals(d0[:n].real, d1[:n].real, d1[n:].real, d2[n:].real, d3[n:].real,
+                        (e @ self._EN).real, ((self._iw * e) @ self._EN).real)
 
     def saltation(self, before, after, x, v, t: float) -> np.ndarray:
         """Saltation matrix of the switch ``before -> after`` (modes) at state
@@ -191,8 +222,8 @@ class MonodromyBuilder:
     def _single(self, ma, mb, j, x, v, sg: _Signals) -> np.ndarray:
         A_, B_ = self.mode(ma), self.mode(mb)
         n = self.structure.n_dofs
-        aa = A_.acceleration(x, v, sg.p, sg.s2[A_.stuck])
-        ab = B_.acceleration(x, v, sg.p, sg.s2[B_.stuck])
+        aa = A_.acceleration(x, v, A_.mode_load(sg), sg.s2[A_.stuck])
+        ab = B_.acceleration(x, v, B_.mode_load(sg), sg.s2[B_.stuck])
         grad = np.zeros(2 * n)
         if ma[j] != Phase.STICK:
             # slip end: h = w_j^T x' - s_j'(t)
@@ -205,8 +236,16 @@ class MonodromyBuilder:
             Lr = A_.L[r]
             grad[:n] = -Lr @ A_.K
             grad[n:] = -Lr @ A_.C
-            dload = sg.dp - A_.K @ v - A_.C @ aa
+            dload = A_.mode_load(sg, 1) - A_.K @ v - A_.C @ aa
             rate = float(Lr @ dload - A_.Gi[r] @ sg.s3[A_.stuck])
+            c = self.structure.contacts[j]
+            if c.state_dependent_normal_force:
+                sl = A_.slip_load
+                lam = float(Lr @ (A_.mode_load(sg) + sl - A_.C @ v - A_.K @ x) - A_.Gi[r] @ sg.s2[A_.stuck])
+                sgn = 1.0 if lam >= 0.0 else -1.0
+                nj = np.asarray(self.structure.normal_gains)[:, j]
+                grad[:n] -= sgn * c.mu_s * nj
+                rate -= sgn * c.mu_s * float(nj @ v + c.normal_track_gain * sg.de[j])
         jump = np.zeros(2 * n)
         jump[n:] = ab - aa
         if rate == 0.0:
