@@ -2,8 +2,10 @@
 
 The seed's contact has the constant normal force ``N = M g tan(alpha)`` (9126 N). In a
 Lenoir damper the link presses the friction faces with ``tan(alpha)`` times the load of
-the suspension spring, ``N(t) = tan(alpha) (Q_s + k u)`` (``alpha = 21 deg 43'``,
-``Q_s = N / tan(alpha)`` so that the static value is the seed's). Both laws are solved
+the suspension spring, ``N(t) = tan(alpha) (Q_s - k u)`` (``alpha = 21 deg 43'``,
+``Q_s = N / tan(alpha)`` so that the static value is the seed's; ``u`` is counted as an
+extension of the suspension, as in the seed's ``dQ = m eta'' - k u - F``, so the spring's
+load falls with ``u``). Both laws are solved
 by exact shooting (:func:`hbfric.timedomain.mdof.shooting.steady_state_structure`) at
 the seed's Fig. 8 frequencies (6 and 9 Hz) over ``A = M w^2 eta0 / (mu_s N)``; the
 table gives the rms acceleration of the suspended mass, the stick fraction and the
@@ -31,8 +33,8 @@ n_pts = int(sys.argv[2]) if len(sys.argv) > 2 else 15
 out.mkdir(parents=True, exist_ok=True)
 osc = preset("y25-empty")
 constant = Structure.from_oscillator(osc)
-lenoir = lenoir_normal_force(constant, 0, ALPHA, (osc.k,))
-laws = {"constant N": constant, "N = tan(a)(Q_s + k u)": lenoir}
+lenoir = lenoir_normal_force(constant, 0, ALPHA, (-osc.k,))
+laws = {"constant N": constant, "N = tan(a)(Q_s - k u)": lenoir}
 A_values = np.linspace(0.25, 5.0, n_pts)
 
 rows = []

@@ -528,7 +528,9 @@ def lenoir_normal_force(structure: Structure, contact: int, alpha_rad: float, sp
         N(t) = tan(alpha) (Q_s + F_spring(t)),   F_spring = k_x^T x + k_e eta(t - d)
 
     (``Q_s`` the static load the suspension carries, N; ``F_spring`` the dynamic force of
-    the suspension spring, positive when it adds to the load). With ``dynamic=False`` the
+    the suspension spring, positive when it adds to the load: for the seed's ``u``, which
+    :class:`WheelLoad` counts as an extension (``dQ = m eta'' - k u - ...``), that is
+    ``F_spring = -k u``, i.e. ``spring_x = (-k,)``). With ``dynamic=False`` the
     dynamic part is left out and ``N = tan(alpha) Q_s`` is constant (the seed's
     ``N = M g tan(alpha)``).
 

@@ -131,10 +131,11 @@ from hbfric.timedomain.mdof.shooting import _tangent_basis  # noqa: E402
 
 
 def y25_2dof_lenoir() -> Structure:
-    """y25-2dof with ``N(t) = tan(alpha) (Q_s + k (x_frame - eta))``: both a DOF gain and
-    a track gain."""
+    """y25-2dof with ``N(t) = tan(alpha) (Q_s - k (x_frame - eta))`` (the spring's load
+    falls as the suspension extends, the sign of its WheelLoad): both a DOF gain and a
+    track gain."""
     k = 830e3
-    return lenoir_normal_force(y25_2dof(), 0, ALPHA, (0.0, k), spring_track=-k)
+    return lenoir_normal_force(y25_2dof(), 0, ALPHA, (0.0, -k), spring_track=k)
 
 
 LENOIR_CASES = {
@@ -220,3 +221,25 @@ def test_monodromy_equals_finite_differences(name):
                           float(np.max(np.abs(run.final_x))) or 1e-3)
     assert any(ta < e.t < tb for e in traj.events)
     assert err < 1e-9
+
+
+@pytest.mark.parametrize("A", [1.27, 3.0])
+def test_shooting_orbit_closes_under_the_ivp_path(A):
+    """The seed with the physical Lenoir sign (``N = tan(alpha)(Q_s - k u)``) at 6 Hz:
+    the shooting orbit (full-period map: the law breaks the half-period symmetry),
+    integrated over one period by the independent solve_ivp path, returns to its start
+    within 1e-9 of its state scale."""
+    from hbfric.timedomain.mdof.shooting import steady_state_structure
+
+    osc = preset("y25-empty")
+    st = lenoir_normal_force(Structure.from_oscillator(osc), 0, ALPHA, (-osc.k,))
+    tr = Track.harmonic(st.amplitude_for_ratio(A, 6.0), 6.0)
+    sol = steady_state_structure(st, tr)
+    assert sol.status.name == "CONVERGED" and not sol.detail.symmetric
+    d = sol.detail
+    seg = d.trajectory.segments[0]
+    iv = simulate_structure_ivp(st, tr, seg.t0 + d.period, t0=seg.t0, x0=seg.x0, v0=seg.v0)
+    scale = np.r_[np.abs(seg.x0), np.abs(seg.v0) / tr.primary.omega].max()
+    err = np.r_[iv.final_x - seg.x0, (iv.final_v - seg.v0) / tr.primary.omega]
+    assert np.max(np.abs(err)) < 1e-9 * scale
+    assert sol.floquet is not None and sol.floquet.stable

@@ -93,7 +93,8 @@ class StructureSteadyOptions:
     max_run_in_periods : int
         The budget (periods) within which a periodic attractor must appear.
     symmetric : bool or None
-        Try the half-period symmetric map first; ``None``: when the track is one harmonic.
+        Try the half-period symmetric map first; ``None``: when the track is one harmonic
+        and every normal force is constant.
     attractor : bool
         Return what the motion settles on (default); ``False``: the first periodic orbit
         Newton finds from the run-in, stable or not.
@@ -591,7 +592,10 @@ def _initial(name, value, n) -> np.ndarray:
 
 def _search(prob: _Problem, x0, v0, t0: float) -> PeriodicSolution:
     opts, T = prob.opts, prob.T
-    use_sym = (len(prob.track.components) == 1) if opts.symmetric is None else bool(opts.symmetric)
+    # a load-proportional normal force breaks the x -> -x symmetry of the equations: no
+    # half-period symmetric orbit to look for
+    use_sym = (len(prob.track.components) == 1 and not prob.structure.state_dependent_normal_force) \
+        if opts.symmetric is None else bool(opts.symmetric)
     unstable: list[_Orbit] = []
     candidates: list[_Orbit] = []
     t_cur, x_cur, v_cur, mode_cur = t0, x0, v0, None
