@@ -25,7 +25,7 @@ import hbfric
 from hbfric.errors import ValidationError
 from hbfric.harmonic_balance import DLFTOptions, solve_dlft
 from hbfric.harmonic_balance.mdof import StructureSystem, solve_structure_dlft
-from hbfric.model import Oscillator, preset
+from hbfric.model import Oscillator, Track, preset
 from hbfric.solution import Method, Status
 from hbfric.structure import Contact, Receptance, Structure, TrackInput, structure_preset
 
@@ -288,3 +288,16 @@ def test_a_singular_linear_part_is_a_solver_error():
                    inertial=(1.0,))
     with pytest.raises(SolverError, match="singular"):
         solve_structure_dlft(st, hbfric.Track.harmonic(1e-2, 1.0), DLFTOptions(harmonics=3))
+
+
+def test_state_dependent_normal_force_is_refused_by_both_balances():
+    """The balances assume constant normal forces: a Lenoir (load-proportional) contact
+    is refused in one line naming the structure, by the DLFT and by the event balance."""
+    from hbfric.harmonic_balance.mdof.events import solve_structure_hb
+    from hbfric.structure import lenoir_normal_force, structure_preset
+
+    s = lenoir_normal_force(structure_preset("y25-empty"), 0, math.radians(21 + 43 / 60), (-830e3,))
+    track = Track.harmonic(5e-4, 6.0)
+    for solve in (solve_structure_dlft, solve_structure_hb):
+        with pytest.raises(ValidationError, match="load-proportional"):
+            solve(s, track)

@@ -644,6 +644,9 @@ def _check(structure, track, options):
         raise ValidationError("options", options, "must be a DLFTOptions")
     if not isinstance(structure, Structure):
         raise ValidationError("structure", structure, "must be an hbfric.structure.Structure")
+    if structure.state_dependent_normal_force:
+        raise ValidationError("structure", structure.name, "has a state-dependent (load-proportional) normal "
+                              "force: the DLFT balances constant normal forces; use the exact time domain")
     if not isinstance(track, Track):
         raise ValidationError("track", track, "must be an hbfric.Track")
     if track.is_flat:

@@ -1156,6 +1156,9 @@ def solve_structure_hb(structure: Structure, track: Track, options: StructureEve
     opts = options or StructureEventsOptions()
     if not isinstance(structure, Structure):
         raise ValidationError("structure", structure, "must be a hbfric.structure.Structure")
+    if structure.state_dependent_normal_force:
+        raise ValidationError("structure", structure.name, "has a state-dependent (load-proportional) normal "
+                              "force: the event balance has constant slip forces; use the exact time domain")
     if not isinstance(track, Track) or track.is_flat:
         raise ValidationError("track", track, "must be a non-flat hbfric.Track")
     if (topologies is None) != (guess is None):
