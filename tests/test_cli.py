@@ -432,15 +432,11 @@ _COMMAND_ARGS = {
 }
 
 
-@pytest.mark.parametrize("command", list(_COMMAND_ARGS))
 @pytest.mark.parametrize("model", [["--preset", "y25-2dof"], ["--model", Y25_2DOF]])
-def test_every_command_takes_a_structure_or_says_it_cannot(capsys, command, model, tmp_path, monkeypatch):
-    """Every command accepts --model / --preset y25-2dof; where its multi-DOF solver is
-    not part of this version it says so in one line and exits 2 (no traceback)."""
-    if command in ("simulate", "steady", "hb") and _has_solver(command):
-        pytest.skip(f"'{command}' has its multi-DOF solver (tested below)")
-    if command == "continue" and _has_continuation():
-        pytest.skip("'continue' has its multi-DOF continuation (tested below)")
+def test_paper_says_it_is_of_the_one_mass_model(capsys, model, tmp_path, monkeypatch):
+    """Every other command takes --model / --preset y25-2dof (tested below); ``paper``
+    (the seed's figures, of its one-mass model) says in one line that it cannot, exit 2."""
+    command = "paper"
     monkeypatch.chdir(tmp_path)
     code, out, err = run(capsys, command, *model, *_COMMAND_ARGS[command])
     assert code == 2, err
@@ -620,3 +616,33 @@ def test_crosscheck_refuses_a_structure_branch_file(capsys, tmp_path):
     save_branch(br, tmp_path / "b.csv")
     code, _, err = run(capsys, "crosscheck", "--branch", str(tmp_path / "b.csv"))
     assert code == 2 and "multi-DOF structure 'y25-2dof'" in err and err.count("\n") == 1, err
+
+
+def test_map_and_crosscheck_of_a_structure(capsys, tmp_path):
+    """``map`` and ``crosscheck`` of y25-2dof: every contact's regime and each balance's
+    verdict, named CSV columns, a figure; the exact side is the shooting solution."""
+    import csv
+
+    out = tmp_path / "m.csv"
+    code, text, err = run(capsys, "map", "--preset", "y25-2dof", "--n-freq", "2", "--n-A", "2", "--freq-from", "5",
+                          "--freq-to", "7", "--A-from", "1.5", "--A-to", "3", "--methods", "events", "--workers", "1",
+                          "--csv", str(out), "--plot", str(tmp_path / "m.png"))
+    assert code == 0, err
+    rows = list(csv.DictReader(out.open()))
+    assert len(rows) == 4 and {"regime[lenoir]", "stick_fraction[lenoir]", "flag_events"} <= set(rows[0])
+    assert "contact lenoir:" in text and (tmp_path / "m.png").stat().st_size > 0
+    code, text, err = run(capsys, "crosscheck", "--preset", "y25-2dof", "--A-from", "1.5", "--A-to", "3",
+                          "--workers", "1", "--csv", str(tmp_path / "c.csv"))
+    assert code == 0, err
+    assert "events: 11 valid" in text
+
+
+@pytest.mark.parametrize("argv, needle", [
+    (["map", "--preset", "y25-2dof", "--methods", "describing"], "--methods = 'describing'"),
+    (["map", "--preset", "y25-2dof", "--attractors"], "--attractors = True"),
+    (["crosscheck", "--preset", "y25-2dof", "--freq-from", "5", "--freq-to", "7"], "--freq-to = 7.0"),
+    (["crosscheck", "--preset", "y25-2dof", "--method", "describing"], "--method = 'describing'"),
+])
+def test_structure_cross_check_usage_errors(capsys, argv, needle):
+    code, _, err = run(capsys, *argv)
+    assert code == 2 and needle in err and err.count("\n") == 1, err

@@ -1162,8 +1162,9 @@ def _model_from_branch(br, path):
 
 
 def cmd_crosscheck(args) -> int:
-    if structure_from_args(args) is not None:
-        _unavailable_for_structure(args, "crosscheck")
+    s = structure_from_args(args)
+    if s is not None:
+        return _crosscheck_structure(args, s)
     from .continuation import load_branch
     from .crosscheck import crosscheck_branch
 
@@ -1219,9 +1220,111 @@ def cmd_crosscheck(args) -> int:
 MAX_MAP_POINTS = 1_000_000
 
 
+def _structure_methods(text, flag):
+    from .crosscheck.structure import STRUCTURE_METHODS
+
+    methods = tuple(m.strip() for m in text.split(",")) if text else STRUCTURE_METHODS
+    for m in methods:
+        if m not in STRUCTURE_METHODS:
+            raise ValidationError(flag, text, f"'{m}' is not among {','.join(STRUCTURE_METHODS)} (a structure's "
+                                  "approximations)")
+    return methods
+
+
+def _crosscheck_structure(args, s) -> int:
+    """``crosscheck`` of a structure: points along A at one frequency (``--freq-from`` =
+    ``--freq-to`` or the default 6 Hz), each approximation against the exact steady state."""
+    from .crosscheck.structure import structure_map
+
+    _refuse(args, {"branch": "--branch", "no_tail": "--no-tail", "study": "--study", "attractors": "--attractors",
+                   "amp_from": "--amp-from", "amp_to": "--amp-to"},
+            f"is not supported for the multi-DOF structure {_given(args)} (its cross-check runs along A at one "
+            "frequency: --freq-from, --A-from, --A-to)")
+    if args.freq_to is not None and args.freq_to != args.freq_from:
+        raise ValidationError("--freq-to", args.freq_to, "a structure's cross-check runs at one frequency: give "
+                              "--freq-from only (or equal to --freq-to)")
+    f = 6.0 if args.freq_from is None else args.freq_from
+    _check_structure_excitation(s, f, freq_name="--freq-from")
+    a0 = 0.5 if args.A_from is None else args.A_from
+    a1 = 3.0 if args.A_to is None else args.A_to
+    for flag, v in (("--A-from", a0), ("--A-to", a1)):
+        if not 0 < v <= MAX_A:
+            raise ValidationError(flag, v, f"must lie in (0, {MAX_A:g}]")
+    if a1 < a0:
+        raise ValidationError("--A-to", a1, f"must be >= --A-from = {a0:g}")
+    methods = ("events", "dlft") if args.method == "all" else ("events",) if args.method == "hb" else None
+    if methods is None:
+        raise ValidationError("--method", args.method, "a structure's approximations are hb (the event balance) "
+                              "and all (with the DLFT)")
+    _check_outputs(args, ("csv", "plot"))
+    csv_path = _default_output(args.csv, "hbfric-out/crosscheck.csv", "--csv")
+    prog = _Progress("crosscheck", sys.stderr.isatty())
+    sm = structure_map(s, [f], np.linspace(a0, a1, 11), methods=methods,
+                       harmonics=args.harmonics if args.harmonics is not None else 25,
+                       tolerances=_tolerances(args), executor=_executor(args), workers=args.workers, progress=prog)
+    prog.end()
+    save_result(sm, csv_path)
+    print(f"crosscheck {s.name} at {f:g} Hz: {len(sm.rows)} points; {csv_path} (+ .json)")
+    for m in methods:
+        print(f"  {m}: {_flag_counts(np.array([r[f'flag_{m}'] for r in sm.rows], dtype=object))}")
+    if args.plot:
+        from .plotting import save, structure_map_figure
+
+        save(structure_map_figure(sm, title=f"{s.name}: cross-check at {f:g} Hz"), args.plot, "--plot")
+        print(f"figure: {args.plot}")
+    return 0
+
+
+def _map_structure(args, s) -> int:
+    """``map`` of a structure: every contact's regime and the approximations' verdicts."""
+    from .crosscheck.structure import structure_map
+
+    _refuse(args, {"attractors": "--attractors"}, f"is not supported for the multi-DOF structure {_given(args)} "
+            "(its exact side is the motion from rest)")
+    _check_outputs(args, ("csv", "plot"))
+    n = args.n_freq * args.n_A
+    if n > MAX_MAP_POINTS:
+        raise ValidationError("--n-freq" if args.n_freq >= args.n_A else "--n-A",
+                              args.n_freq if args.n_freq >= args.n_A else args.n_A,
+                              f"a {args.n_freq} x {args.n_A} map has {n:.3g} points; at most {MAX_MAP_POINTS:.0e}")
+    for flag, v in (("--freq-from", args.freq_from), ("--freq-to", args.freq_to)):
+        _check_structure_excitation(s, v, freq_name=flag)
+    if args.freq_to < args.freq_from:
+        raise ValidationError("--freq-to", args.freq_to, f"must be >= --freq-from = {args.freq_from:g}")
+    for flag, v in (("--A-from", args.A_from), ("--A-to", args.A_to)):
+        if not 0 < v <= MAX_A:
+            raise ValidationError(flag, v, f"must lie in (0, {MAX_A:g}]")
+    if args.A_to < args.A_from:
+        raise ValidationError("--A-to", args.A_to, f"must be >= --A-from = {args.A_from:g}")
+    methods = _structure_methods(args.methods, "--methods")
+    csv_path = _default_output(args.csv, "hbfric-out/map.csv", "--csv")
+    plot = args.plot if args.plot is not None else _default_output(None, "hbfric-out/map.png", "--plot")
+    _check_outputs(type("A", (), {"csv": csv_path, "plot": plot})(), ("csv", "plot"))
+    prog = _Progress("map", sys.stderr.isatty())
+    sm = structure_map(s, np.linspace(args.freq_from, args.freq_to, args.n_freq),
+                       np.linspace(args.A_from, args.A_to, args.n_A), methods=methods, harmonics=args.harmonics,
+                       tolerances=_tolerances(args), executor=_executor(args), workers=args.workers, progress=prog)
+    prog.end()
+    save_result(sm, csv_path)
+    print(f"map {s.name}: {args.n_freq} x {args.n_A} points; {csv_path} (+ .json)")
+    for c in s.contact_names:
+        cats = [str(r[f"regime[{c}]"]) for r in sm.rows]
+        print(f"  contact {c}: " + ", ".join(f"{cats.count(k)} {k}" for k in sorted(set(cats))))
+    for m in methods:
+        print(f"  {m}: {_flag_counts(np.array([r[f'flag_{m}'] for r in sm.rows], dtype=object))}")
+    if plot:
+        from .plotting import save, structure_map_figure
+
+        save(structure_map_figure(sm, title=f"{s.name}: regime of each contact and validity of the balances"),
+             plot, "--plot")
+        print(f"figure: {plot}")
+    return 0
+
+
 def cmd_map(args) -> int:
-    if structure_from_args(args) is not None:
-        _unavailable_for_structure(args, "map")
+    s = structure_from_args(args)
+    if s is not None:
+        return _map_structure(args, s)
     from .crosscheck import METHODS, stick_slip_map
 
     _refuse(args, _TRACK_FLAGS, "is not used by 'map' (it runs over --freq-from..--freq-to and --A-from..--A-to)")

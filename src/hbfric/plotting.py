@@ -1483,3 +1483,41 @@ def structure_response_figure(branches, labels=None, x="A", quantity="rms_acc_m_
     if title:
         fig.suptitle(title, fontsize=10)
     return fig
+
+
+def structure_map_figure(smap, title=None):
+    """The map of a multi-DOF structure over (frequency, A): one panel per contact
+    coloured by its regime in the exact motion from rest (locked / stick-slip / slip, or
+    no steady state), one per approximation coloured by its verdict; the breakaway line
+    ``A = 1`` of the first contact on every panel."""
+    plt = _plt()
+    from matplotlib.patches import Patch
+
+    f, A = np.asarray(smap.freq_hz, float), np.asarray(smap.A, float)
+    contacts = list(smap.meta.get("contacts", ()))
+    panels = [(f"contact {c}: exact regime (time domain)", f"regime[{c}]", _attractor_colour) for c in contacts]
+    panels += [(f"validity: {m}", f"flag_{m}", _flag_colour) for m in smap.methods]
+    n = len(panels)
+    ncol = 2 if n > 1 else 1
+    nrow = int(np.ceil(n / ncol))
+    fig, axes = plt.subplots(nrow, ncol, figsize=(5.6 * ncol, 3.6 * nrow + 0.8), squeeze=False, sharex=True,
+                             sharey=True, layout="constrained")
+    fe, Ae = _cell_edges(f), _cell_edges(A)
+    seen = set()
+    for ax, (name, key, colour) in zip(axes.ravel(), panels):
+        cats = np.vectorize(str, otypes=[object])(smap.grid(key))
+        seen |= {(c, colour(c)) for c in np.ravel(cats)}
+        _draw_categories(ax, fe, A, cats, colour, [Ae] * f.size)
+        ax.axhline(1.0, color="k", lw=1.2, ls="--")
+        ax.set_title(name, fontsize=9)
+        ax.set_xlabel(LABEL_FREQ)
+        ax.tick_params(labelbottom=True)
+    for ax in axes[:, 0]:
+        ax.set_ylabel(r"$A = m_\mathrm{ref}\,\omega^2\eta_0/(\mu_s N)$ of the first contact (–)")
+    for ax in axes.ravel()[n:]:
+        ax.axis("off")
+    handles = [Patch(color=c, label=name) for name, c in sorted(seen)]
+    handles.append(plt.Line2D([], [], color="k", ls="--", label="A = 1 (breakaway of the one-mass model)"))
+    fig.legend(handles=handles, loc="outside lower center", ncol=min(4, len(handles)), fontsize=8)
+    fig.suptitle(title or "regime of each contact and validity of the approximations", fontsize=10)
+    return fig
