@@ -6,6 +6,9 @@
 - :mod:`.switching`: the switching loop (:func:`simulate_structure`), the mode
   resolution at events (complementarity), the :class:`StructureTrajectory`.
 - :mod:`.energy`: the energy balance of a motion (:func:`energy_balance`).
+- :mod:`.ivp`: the independent ``solve_ivp`` path (:func:`~.ivp.simulate_structure_ivp`),
+  the cross-check of the closed-form phases; imported on first use (it needs
+  ``scipy.integrate``).
 """
 
 from .phases import ContactEvent, PhaseFlow, PhaseSystem, Series, phase_system, stick_limit
