@@ -12,7 +12,7 @@ from hbfric.crosscheck import stick_slip_map
 from hbfric.crosscheck.structure import check_structure_point, structure_map
 from hbfric.structure import structure_preset, y25_2dof
 from hbfric.timedomain import steady_state
-from tests.harmonic_balance.mdof.systems import decoupled_copies
+from harmonic_balance.mdof.systems import decoupled_copies
 
 
 def test_general_path_map_has_the_one_mass_regimes():
