@@ -1275,20 +1275,16 @@ def _crosscheck_structure(args, s) -> int:
     return 0
 
 
-def _map_structure(args, s) -> int:
-    """``map`` of a structure: every contact's regime and the approximations' verdicts."""
-    from .crosscheck.structure import structure_map
-
-    _refuse(args, {"attractors": "--attractors"}, f"is not supported for the multi-DOF structure {_given(args)} "
-            "(its exact side is the motion from rest)")
-    _check_outputs(args, ("csv", "plot"))
+def _check_map_grid(args, check_freq) -> None:
+    """The rules of a map's grid flags (``check_freq(value, flag)`` the model's frequency rule)."""
     n = args.n_freq * args.n_A
     if n > MAX_MAP_POINTS:
         raise ValidationError("--n-freq" if args.n_freq >= args.n_A else "--n-A",
                               args.n_freq if args.n_freq >= args.n_A else args.n_A,
-                              f"a {args.n_freq} x {args.n_A} map has {n:.3g} points; at most {MAX_MAP_POINTS:.0e}")
+                              f"a {args.n_freq} x {args.n_A} map has {n:.3g} points (about {n * 0.02 / 3600:.3g} "
+                              f"h of one worker, a {n * 100 / 2**20:.3g} MiB CSV); at most {MAX_MAP_POINTS:.0e}")
     for flag, v in (("--freq-from", args.freq_from), ("--freq-to", args.freq_to)):
-        _check_structure_excitation(s, v, freq_name=flag)
+        check_freq(v, flag)
     if args.freq_to < args.freq_from:
         raise ValidationError("--freq-to", args.freq_to, f"must be >= --freq-from = {args.freq_from:g}")
     for flag, v in (("--A-from", args.A_from), ("--A-to", args.A_to)):
@@ -1296,6 +1292,16 @@ def _map_structure(args, s) -> int:
             raise ValidationError(flag, v, f"must lie in (0, {MAX_A:g}]")
     if args.A_to < args.A_from:
         raise ValidationError("--A-to", args.A_to, f"must be >= --A-from = {args.A_from:g}")
+
+
+def _map_structure(args, s) -> int:
+    """``map`` of a structure: every contact's regime and the approximations' verdicts."""
+    from .crosscheck.structure import structure_map
+
+    _refuse(args, {"attractors": "--attractors"}, f"is not supported for the multi-DOF structure {_given(args)} "
+            "(its exact side is the motion from rest)")
+    _check_outputs(args, ("csv", "plot"))
+    _check_map_grid(args, lambda v, flag: _check_structure_excitation(s, v, freq_name=flag))
     methods = _structure_methods(args.methods, "--methods")
     csv_path = _default_output(args.csv, "hbfric-out/map.csv", "--csv")
     plot = args.plot if args.plot is not None else _default_output(None, "hbfric-out/map.png", "--plot")
@@ -1330,21 +1336,7 @@ def cmd_map(args) -> int:
     _refuse(args, _TRACK_FLAGS, "is not used by 'map' (it runs over --freq-from..--freq-to and --A-from..--A-to)")
     _check_outputs(args, ("csv", "plot"))
     model = model_from_args(args)
-    n = args.n_freq * args.n_A
-    if n > MAX_MAP_POINTS:
-        raise ValidationError("--n-freq" if args.n_freq >= args.n_A else "--n-A",
-                              args.n_freq if args.n_freq >= args.n_A else args.n_A,
-                              f"a {args.n_freq} x {args.n_A} map has {n:.3g} points (about {n * 0.02 / 3600:.3g} "
-                              f"h of one worker, a {n * 100 / 2**20:.3g} MiB CSV); at most {MAX_MAP_POINTS:.0e}")
-    for flag, v in (("--freq-from", args.freq_from), ("--freq-to", args.freq_to)):
-        model.check_excitation(v, freq_name=flag)
-    if args.freq_to < args.freq_from:
-        raise ValidationError("--freq-to", args.freq_to, f"must be >= --freq-from = {args.freq_from:g}")
-    for flag, v in (("--A-from", args.A_from), ("--A-to", args.A_to)):
-        if not 0 < v <= MAX_A:
-            raise ValidationError(flag, v, f"must lie in (0, {MAX_A:g}]")
-    if args.A_to < args.A_from:
-        raise ValidationError("--A-to", args.A_to, f"must be >= --A-from = {args.A_from:g}")
+    _check_map_grid(args, lambda v, flag: model.check_excitation(v, freq_name=flag))
     methods = tuple(m.strip() for m in args.methods.split(",")) if args.methods else METHODS
     for m in methods:
         if m not in METHODS:
