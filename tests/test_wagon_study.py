@@ -92,8 +92,6 @@ def test_body_modes_stuck_are_the_carbody_on_its_pivots():
                                                       rel=1e-12)
 
 
-@pytest.mark.xfail(strict=True, reason="measured: the closed-form and solve_ivp paths disagree on the wagon "
-                   "(event times up to 1.7e-4 s apart after the first events); open, reported to the lead")
 def test_exact_time_domain_of_the_wagon_against_the_ivp_path():
     """Frames moving down at 0.1 m/s (every damper slipping at t0: no at-rest start whose
     initial mode the two paths could decide differently), 5 mm x 2 m dips at 100 km/h:
@@ -114,6 +112,7 @@ def test_exact_time_domain_of_the_wagon_against_the_ivp_path():
     assert np.max(np.abs(a.final_x - b.final_x)) < 1e-9 * max(np.max(np.abs(a.final_x)), 1e-3)
 
 
+@pytest.mark.slow
 @pytest.mark.xfail(strict=False, reason="fails, not yet diagnosed (the share and the wagon from rest differ); open")
 def test_in_phase_wagon_through_the_exact_solver_is_the_two_mass_share():
     """A sinusoid of wavelength 2b = 1.8 m (dividing 2a = 9 m) puts the four axles in

@@ -377,7 +377,7 @@ class _Model:
         """``g_j''`` that ``mu_s_j N_j`` alone gives, ``mu_s_j N_j w_j^T M^-1 w_j`` (m/s^2)."""
         return self.static * np.einsum("ij,ji->i", self.WT, np.linalg.solve(self.M, self.W))
 
-    def decide(self, t: float, x, v, moving: dict, candidates) -> tuple:
+    def decide(self, t: float, x, v, moving: dict, candidates, release=()) -> tuple:
         """:func:`resolve_mode` at ``(t, x, v)`` with this model's modes (the velocity
         projected onto each tried stick set's constraint)."""
         def evaluate(mode):
@@ -386,10 +386,11 @@ class _Model:
             return self.WT @ a - self.contact_input(t, 2), self.WT @ jerk - self.contact_input(t, 3), f, fd
 
         if not self.varying:
-            return resolve_mode(self.m, moving, candidates, evaluate, self.static, self.accel_scale)
+            return resolve_mode(self.m, moving, candidates, evaluate, self.static, self.accel_scale,
+                                release=release)
         lim = self.limits(t, x)
         rate = self.structure.mu_s * self.normal(t, x, v, 1)
-        return resolve_mode(self.m, moving, candidates, evaluate, lim, self.accel_scale, rate)
+        return resolve_mode(self.m, moving, candidates, evaluate, lim, self.accel_scale, rate, release=release)
 
     def mode(self, mode: tuple) -> "_Mode":
         mode = tuple(Phase(int(p)) for p in mode)
@@ -519,7 +520,7 @@ class _Singular(Exception):
 # the decision at an event
 # ----------------------------------------------------------------------------------
 def resolve_mode(n_contacts: int, moving: dict, candidates, evaluate, static_limit, accel_scale,
-                 limit_rate=None) -> tuple:
+                 limit_rate=None, release=()) -> tuple:
     """The mode entered at an instant, by complementarity (module docstring).
 
     Parameters
@@ -541,6 +542,10 @@ def resolve_mode(n_contacts: int, moving: dict, candidates, evaluate, static_lim
     limit_rate : array (m,), optional
         ``d/dt (mu_s_j N_j(t))`` (N/s) of a varying static limit: a force at its limit
         holds while ``|f_j|`` grows slower than it.
+    release : sequence of int, optional
+        Stuck contacts whose force has just reached its static limit while growing: they
+        break away (the stick sets holding them are tried only when no other is
+        consistent), so a contact below its limit is never released in their place.
 
     Returns
     -------
@@ -555,13 +560,13 @@ def resolve_mode(n_contacts: int, moving: dict, candidates, evaluate, static_lim
     cand = sorted(candidates)
     base = [moving.get(j, Phase.STICK) for j in range(n_contacts)]
     try:
-        return _resolve(cand, base, evaluate, static_limit, accel_scale, limit_rate)
+        return _resolve(cand, base, evaluate, static_limit, accel_scale, limit_rate, tuple(release))
     except _Singular as exc:
         raise SolverError("dependent_contacts", f"the contacts {exc.stuck} would stick together with linearly "
                           "dependent directions: their constraint forces are not unique (not supported)") from None
 
 
-def _resolve(cand, base, evaluate, static_limit, accel_scale, limit_rate=None):
+def _resolve(cand, base, evaluate, static_limit, accel_scale, limit_rate=None, release=()):
     def stick_ok(j, f, fd):
         lim = static_limit[j]
         if abs(f[j]) < lim * (1.0 - BOUNDARY_REL):
@@ -580,6 +585,7 @@ def _resolve(cand, base, evaluate, static_limit, accel_scale, limit_rate=None):
     _, _, f_all, _ = evaluate(tuple(base))
     natural = {j: (1 if f_all[j] >= 0 else -1) for j in cand}
     sets = [S for size in range(len(cand), -1, -1) for S in itertools.combinations(cand, size)]
+    sets = [S for S in sets if not set(S) & set(release)] + [S for S in sets if set(S) & set(release)]
 
     def consistent(S, R, signs):
         mode = list(base)
@@ -737,7 +743,8 @@ def simulate_structure_ivp(structure: Structure, track: Track, t_end: float, *, 
         gdd = model.WT @ a_ev - model.contact_input(t_ev, 2)
         moving = {j: mode[j] for j in range(m) if mode[j] != Phase.STICK and j != trigger
                   and not (abs(gd[j]) <= v_same and int(mode[j]) * gdd[j] <= 0.0)}
-        new_mode = decide(t_ev, x, v, moving, [j for j in range(m) if j not in moving])
+        breaking = (trigger,) if isinstance(trigger, int) and mode[trigger] == Phase.STICK else ()
+        new_mode = decide(t_ev, x, v, moving, [j for j in range(m) if j not in moving], breaking)
         for j in range(m):
             if new_mode[j] == mode[j]:
                 # a stopped contact that slips on the same way (a touch of g' = 0) is
