@@ -264,7 +264,7 @@ def test_ctrl_c_stops_map_within_two_seconds(tmp_path):
     import time
 
     env = dict(os.environ, PYTHONPATH=os.pathsep.join(p for p in sys.path if p), MPLBACKEND="Agg")
-    proc = subprocess.Popen([sys.executable, "-m", "hbfric.cli", "map", "--n-freq", "40", "--n-A", "40",
+    proc = subprocess.Popen([sys.executable, "-m", "hbfric.cli", "map", "--n-freq", "150", "--n-A", "150",
                              "--workers", "2", "--csv", str(tmp_path / "m.csv")],
                             stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, env=env)
     time.sleep(6.0)  # imports and the pool start; then points are running
