@@ -10,6 +10,7 @@ once (they ignore SIGINT themselves, so only the caller reports the interrupt).
 from __future__ import annotations
 
 import concurrent.futures as cf
+import os
 import signal
 
 from .validation import integer
@@ -72,19 +73,30 @@ def parallel_map(fn, items, executor=None, workers: int | None = None, progress=
         return _dask_map(executor, fn, items, progress)
     own = executor is None
     ex = executor or cf.ProcessPoolExecutor(max_workers=workers or None, initializer=_ignore_sigint)
-    futs = []
+    # a bounded window of jobs in flight: a long map holds a few futures at a time, so an
+    # interrupt cancels a handful instead of a queue of thousands (which the pool's
+    # manager would still be draining at exit)
+    window = 4 * (workers or os.cpu_count() or 1)
+    index = {}
     try:
-        futs = [ex.submit(fn, x) for x in items]
-        index = {f: i for i, f in enumerate(futs)}
         out = [None] * n
         done = 0
-        for f in cf.as_completed(futs):
-            out[index[f]] = f.result()
-            done += 1
-            if progress:
-                progress(done, n)
+        nxt = 0
+        while nxt < n and len(index) < window:
+            index[ex.submit(fn, items[nxt])] = nxt
+            nxt += 1
+        while index:
+            finished, _ = cf.wait(list(index), return_when=cf.FIRST_COMPLETED)
+            for f in finished:
+                out[index.pop(f)] = f.result()
+                done += 1
+                if progress:
+                    progress(done, n)
+                if nxt < n:
+                    index[ex.submit(fn, items[nxt])] = nxt
+                    nxt += 1
     except BaseException:
-        for f in futs:
+        for f in index:
             f.cancel()
         if own:
             procs = list(getattr(ex, "_processes", {}).values())  # the pool's own workers
