@@ -37,11 +37,9 @@ import numpy as np
 from .errors import ValidationError
 from .model import Oscillator, Track
 
-if TYPE_CHECKING:
-    from .structure import Structure
-
-if TYPE_CHECKING:  # the protocol sits below hbfric.stability, which uses its enums
+if TYPE_CHECKING:  # the protocol sits below hbfric.stability and hbfric.structure's users
     from .stability import Floquet
+    from .structure import Structure
 
 TWO_PI = 2.0 * math.pi
 
