@@ -263,7 +263,10 @@ def test_ctrl_c_stops_map_within_two_seconds(tmp_path):
     import signal
     import time
 
-    env = dict(os.environ, PYTHONPATH=os.pathsep.join(p for p in sys.path if p), MPLBACKEND="Agg")
+    import hbfric
+
+    # the package's own location only: the suite's sys.path holds its test folders
+    env = dict(os.environ, PYTHONPATH=os.path.dirname(os.path.dirname(hbfric.__file__)), MPLBACKEND="Agg")
     proc = subprocess.Popen([sys.executable, "-m", "hbfric.cli", "map", "--n-freq", "150", "--n-A", "150",
                              "--workers", "2", "--csv", str(tmp_path / "m.csv")],
                             stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, env=env)
