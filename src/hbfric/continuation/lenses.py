@@ -18,6 +18,7 @@ A speed lens (``f = v / wavelength`` for a fixed track geometry) is a
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 import numpy as np
@@ -25,7 +26,8 @@ import numpy as np
 from ..errors import ValidationError
 from ..model import Harmonic, Oscillator, Track
 
-__all__ = ["AmplitudeLens", "FrequencyLens", "ParameterLens", "TrackRates", "holding_ratio"]
+__all__ = ["AmplitudeLens", "FrequencyLens", "ParameterLens", "TrackRates", "frequency_branch_track",
+           "holding_ratio"]
 
 
 @dataclass(frozen=True)
@@ -184,3 +186,24 @@ def lock_end(lens: ParameterLens, lam: float, lam_to: float) -> float:
         if abs(b - a) <= 1e-15 * max(1.0, abs(a)):
             break
     return a
+
+
+def frequency_branch_track(amp_m: float, f_from: float, f_to: float, track: Track | None = None) -> Track:
+    """The track a frequency branch starts from: ``track`` with its components scaled so
+    that the primary one is at ``f_from`` (Hz), or ``amp_m sin(2 pi f_from t)``.
+
+    Raises
+    ------
+    ValidationError
+        Unless ``f_from`` and ``f_to`` are finite frequencies > 0 Hz that differ.
+    """
+    for name, v in (("f_from", f_from), ("f_to", f_to)):
+        if not (isinstance(v, (int, float)) and math.isfinite(v) and v > 0):
+            raise ValidationError(name, v, "must be a finite frequency > 0 Hz")
+    if f_from == f_to:
+        raise ValidationError("f_to", f_to, "must differ from f_from")
+    base = track or Track.harmonic(amp_m, f_from)
+    if track is not None and abs(track.primary.freq_hz - f_from) > 1e-12 * f_from:
+        base = Track(tuple(Harmonic(c.amp_m, c.freq_hz * f_from / track.primary.freq_hz, c.phase_rad)
+                           for c in track.components))
+    return base

@@ -39,12 +39,12 @@ import numpy as np
 
 from ..errors import SolverError, ValidationError
 from ..harmonic_balance import DLFTOptions, StructureDLFTBalance, solve_structure_dlft
-from ..model import Harmonic, Track
+from ..model import Track
 from ..solution import PeriodicSolution
 from ..structure import Structure
 from . import algorithm
 from .branch import COLUMNS, Branch, SpecialPoint, row_of
-from .lenses import AmplitudeLens, FrequencyLens, ParameterLens
+from .lenses import AmplitudeLens, FrequencyLens, ParameterLens, frequency_branch_track
 from .options import ContinuationOptions
 from .problem import Timers
 
@@ -367,14 +367,6 @@ def continue_structure_frequency(structure: Structure, amp_m: float, f_from: flo
                                  track: Track | None = None, progress=None) -> Branch:
     """Response curve of ``structure`` versus the excitation frequency (Hz) at track
     amplitude ``amp_m``, by the N-DOF DLFT (as :func:`continue_structure_amplitude`)."""
-    for name, v in (("f_from", f_from), ("f_to", f_to)):
-        if not (isinstance(v, (int, float)) and math.isfinite(v) and v > 0):
-            raise ValidationError(name, v, "must be a finite frequency > 0 Hz")
-    if f_from == f_to:
-        raise ValidationError("f_to", f_to, "must differ from f_from")
-    base = track or Track.harmonic(amp_m, f_from)
-    if track is not None and abs(track.primary.freq_hz - f_from) > 1e-12 * f_from:
-        base = Track(tuple(Harmonic(c.amp_m, c.freq_hz * f_from / track.primary.freq_hz, c.phase_rad)
-                           for c in track.components))
+    base = frequency_branch_track(amp_m, f_from, f_to, track)
     return continue_structure(structure, FrequencyLens(structure, base), float(f_from), float(f_to), options, dlft,
                               progress)

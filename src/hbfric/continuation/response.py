@@ -7,9 +7,9 @@ import math
 import time
 
 from ..errors import ValidationError
-from ..model import Harmonic, Oscillator, Track
+from ..model import Oscillator, Track
 from .branch import Branch
-from .lenses import AmplitudeLens, FrequencyLens, ParameterLens
+from .lenses import AmplitudeLens, FrequencyLens, ParameterLens, frequency_branch_track
 from .options import ContinuationOptions
 from .switching import switch_all
 from .tracing import Engine, branch_of, trace
@@ -68,13 +68,5 @@ def continue_frequency(model: Oscillator, amp_m: float, f_from: float, f_to: flo
 
     Parameters are as :func:`continue_amplitude`; ``f_from``, ``f_to`` > 0 (Hz).
     """
-    for name, v in (("f_from", f_from), ("f_to", f_to)):
-        if not (isinstance(v, (int, float)) and math.isfinite(v) and v > 0):
-            raise ValidationError(name, v, "must be a finite frequency > 0 Hz")
-    if f_from == f_to:
-        raise ValidationError("f_to", f_to, "must differ from f_from")
-    base = track or Track.harmonic(amp_m, f_from)
-    if track is not None and abs(track.primary.freq_hz - f_from) > 1e-12 * f_from:
-        base = Track(tuple(Harmonic(c.amp_m, c.freq_hz * f_from / track.primary.freq_hz, c.phase_rad)
-                           for c in track.components))
+    base = frequency_branch_track(amp_m, f_from, f_to, track)
     return continue_lens(model, FrequencyLens(model, base), float(f_from), float(f_to), options, progress)

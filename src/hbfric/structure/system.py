@@ -37,12 +37,13 @@ from __future__ import annotations
 
 import functools
 import math
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 
 import numpy as np
 
 from ..errors import ValidationError
 from ..model import G_STANDARD, Oscillator, Track, finite_real
+from ..validation import real
 
 __all__ = ["Contact", "TrackInput", "WheelLoad", "Structure", "Forcing", "lenoir_normal_force"]
 
@@ -83,17 +84,11 @@ def _matrix(where: str, value, n: int) -> np.ndarray:
 
 
 def _nonneg(where: str, value) -> float:
-    x = finite_real(where, value)
-    if x < 0:
-        raise ValidationError(where, x, "must be >= 0")
-    return x
+    return real(where, value, lo=0.0)
 
 
 def _pos(where: str, value) -> float:
-    x = finite_real(where, value)
-    if x <= 0:
-        raise ValidationError(where, x, "must be > 0")
-    return x
+    return real(where, value, lo=0.0, lo_open=True)
 
 
 @dataclass(frozen=True)

@@ -1032,7 +1032,6 @@ def _response(detail: EventsDetail, H: int):
         dqn[:, l] = (wl.m * iw**2 * Yn[:, l] - (Xn @ np.asarray(wl.kx) + iw * (Xn @ np.asarray(wl.cx))
                      - (wl.k_track + iw * wl.c_track) * Yn[:, l] + F @ np.asarray(wl.friction)))
     T = TWO_PI / w
-    ev = detail.samples
     # rms and peaks as the exact steady state's (hbfric.metrics: Gauss-Legendre on the
     # smooth pieces between the events, peaks refined on every piece, its ends included)
     breaks = np.unique(np.mod(detail.z[_event_indices(bal.layout)] / w, T))
@@ -1078,7 +1077,7 @@ def _response(detail: EventsDetail, H: int):
     for l, wl in enumerate(st.wheels):
         wheels.append(WheelResponse(wl.name, dqn[:, l], rms(dq_q[:, l]), float(pk_q[l]),
                                     float(pk_q[l]) / wl.static_load_N))
-    return StructureResponse(dofs, tuple(contacts), tuple(wheels)), ev
+    return StructureResponse(dofs, tuple(contacts), tuple(wheels))
 
 
 def _event_indices(layout) -> np.ndarray:
@@ -1204,7 +1203,7 @@ def _finish(detail, res, it, nev, ok, why, elapsed):
                   u1_amplitude=math.nan, peak_u=math.nan, rms_acc=math.nan, peak_acc=math.nan, rms_dq=math.nan,
                   peak_dq=math.nan, dq_over_q0=math.nan, stick_fraction=math.nan)
     if ok and ordered:
-        resp, ev = _response(detail, H)
+        resp = _response(detail, H)
         c0, d0 = resp.contacts[0], resp.dofs[st.primary_dof]
         w0 = resp.wheels[0] if resp.wheels else None
         fields = dict(u_harmonics=c0.g_harmonics, F_harmonics=c0.f_harmonics, acc_harmonics=d0.acc_harmonics,
